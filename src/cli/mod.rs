@@ -1,0 +1,46 @@
+//! Command definitions and dispatch.
+
+mod data;
+mod decide;
+mod train;
+
+use clap::{Parser, Subcommand};
+
+/// Object-goal navigation with a Spatial Relational Graph and GCN region embeddings.
+///
+/// The usual path from nothing to a model:
+///   srgnav generate --count 40 --out-dir runs/houses
+///   srgnav trajectories --scenes runs/houses -o runs/trajectories.jsonl
+///   srgnav srg --scenes runs/houses --trajectories runs/trajectories.jsonl -o runs/srg.json
+///   srgnav train --srg runs/srg.json --trajectories runs/trajectories.jsonl -o runs/model.json
+#[derive(Parser, Debug)]
+#[command(name = "srgnav", version, verbatim_doc_comment)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    ImportMp3d(data::ImportMp3d),
+    Generate(data::Generate),
+    Trajectories(data::Trajectories),
+    Srg(data::LearnSrg),
+    #[cfg(feature = "train")]
+    Train(train::Train),
+    Estimate(decide::EstimateCmd),
+    Rank(decide::RankCmd),
+}
+
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::ImportMp3d(c) => c.run(),
+        Command::Generate(c) => c.run(),
+        Command::Trajectories(c) => c.run(),
+        Command::Srg(c) => c.run(),
+        #[cfg(feature = "train")]
+        Command::Train(c) => c.run(),
+        Command::Estimate(c) => c.run(),
+        Command::Rank(c) => c.run(),
+    }
+}

@@ -1,0 +1,137 @@
+//! `srgnav train`: GCN embeddings into a model file.
+
+use anyhow::Context;
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use srgnav::model::{sha256_file, InputDigest};
+use srgnav::plot::{line_chart, Series};
+use srgnav::srg::Srg;
+use srgnav::training::{fit, read_jsonl, EpochRecord, FitOptions, GcnParams};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Train the GCN node embeddings (burn, pure-Rust CPU) and write the model file.
+///
+/// Pairs come from the valid trajectories: each intermediate region is pulled towards the last
+/// region and its prefix, the last region towards the target, and regions swapped into invalid
+/// prefixes are pushed away from the target. Held-out scenes are only measured.
+#[derive(Args, Debug)]
+pub struct Train {
+    /// SRG file from `srgnav srg`.
+    #[arg(long)]
+    srg: PathBuf,
+    /// Valid trajectories from `srgnav trajectories`.
+    #[arg(long)]
+    trajectories: PathBuf,
+    #[arg(long, default_value_t = GcnParams::default().epochs)]
+    epochs: usize,
+    #[arg(long, default_value_t = GcnParams::default().learning_rate)]
+    learning_rate: f64,
+    #[arg(long, default_value_t = GcnParams::default().hidden_dim)]
+    hidden_dim: usize,
+    #[arg(long, default_value_t = GcnParams::default().embedding_dim)]
+    embedding_dim: usize,
+    /// Scales cosine similarity into the loss's logit.
+    #[arg(long, default_value_t = GcnParams::default().temperature)]
+    temperature: f64,
+    /// Prune SRG edges of this weight or less.
+    #[arg(long, default_value_t = GcnParams::default().prune_at)]
+    prune_at: f64,
+    #[arg(long, default_value_t = GcnParams::default().seed)]
+    seed: u64,
+    /// Share of scenes held out to measure positive/negative separation.
+    #[arg(long, default_value_t = 0.2)]
+    held_out: f64,
+    /// Where to write the model file.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Write the loss curve as CSV here.
+    #[arg(long)]
+    loss_csv: Option<PathBuf>,
+    /// Plot the loss curve as PNG here.
+    #[arg(long)]
+    loss_png: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+impl Train {
+    pub fn run(self) -> anyhow::Result<()> {
+        let srg = Srg::load(&self.srg)?;
+        let trajectories = read_jsonl(&self.trajectories)?;
+        let digest = |role: &str, path: &Path| -> anyhow::Result<InputDigest> {
+            let sha256 = sha256_file(path).with_context(|| format!("reading {}", path.display()))?;
+            Ok(InputDigest { role: role.into(), path: path.display().to_string(), sha256 })
+        };
+        let options = FitOptions {
+            params: GcnParams {
+                epochs: self.epochs,
+                learning_rate: self.learning_rate,
+                hidden_dim: self.hidden_dim,
+                embedding_dim: self.embedding_dim,
+                temperature: self.temperature,
+                prune_at: self.prune_at,
+                seed: self.seed,
+            },
+            held_out_fraction: self.held_out,
+            inputs: vec![digest("srg", &self.srg)?, digest("trajectories", &self.trajectories)?],
+        };
+        let bar = if self.quiet { ProgressBar::hidden() } else { ProgressBar::new(self.epochs as u64) };
+        bar.set_style(ProgressStyle::with_template("training {bar:40} {pos}/{len} epochs  {msg}").expect("valid template"));
+        let fitted = fit(&srg, &trajectories, &options, |r| {
+            bar.set_position(r.epoch as u64);
+            bar.set_message(format!("loss {:.4}", r.loss));
+        })?;
+        bar.finish_and_clear();
+        fitted.model.save(&self.output).with_context(|| format!("writing {}", self.output.display()))?;
+        if let Some(path) = &self.loss_csv {
+            write_csv(path, &fitted.history).with_context(|| format!("writing {}", path.display()))?;
+        }
+        if let Some(path) = &self.loss_png {
+            plot_history(path, &fitted.history).map_err(anyhow::Error::msg)?;
+        }
+        let (first, last) = (&fitted.model.training.first_epoch, &fitted.model.training.last_epoch);
+        println!(
+            "{} nodes, {} training pairs, {} held-out pairs; loss {:.4} -> {:.4}; held-out cosine positive {:.3} -> {:.3}, negative {:.3} -> {:.3} -> {}",
+            srg.region_labels().len() + srg.object_labels().len(),
+            fitted.model.training.training_pairs,
+            fitted.model.training.held_out_pairs,
+            first.loss,
+            last.loss,
+            first.held_out_positive,
+            last.held_out_positive,
+            first.held_out_negative,
+            last.held_out_negative,
+            self.output.display()
+        );
+        Ok(())
+    }
+}
+
+fn write_csv(path: &Path, history: &[EpochRecord]) -> std::io::Result<()> {
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+    writeln!(out, "epoch,loss,held_out_positive,held_out_negative")?;
+    for r in history {
+        writeln!(out, "{},{},{},{}", r.epoch, r.loss, r.held_out_positive, r.held_out_negative)?;
+    }
+    out.flush()
+}
+
+fn plot_history(path: &Path, history: &[EpochRecord]) -> Result<(), String> {
+    let series = |name: &str, f: fn(&EpochRecord) -> f64| Series {
+        name: name.into(),
+        points: history.iter().map(|r| (r.epoch as f64, f(r))).collect(),
+    };
+    line_chart(
+        path,
+        "GCN training",
+        "epoch",
+        "loss / cosine",
+        &[
+            series("training loss", |r| r.loss),
+            series("held-out positive cosine", |r| r.held_out_positive),
+            series("held-out negative cosine", |r| r.held_out_negative),
+        ],
+    )
+}

@@ -1,0 +1,8 @@
+//! The online decision, used unchanged by the evaluator and the ROS node: which regions are
+//! visible (Algorithm 1) and which of them leads to the target.
+
+pub mod estimation;
+pub mod ranking;
+
+pub use estimation::{Detection, Estimate, EstimatorParams, IgnoreReason, ObjectEstimate, RegionEstimator, Smoothing, VisibleRegion};
+pub use ranking::{Ranked, Ranker};

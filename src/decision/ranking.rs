@@ -1,0 +1,58 @@
+//! Ranking (method step 5): visible regions by the cosine similarity of their class embedding
+//! with the target's, highest first.
+
+use super::estimation::VisibleRegion;
+use std::collections::HashMap;
+
+/// Unit-length embeddings, laid out for the region classes the estimator produces.
+#[derive(Clone, Debug)]
+pub struct Ranker {
+    region_units: Vec<Vec<f32>>,
+    object_units: HashMap<String, Vec<f32>>,
+}
+
+/// A visible region with its score.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ranked {
+    /// Index into the visible regions given to [`Ranker::rank`].
+    pub visible: usize,
+    /// Region class index.
+    pub region: usize,
+    /// Cosine similarity with the target, -1..1.
+    pub score: f64,
+}
+
+impl Ranker {
+    /// `region_embeddings[i]` belongs to region class `i` of the estimator; objects by name.
+    pub fn new(region_embeddings: Vec<Vec<f32>>, object_embeddings: HashMap<String, Vec<f32>>) -> Self {
+        Ranker {
+            region_units: region_embeddings.into_iter().map(unit).collect(),
+            object_units: object_embeddings.into_iter().map(|(k, v)| (k, unit(v))).collect(),
+        }
+    }
+
+    /// Cosine similarity of every region class with `target`; `None` for an unknown target.
+    pub fn target_scores(&self, target: &str) -> Option<Vec<f64>> {
+        let t = self.object_units.get(target)?;
+        Some(self.region_units.iter().map(|r| r.iter().zip(t).map(|(a, b)| f64::from(a * b)).sum()).collect())
+    }
+
+    /// Orders visible regions by their class's score, highest first; ties keep input order.
+    pub fn rank(&self, scores: &[f64], regions: &[VisibleRegion]) -> Vec<Ranked> {
+        let mut ranked: Vec<Ranked> = regions
+            .iter()
+            .enumerate()
+            .map(|(visible, r)| Ranked { visible, region: r.region, score: scores.get(r.region).copied().unwrap_or(f64::NEG_INFINITY) })
+            .collect();
+        ranked.sort_by(|a, b| b.score.total_cmp(&a.score));
+        ranked
+    }
+}
+
+fn unit(mut v: Vec<f32>) -> Vec<f32> {
+    let norm = v.iter().map(|x| x * x).sum::<f32>().sqrt();
+    if norm > 0.0 {
+        v.iter_mut().for_each(|x| *x /= norm);
+    }
+    v
+}

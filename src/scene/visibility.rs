@@ -1,0 +1,40 @@
+//! Line of sight against a scene's walls, with parry's ray casts.
+
+use super::Wall;
+use parry2d::math::Vector;
+use parry2d::query::{Ray, RayCast};
+use parry2d::shape::Polyline;
+
+/// The walls of a scene as one segment soup with a bounding-volume tree, for ray casts.
+pub struct WallMap {
+    walls: Option<Polyline>,
+}
+
+impl WallMap {
+    pub fn new(walls: &[Wall]) -> Self {
+        if walls.is_empty() {
+            return WallMap { walls: None };
+        }
+        let mut vertices = Vec::with_capacity(walls.len() * 2);
+        let mut indices = Vec::with_capacity(walls.len());
+        for wall in walls {
+            let first = vertices.len() as u32;
+            vertices.push(Vector::new(wall.from[0] as f32, wall.from[1] as f32));
+            vertices.push(Vector::new(wall.to[0] as f32, wall.to[1] as f32));
+            indices.push([first, first + 1]);
+        }
+        WallMap { walls: Some(Polyline::new(vertices, Some(indices))) }
+    }
+
+    /// Whether the straight segment from `a` to `b` (x, y) crosses no wall.
+    pub fn clear(&self, a: [f64; 2], b: [f64; 2]) -> bool {
+        let Some(walls) = &self.walls else { return true };
+        let origin = Vector::new(a[0] as f32, a[1] as f32);
+        let direction = Vector::new((b[0] - a[0]) as f32, (b[1] - a[1]) as f32);
+        if direction.length() < 1e-6 {
+            return true;
+        }
+        // Time of impact is in units of `direction`, so 1.0 is the far end of the segment.
+        !walls.intersects_local_ray(&Ray::new(origin, direction), 1.0)
+    }
+}

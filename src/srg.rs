@@ -1,0 +1,220 @@
+//! The Spatial Relational Graph (method step 2).
+//!
+//! Nodes are region classes and object classes. Two kinds of weighted edge:
+//! - `includes` (region -> object): the number of regions of class R that contain at least
+//!   one object of class o, over all scene graphs, divided by the number of regions of class R.
+//!   That is the paper's count(o in R) / count(R) read as "in how many R is there an o", so the
+//!   weight is the probability p(o | R) that Algorithm 1 multiplies.
+//! - `adjacent` (region - region): the number of valid paths on which Ri is passed right next
+//!   to Rj, divided by min(freq Ri, freq Rj), where freq R is the number of paths passing R.
+//!   Counting per path keeps the weight within 0..1.
+//!
+//! The raw counts are kept, so graphs learnt from different scene sets merge by addition.
+
+use crate::scene::Scene;
+use crate::training::Trajectory;
+use crate::versioned::{check_header, syntax_place};
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+/// Value of an SRG file's `format` field.
+pub const SRG_FORMAT: &str = "srgnav-srg";
+pub const SRG_FORMAT_VERSION: u32 = 1;
+
+/// Raw counts behind the SRG's edge weights.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Srg {
+    /// Scene graphs counted.
+    pub scenes: u64,
+    /// count(R): region instances of each class.
+    pub region_instances: BTreeMap<String, u64>,
+    /// R -> o -> regions of class R holding at least one o.
+    pub regions_containing: BTreeMap<String, BTreeMap<String, u64>>,
+    /// R -> o -> object instances of class o in regions of class R (kept for reference).
+    pub object_instances: BTreeMap<String, BTreeMap<String, u64>>,
+    /// Valid paths counted.
+    pub paths: u64,
+    /// R -> paths passing a region of class R.
+    pub path_frequency: BTreeMap<String, u64>,
+    /// Ri -> Rj (Ri < Rj) -> paths on which the two are passed one right after the other.
+    pub path_adjacency: BTreeMap<String, BTreeMap<String, u64>>,
+}
+
+/// The two edge kinds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EdgeKind {
+    Includes,
+    Adjacent,
+}
+
+/// A weighted SRG edge between two nodes.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Edge {
+    pub kind: EdgeKind,
+    /// A region class.
+    pub from: String,
+    /// An object class (`includes`) or a region class (`adjacent`).
+    pub to: String,
+    pub weight: f64,
+}
+
+impl Srg {
+    /// Learns the `includes` edges from scene graphs alone.
+    pub fn from_scenes<'a>(scenes: impl IntoIterator<Item = &'a Scene>) -> Srg {
+        let mut srg = Srg::default();
+        for scene in scenes {
+            srg.add_scene(scene);
+        }
+        srg
+    }
+
+    /// Adds one scene graph's regions and objects.
+    pub fn add_scene(&mut self, scene: &Scene) {
+        self.scenes += 1;
+        let mut contents: Vec<BTreeMap<&str, u64>> = vec![BTreeMap::new(); scene.regions.len()];
+        for object in &scene.objects {
+            *contents[object.region].entry(&object.category).or_insert(0) += 1;
+        }
+        for (region, objects) in scene.regions.iter().zip(contents) {
+            *self.region_instances.entry(region.label.clone()).or_insert(0) += 1;
+            let containing = self.regions_containing.entry(region.label.clone()).or_default();
+            let instances = self.object_instances.entry(region.label.clone()).or_default();
+            for (category, count) in objects {
+                *containing.entry(category.to_owned()).or_insert(0) += 1;
+                *instances.entry(category.to_owned()).or_insert(0) += count;
+            }
+        }
+    }
+
+    /// Adds the `adjacent` counts of valid paths.
+    pub fn add_trajectories<'a>(&mut self, trajectories: impl IntoIterator<Item = &'a Trajectory>) {
+        for t in trajectories {
+            self.paths += 1;
+            for label in t.regions.iter().collect::<BTreeSet<_>>() {
+                *self.path_frequency.entry(label.clone()).or_insert(0) += 1;
+            }
+            let pairs: BTreeSet<(&String, &String)> = t
+                .regions
+                .windows(2)
+                .filter(|w| w[0] != w[1])
+                .map(|w| if w[0] < w[1] { (&w[0], &w[1]) } else { (&w[1], &w[0]) })
+                .collect();
+            for (a, b) in pairs {
+                *self.path_adjacency.entry(a.clone()).or_default().entry(b.clone()).or_insert(0) += 1;
+            }
+        }
+    }
+
+    /// Adds another graph's counts to this one.
+    pub fn merge(&mut self, other: &Srg) {
+        self.scenes += other.scenes;
+        self.paths += other.paths;
+        add_counts(&mut self.region_instances, &other.region_instances);
+        add_counts(&mut self.path_frequency, &other.path_frequency);
+        for (mine, theirs) in [
+            (&mut self.regions_containing, &other.regions_containing),
+            (&mut self.object_instances, &other.object_instances),
+            (&mut self.path_adjacency, &other.path_adjacency),
+        ] {
+            for (key, counts) in theirs {
+                add_counts(mine.entry(key.clone()).or_default(), counts);
+            }
+        }
+    }
+
+    /// Region classes, sorted: every class seen in a scene or on a path.
+    pub fn region_labels(&self) -> Vec<String> {
+        let seen: BTreeSet<&String> = self.region_instances.keys().chain(self.path_frequency.keys()).collect();
+        seen.into_iter().cloned().collect()
+    }
+
+    /// Object classes, sorted.
+    pub fn object_labels(&self) -> Vec<String> {
+        let seen: BTreeSet<&String> = self.regions_containing.values().flat_map(|m| m.keys()).collect();
+        seen.into_iter().cloned().collect()
+    }
+
+    /// `includes` weight, p(o | R); 0 when R was never seen.
+    pub fn includes_weight(&self, region: &str, object: &str) -> f64 {
+        let regions = self.region_instances.get(region).copied().unwrap_or(0);
+        let containing = self.regions_containing.get(region).and_then(|m| m.get(object)).copied().unwrap_or(0);
+        if regions == 0 { 0.0 } else { containing as f64 / regions as f64 }
+    }
+
+    /// `adjacent` weight between two region classes (symmetric); 0 without paths.
+    pub fn adjacent_weight(&self, a: &str, b: &str) -> f64 {
+        let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+        let together = self.path_adjacency.get(lo).and_then(|m| m.get(hi)).copied().unwrap_or(0);
+        let frequency = |r: &str| self.path_frequency.get(r).copied().unwrap_or(0);
+        let rarer = frequency(lo).min(frequency(hi));
+        if rarer == 0 { 0.0 } else { together as f64 / rarer as f64 }
+    }
+
+    /// Every edge with a non-zero weight, `includes` first, each list sorted by its labels.
+    pub fn edges(&self) -> Vec<Edge> {
+        let includes = self.regions_containing.iter().flat_map(|(region, objects)| {
+            objects.keys().map(move |object| Edge {
+                kind: EdgeKind::Includes,
+                from: region.clone(),
+                to: object.clone(),
+                weight: self.includes_weight(region, object),
+            })
+        });
+        let adjacent = self.path_adjacency.iter().flat_map(|(a, partners)| {
+            partners.keys().map(move |b| Edge {
+                kind: EdgeKind::Adjacent,
+                from: a.clone(),
+                to: b.clone(),
+                weight: self.adjacent_weight(a, b),
+            })
+        });
+        includes.chain(adjacent).filter(|e| e.weight > 0.0).collect()
+    }
+
+    /// The SRG as its versioned JSON document.
+    pub fn to_json(&self) -> String {
+        #[derive(Serialize)]
+        struct Out<'a> {
+            format: &'static str,
+            version: u32,
+            #[serde(flatten)]
+            srg: &'a Srg,
+        }
+        serde_json::to_string_pretty(&Out { format: SRG_FORMAT, version: SRG_FORMAT_VERSION, srg: self })
+            .expect("counts always serialise")
+    }
+
+    pub fn save(&self, path: &Path) -> std::io::Result<()> {
+        std::fs::write(path, self.to_json())
+    }
+
+    pub fn load(path: &Path) -> Result<Srg, SrgFileError> {
+        #[derive(Deserialize)]
+        struct In {
+            #[serde(flatten)]
+            srg: Srg,
+        }
+        let fail = |place: String, problem: String| SrgFileError { path: path.into(), place, problem };
+        let text = std::fs::read_to_string(path).map_err(|e| fail("file".into(), e.to_string()))?;
+        check_header(&text, SRG_FORMAT, SRG_FORMAT_VERSION).map_err(|(place, problem)| fail(place, problem))?;
+        let file: In = serde_json::from_str(&text).map_err(|e| fail(syntax_place(&e), e.to_string()))?;
+        Ok(file.srg)
+    }
+}
+
+/// An SRG file that cannot be read.
+#[derive(Debug, thiserror::Error)]
+#[error("SRG file {}: {place}: {problem}", path.display())]
+pub struct SrgFileError {
+    pub path: PathBuf,
+    pub place: String,
+    pub problem: String,
+}
+
+fn add_counts(into: &mut BTreeMap<String, u64>, from: &BTreeMap<String, u64>) {
+    for (key, count) in from {
+        *into.entry(key.clone()).or_insert(0) += count;
+    }
+}
