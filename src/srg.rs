@@ -137,6 +137,16 @@ impl Srg {
     }
 
     /// `includes` weight, p(o | R); 0 when R was never seen.
+    ///
+    /// # Example
+    /// ```
+    /// use srgnav::srg::Srg;
+    /// let mut srg = Srg::default();
+    /// srg.region_instances.insert("kitchen".into(), 4);
+    /// srg.regions_containing.entry("kitchen".into()).or_default().insert("sink".into(), 3);
+    /// assert_eq!(srg.includes_weight("kitchen", "sink"), 0.75);
+    /// assert_eq!(srg.includes_weight("kitchen", "bed"), 0.0);
+    /// ```
     pub fn includes_weight(&self, region: &str, object: &str) -> f64 {
         let regions = self.region_instances.get(region).copied().unwrap_or(0);
         let containing = self.regions_containing.get(region).and_then(|m| m.get(object)).copied().unwrap_or(0);
@@ -144,6 +154,21 @@ impl Srg {
     }
 
     /// `adjacent` weight between two region classes (symmetric); 0 without paths.
+    ///
+    /// # Example
+    /// ```
+    /// use srgnav::srg::Srg;
+    /// use srgnav::training::Trajectory;
+    /// let path = |regions: &[&str]| Trajectory {
+    ///     scene: "s".into(), start_waypoint: "w".into(), target: "sink".into(), target_object: 0,
+    ///     geodesic_distance: 1.0, regions: regions.iter().map(|r| r.to_string()).collect(),
+    ///     region_ids: (0..regions.len()).collect(),
+    /// };
+    /// let mut srg = Srg::default();
+    /// srg.add_trajectories(&[path(&["hallway", "kitchen"]), path(&["hallway", "bedroom"])]);
+    /// // kitchen is on 1 path, hallway on 2; they are neighbours on 1: 1 / min(1, 2)
+    /// assert_eq!(srg.adjacent_weight("kitchen", "hallway"), 1.0);
+    /// ```
     pub fn adjacent_weight(&self, a: &str, b: &str) -> f64 {
         let (lo, hi) = if a < b { (a, b) } else { (b, a) };
         let together = self.path_adjacency.get(lo).and_then(|m| m.get(hi)).copied().unwrap_or(0);

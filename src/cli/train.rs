@@ -93,35 +93,40 @@ impl Train {
         }
         let (first, last) = (&fitted.model.training.first_epoch, &fitted.model.training.last_epoch);
         println!(
-            "{} nodes, {} training pairs, {} held-out pairs; loss {:.4} -> {:.4}; held-out cosine positive {:.3} -> {:.3}, negative {:.3} -> {:.3} -> {}",
+            "{} nodes, {} training pairs, {} held-out pairs; loss {:.4} -> {:.4}; held-out cosine positive {} -> {}, negative {} -> {} -> {}",
             srg.region_labels().len() + srg.object_labels().len(),
             fitted.model.training.training_pairs,
             fitted.model.training.held_out_pairs,
             first.loss,
             last.loss,
-            first.held_out_positive,
-            last.held_out_positive,
-            first.held_out_negative,
-            last.held_out_negative,
+            show(first.held_out_positive),
+            show(last.held_out_positive),
+            show(first.held_out_negative),
+            show(last.held_out_negative),
             self.output.display()
         );
         Ok(())
     }
 }
 
+fn show(value: Option<f64>) -> String {
+    value.map_or_else(|| "n/a".into(), |v| format!("{v:.3}"))
+}
+
 fn write_csv(path: &Path, history: &[EpochRecord]) -> std::io::Result<()> {
     let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
     writeln!(out, "epoch,loss,held_out_positive,held_out_negative")?;
     for r in history {
-        writeln!(out, "{},{},{},{}", r.epoch, r.loss, r.held_out_positive, r.held_out_negative)?;
+        let cell = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
+        writeln!(out, "{},{},{},{}", r.epoch, r.loss, cell(r.held_out_positive), cell(r.held_out_negative))?;
     }
     out.flush()
 }
 
 fn plot_history(path: &Path, history: &[EpochRecord]) -> Result<(), String> {
-    let series = |name: &str, f: fn(&EpochRecord) -> f64| Series {
+    let series = |name: &str, f: fn(&EpochRecord) -> Option<f64>| Series {
         name: name.into(),
-        points: history.iter().map(|r| (r.epoch as f64, f(r))).collect(),
+        points: history.iter().filter_map(|r| Some((r.epoch as f64, f(r)?))).collect(),
     };
     line_chart(
         path,
@@ -129,7 +134,7 @@ fn plot_history(path: &Path, history: &[EpochRecord]) -> Result<(), String> {
         "epoch",
         "loss / cosine",
         &[
-            series("training loss", |r| r.loss),
+            series("training loss", |r| Some(r.loss)),
             series("held-out positive cosine", |r| r.held_out_positive),
             series("held-out negative cosine", |r| r.held_out_negative),
         ],

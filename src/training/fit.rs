@@ -17,6 +17,7 @@ pub struct FitOptions {
 }
 
 /// The model and its full training curve.
+#[derive(Debug)]
 pub struct Fitted {
     pub model: Model,
     /// Epoch 0 (before training) then one record per epoch.

@@ -84,7 +84,7 @@ pub fn training_pairs<'a>(nodes: &NodeSet, trajectories: impl IntoIterator<Item 
 
 /// Mean cosine similarity of the mostly-positive and of the mostly-negative pairs, weighted by
 /// how often each was drawn: the held-out check that training separates them.
-pub fn pair_similarity(embeddings: &[Vec<f32>], pairs: &[Pair]) -> (f64, f64) {
+pub fn pair_similarity(embeddings: &[Vec<f32>], pairs: &[Pair]) -> (Option<f64>, Option<f64>) {
     let mut sums = [(0.0, 0.0); 2];
     for pair in pairs {
         let similarity = cosine(&embeddings[pair.a], &embeddings[pair.b]);
@@ -92,7 +92,7 @@ pub fn pair_similarity(embeddings: &[Vec<f32>], pairs: &[Pair]) -> (f64, f64) {
         sums[side].0 += similarity * pair.weight();
         sums[side].1 += pair.weight();
     }
-    let mean = |(sum, weight): (f64, f64)| if weight > 0.0 { sum / weight } else { f64::NAN };
+    let mean = |(sum, weight): (f64, f64)| (weight > 0.0).then(|| sum / weight);
     (mean(sums[0]), mean(sums[1]))
 }
 

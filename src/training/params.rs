@@ -28,8 +28,8 @@ impl Default for GcnParams {
 pub struct EpochRecord {
     pub epoch: usize,
     pub loss: f64,
-    /// Mean cosine of held-out mostly-positive pairs (NaN without held-out pairs).
-    pub held_out_positive: f64,
+    /// Mean cosine of held-out mostly-positive pairs (`None` without such pairs).
+    pub held_out_positive: Option<f64>,
     /// Mean cosine of held-out mostly-negative pairs.
-    pub held_out_negative: f64,
+    pub held_out_negative: Option<f64>,
 }

@@ -1,0 +1,104 @@
+//! The model file: round trip, and clear refusals of damaged or mismatched files.
+
+mod common;
+use srgnav::model::{InputDigest, Model, ModelErrorKind, TrainingMetadata};
+use srgnav::srg::Srg;
+use srgnav::training::{EpochRecord, GcnParams};
+
+fn model() -> Model {
+    let mut srg = Srg::from_scenes(&[common::scene_a(), common::scene_b()]);
+    srg.add_trajectories(&common::hand_trajectories());
+    let (regions, objects) = (srg.region_labels(), srg.object_labels());
+    let row = |i: usize| (0..4).map(|j| ((i * 7 + j * 3) % 11) as f32 / 11.0 - 0.4).collect::<Vec<f32>>();
+    let record = |epoch| EpochRecord { epoch, loss: 0.5, held_out_positive: Some(0.25), held_out_negative: None };
+    Model {
+        region_embeddings: (0..regions.len()).map(row).collect(),
+        object_embeddings: (0..objects.len()).map(|i| row(i + 10)).collect(),
+        region_labels: regions,
+        object_labels: objects,
+        srg,
+        embedding_dim: 4,
+        training: TrainingMetadata {
+            created_by: "test".into(),
+            inputs: vec![InputDigest { role: "srg".into(), path: "x".into(), sha256: "00".into() }],
+            parameters: GcnParams::default(),
+            trajectories: 4,
+            training_pairs: 3,
+            held_out_pairs: 0,
+            first_epoch: record(0),
+            last_epoch: record(3),
+        },
+    }
+}
+
+fn saved(model: &Model) -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("model.json");
+    model.save(&path).unwrap();
+    (dir, path)
+}
+
+#[test]
+fn round_trip_is_exact() {
+    let original = model();
+    let (_dir, path) = saved(&original);
+    let loaded = Model::load(&path).unwrap();
+    assert_eq!(loaded, original);
+    assert_eq!(loaded.object_embedding("sink"), original.object_embedding("sink"));
+}
+
+#[test]
+fn a_changed_number_fails_the_checksum() {
+    let (_dir, path) = saved(&model());
+    let text = std::fs::read_to_string(&path).unwrap();
+    let start = text.find("\"region_embeddings\":[[").unwrap();
+    let at = start + text[start..].find(|c: char| c.is_ascii_digit() && c != '0').unwrap();
+    let mut damaged = text.clone();
+    damaged.replace_range(at..at + 1, if &text[at..at + 1] == "1" { "2" } else { "1" });
+    std::fs::write(&path, damaged).unwrap();
+    let error = Model::load(&path).unwrap_err();
+    assert_eq!(error.kind(), ModelErrorKind::Checksum, "{error}");
+    assert!(error.to_string().contains("model.json"));
+}
+
+#[test]
+fn truncated_other_and_future_files_are_refused_by_kind() {
+    let (_dir, path) = saved(&model());
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::write(&path, &text[..text.len() / 2]).unwrap();
+    assert_eq!(Model::load(&path).unwrap_err().kind(), ModelErrorKind::Syntax);
+    std::fs::write(&path, text.replacen("\"version\":1", "\"version\":9", 1)).unwrap();
+    let error = Model::load(&path).unwrap_err();
+    assert_eq!(error.kind(), ModelErrorKind::Format);
+    assert!(error.to_string().contains("version"), "{error}");
+    std::fs::write(&path, r#"{"format": "srgnav-scene", "version": 1}"#).unwrap();
+    assert_eq!(Model::load(&path).unwrap_err().kind(), ModelErrorKind::Format);
+    assert_eq!(Model::load(&path.with_file_name("absent.json")).unwrap_err().kind(), ModelErrorKind::Io);
+}
+
+#[test]
+fn labels_and_embeddings_must_agree() {
+    let mut short = model();
+    short.object_embeddings[1].pop();
+    let (_dir, path) = saved(&short);
+    let error = Model::load(&path).unwrap_err();
+    assert_eq!(error.kind(), ModelErrorKind::Inconsistent);
+    assert!(error.to_string().contains("3-d embedding, expected 4"), "{error}");
+
+    let mut renamed = model();
+    renamed.object_labels[0] = "spaceship".into();
+    let (_dir, path) = saved(&renamed);
+    assert_eq!(Model::load(&path).unwrap_err().kind(), ModelErrorKind::Inconsistent);
+}
+
+#[test]
+fn the_model_drives_estimation_and_ranking_without_training_code() {
+    let model = model();
+    let estimator = model.estimator(Default::default()).unwrap();
+    let ranker = model.ranker(&estimator);
+    let scores = ranker.target_scores("sink").unwrap();
+    assert_eq!(scores.len(), estimator.region_labels().len());
+    let expected = srgnav::training::pairs::cosine(model.region_embedding("kitchen").unwrap(), model.object_embedding("sink").unwrap());
+    let kitchen = estimator.region_labels().iter().position(|l| l == "kitchen").unwrap();
+    assert!((scores[kitchen] - expected).abs() < 1e-6);
+}

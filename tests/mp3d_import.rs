@@ -1,0 +1,74 @@
+//! The Matterport3D importer on the real scene 17DRP5sb8fy: counts checked against the file.
+
+mod common;
+use srgnav::scene::mp3d::{import, region_label, ImportOptions};
+use std::collections::HashMap;
+
+fn count(scene: &srgnav::scene::Scene, region: usize, category: &str) -> usize {
+    scene.objects.iter().filter(|o| o.region == region && o.category == category).count()
+}
+
+#[test]
+fn imports_17drp5sb8fy_as_the_file_describes_it() {
+    let Some(dir) = common::mp3d_dir() else { return };
+    let house = dir.join("17DRP5sb8fy.house");
+    let import = import(&house, Some(&dir.join("17DRP5sb8fy_connectivity.json")), &ImportOptions::default()).unwrap();
+    let scene = &import.scene;
+    assert_eq!(import.levels, 1);
+    assert_eq!(import.panoramas, 48);
+    let codes: Vec<&str> = "b a t a v d e l f k".split(' ').collect();
+    let expected: Vec<&str> = codes.iter().map(|c| region_label(c).unwrap()).collect();
+    assert_eq!(scene.regions.iter().map(|r| r.label.as_str()).collect::<Vec<_>>(), expected);
+    assert_eq!(scene.regions[5].label, "dining_room");
+    assert_eq!(count(scene, 5, "chair"), 8, "8 chairs in the dining room");
+    assert_eq!(count(scene, 0, "bed"), 2, "2 beds in the bedroom");
+    assert_eq!(count(scene, 2, "toilet"), 1, "the toilet room holds a toilet");
+    assert_eq!(count(scene, 1, "towel"), 7);
+    assert_eq!(count(scene, 9, "sink"), 1, "the kitchen sink");
+    // structural categories are skipped by default
+    assert!(scene.objects.iter().all(|o| !["wall", "floor", "ceiling", "misc", "objects", "void", "door"].contains(&o.category.as_str())));
+    assert_eq!(import.skipped_objects["wall"], 10);
+    assert_eq!(import.unassigned_objects, 1, "one object has category -1");
+    // 44 of the 48 panoramas are `included`; edges are the unobstructed links between them
+    assert_eq!(scene.nav.waypoints.len(), 44);
+    assert!(!scene.nav.edges.is_empty() && !scene.nav.visible.is_empty());
+    let regions_with_waypoints: std::collections::BTreeSet<usize> = scene.nav.waypoints.iter().map(|w| w.region).collect();
+    assert_eq!(regions_with_waypoints.len(), 10, "every region has a panorama");
+    // adjacency from links crossing regions: the dining room borders the living room
+    let adjacency = scene.region_adjacency();
+    assert!(adjacency.contains(&(5, 7)), "{adjacency:?}");
+    assert!(scene.regions.iter().all(|r| r.floor_polygon.as_ref().is_some_and(|p| p.len() >= 3)));
+    scene.validate().unwrap();
+}
+
+#[test]
+fn keeps_every_category_when_asked_and_works_without_connectivity() {
+    let Some(dir) = common::mp3d_dir() else { return };
+    let options = ImportOptions { skipped_categories: Default::default() };
+    let import = import(&dir.join("17DRP5sb8fy.house"), None, &options).unwrap();
+    assert_eq!(import.scene.objects.len() + import.unassigned_objects, 187, "the H line says 187 objects");
+    assert_eq!(import.scene.nav.waypoints.len(), 48, "one waypoint per panorama without connectivity");
+    assert!(import.scene.nav.edges.is_empty());
+    let per_category: HashMap<&str, usize> = import.scene.objects.iter().fold(HashMap::new(), |mut m, o| {
+        *m.entry(o.category.as_str()).or_default() += 1;
+        m
+    });
+    assert_eq!(per_category["chair"], 11);
+}
+
+#[test]
+fn broken_files_are_reported_with_file_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.house");
+    std::fs::write(&path, "ASCII 1.1\nH x\nR  0 0  0 0  q  1 2 3 4 5 6 7 8 9 1 0 0 0 0\n").unwrap();
+    let error = import(&path, None, &ImportOptions::default()).unwrap_err().to_string();
+    assert!(error.contains("bad.house") && error.contains("line 3") && error.contains("region code `q`"), "{error}");
+    std::fs::write(&path, "ASCII 1.1\nO  0 0 3  1.0 nan 2\n").unwrap();
+    let error = import(&path, None, &ImportOptions::default()).unwrap_err().to_string();
+    assert!(error.contains("line 2") && error.contains("field"), "{error}");
+    std::fs::write(&path, "{\"not\": \"a house\"}").unwrap();
+    let error = import(&path, None, &ImportOptions::default()).unwrap_err().to_string();
+    assert!(error.contains("ASCII"), "{error}");
+    let error = import(&dir.path().join("missing.house"), None, &ImportOptions::default()).unwrap_err().to_string();
+    assert!(error.contains("missing.house"), "{error}");
+}
