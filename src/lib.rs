@@ -11,7 +11,9 @@
 //! Nothing here knows about ROS.
 
 pub mod decision;
+pub mod evaluation;
 pub mod model;
+pub mod navigator;
 pub mod plot;
 pub mod scene;
 pub mod srg;

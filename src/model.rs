@@ -159,10 +159,15 @@ impl Model {
 
     /// A ranker aligned with `estimator`'s region classes.
     pub fn ranker(&self, estimator: &RegionEstimator) -> Ranker {
+        self.ranker_for(estimator.region_labels())
+    }
+
+    /// A ranker whose region class `i` is `labels[i]` (classes the model lacks score as a zero vector).
+    pub fn ranker_for(&self, labels: &[String]) -> Ranker {
         let by_label: HashMap<&str, &Vec<f32>> =
             self.region_labels.iter().map(String::as_str).zip(&self.region_embeddings).collect();
         let zero = vec![0.0; self.embedding_dim];
-        let regions = estimator.region_labels().iter().map(|l| by_label.get(l.as_str()).copied().unwrap_or(&zero).clone()).collect();
+        let regions = labels.iter().map(|l| by_label.get(l.as_str()).copied().unwrap_or(&zero).clone()).collect();
         let objects = self.object_labels.iter().cloned().zip(self.object_embeddings.iter().cloned()).collect();
         Ranker::new(regions, objects)
     }

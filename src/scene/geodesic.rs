@@ -109,6 +109,12 @@ impl<'a> Geodesics<'a> {
 }
 
 impl ShortestPaths {
+    /// The waypoint before `v` on a shortest walk from the start (`None` at the start or when
+    /// unreachable). From a tree rooted at a destination, it is the next hop towards it.
+    pub fn predecessor(&self, v: usize) -> Option<usize> {
+        self.predecessor[v]
+    }
+
     /// Waypoints from the start to `end`, inclusive; just `[end]` if unreachable.
     pub fn walk_to(&self, end: usize) -> Vec<usize> {
         let mut walk = vec![end];

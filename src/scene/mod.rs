@@ -12,7 +12,7 @@ pub mod mp3d;
 mod visibility;
 
 pub use format::{load_scenes, SceneLoadError, SCENE_FORMAT, SCENE_FORMAT_VERSION};
-pub use geodesic::{GeodesicPath, Geodesics};
+pub use geodesic::{GeodesicPath, Geodesics, ShortestPaths};
 pub use visibility::WallMap;
 
 use nalgebra::Point3;

@@ -13,6 +13,7 @@ mod trajectories;
 pub use graph::{normalized_adjacency, NodeSet};
 pub use params::{EpochRecord, GcnParams};
 pub use pairs::{pair_similarity, training_pairs, Pair, PairSet};
+pub(crate) use trajectories::fnv1a;
 pub use trajectories::{read_jsonl, valid_trajectories, write_jsonl, Trajectory, TrajectoryFileError, TrajectoryOptions};
 #[cfg(feature = "train")]
 pub use fit::{fit, FitOptions, Fitted};

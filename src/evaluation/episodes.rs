@@ -1,0 +1,99 @@
+//! ObjectNav episodes: seeded (start, heading, target) triples per scene, stored as JSON lines
+//! like habitat's episode files.
+
+use super::world::World;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
+
+/// The 21 Matterport3D ObjectNav target categories.
+pub const OBJECTNAV_CATEGORIES: [&str; 21] = [
+    "chair", "table", "picture", "cabinet", "cushion", "sofa", "bed", "chest_of_drawers", "plant", "sink", "toilet", "stool",
+    "towel", "tv_monitor", "shower", "bathtub", "counter", "fireplace", "gym_equipment", "seating", "clothes",
+];
+
+/// One episode.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Episode {
+    pub scene: String,
+    pub id: usize,
+    /// Name of the start waypoint.
+    pub start_waypoint: String,
+    /// Heading at the start, degrees, counter-clockwise from +x.
+    pub start_heading_deg: f64,
+    pub target: String,
+    /// Shortest path length from the start to success, metres.
+    pub shortest_distance: f64,
+}
+
+/// Draws `count` episodes in `world`'s scene. Targets are drawn from `targets` (default: the
+/// ObjectNav categories) present in the scene and accepted by `known` (the model's classes);
+/// starts are waypoints from which success is reachable but not yet achieved.
+pub fn make_episodes(world: &World, count: usize, seed: u64, targets: Option<&[String]>, known: impl Fn(&str) -> bool) -> Vec<Episode> {
+    let scene = world.scene;
+    let present = scene.object_categories();
+    let wanted: Vec<String> = match targets {
+        Some(t) => t.to_vec(),
+        None => OBJECTNAV_CATEGORIES.iter().map(|s| s.to_string()).collect(),
+    };
+    let categories: Vec<&String> = wanted.iter().filter(|c| present.contains(c.as_str()) && known(c)).collect();
+    let waypoints = &scene.nav.waypoints;
+    if categories.is_empty() || waypoints.is_empty() {
+        return Vec::new();
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ crate::training::fnv1a(scene.name.as_bytes()));
+    let mut episodes = Vec::with_capacity(count);
+    let mut tries = 0;
+    while episodes.len() < count && tries < count * 50 {
+        tries += 1;
+        let start = rng.random_range(0..waypoints.len());
+        let target = categories[rng.random_range(0..categories.len())];
+        let heading = f64::from(rng.random_range(0..12u8)) * 30.0;
+        let shortest = world.distance_to_success(world.paths_from(start), target);
+        if !(shortest.is_finite() && shortest > 0.0) {
+            continue;
+        }
+        episodes.push(Episode {
+            scene: scene.name.clone(),
+            id: episodes.len(),
+            start_waypoint: waypoints[start].name.clone(),
+            start_heading_deg: heading,
+            target: target.clone(),
+            shortest_distance: shortest,
+        });
+    }
+    episodes
+}
+
+/// An episodes file that cannot be read.
+#[derive(Debug, thiserror::Error)]
+#[error("episodes {}: {place}: {problem}", path.display())]
+pub struct EpisodeFileError {
+    pub path: PathBuf,
+    pub place: String,
+    pub problem: String,
+}
+
+pub fn write_episodes(path: &Path, episodes: &[Episode]) -> std::io::Result<()> {
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+    for e in episodes {
+        serde_json::to_writer(&mut out, e)?;
+        out.write_all(b"\n")?;
+    }
+    out.flush()
+}
+
+pub fn read_episodes(path: &Path) -> Result<Vec<Episode>, EpisodeFileError> {
+    let fail = |place: String, problem: String| EpisodeFileError { path: path.into(), place, problem };
+    let file = std::fs::File::open(path).map_err(|e| fail("file".into(), e.to_string()))?;
+    let mut out = Vec::new();
+    for (i, line) in std::io::BufReader::new(file).lines().enumerate() {
+        let line = line.map_err(|e| fail(format!("line {}", i + 1), e.to_string()))?;
+        if !line.trim().is_empty() {
+            out.push(serde_json::from_str(&line).map_err(|e| fail(format!("line {}", i + 1), e.to_string()))?);
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,106 @@
+//! ObjectNav metrics as pure functions over an episode record (so they can be unit-tested
+//! against hand-computed episodes, unlike simulators that compute them in place).
+//!
+//! - Success: the robot came within the success distance (1.0 m) of an instance of the target.
+//! - SPL (Anderson et al. 2018, "On Evaluation of Embodied Navigation Agents"):
+//!   S · l / max(p, l), l the shortest path length to success, p the path length travelled.
+//! - SoftSPL (Datta et al. 2020, "Integrating Egocentric Localization for More Realistic
+//!   Point-Goal Navigation Agents"): max(0, 1 − d_T / d_0) · l / max(p, l), d_0 and d_T the
+//!   geodesic distances to success at the start and at the end.
+//! - DTS (distance to success): d_T, the geodesic distance from where the robot stopped to the
+//!   success boundary (0 on success).
+
+use serde::{Deserialize, Serialize};
+
+/// What one episode produced, the input of every metric.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeOutcome {
+    pub success: bool,
+    /// l: shortest path length from the start to success, metres (> 0).
+    pub shortest: f64,
+    /// p: path length travelled, metres.
+    pub travelled: f64,
+    /// d_T: geodesic distance to success where the robot stopped, metres (0 on success).
+    pub distance_to_success: f64,
+    pub steps: u32,
+    /// Step at which success came, if it did.
+    pub success_step: Option<u32>,
+}
+
+pub fn success(o: &EpisodeOutcome) -> f64 {
+    f64::from(u8::from(o.success))
+}
+
+/// Shortest over actual path length, capped at 1.
+fn efficiency(o: &EpisodeOutcome) -> f64 {
+    if o.shortest <= 0.0 { 1.0 } else { o.shortest / o.travelled.max(o.shortest) }
+}
+
+pub fn spl(o: &EpisodeOutcome) -> f64 {
+    success(o) * efficiency(o)
+}
+
+pub fn soft_spl(o: &EpisodeOutcome) -> f64 {
+    let progress = if o.shortest <= 0.0 { 1.0 } else { (1.0 - o.distance_to_success / o.shortest).max(0.0) };
+    progress * efficiency(o)
+}
+
+pub fn dts(o: &EpisodeOutcome) -> f64 {
+    o.distance_to_success
+}
+
+/// A mean with its 95% confidence half-width (normal approximation, 1.96 · s / √n).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Estimate {
+    pub mean: f64,
+    pub ci95: f64,
+}
+
+impl Estimate {
+    pub fn of(values: impl IntoIterator<Item = f64>) -> Estimate {
+        let values: Vec<f64> = values.into_iter().collect();
+        let n = values.len() as f64;
+        if values.is_empty() {
+            return Estimate { mean: f64::NAN, ci95: f64::NAN };
+        }
+        let mean = values.iter().sum::<f64>() / n;
+        if values.len() < 2 {
+            return Estimate { mean, ci95: f64::NAN };
+        }
+        let variance = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        Estimate { mean, ci95: 1.96 * (variance / n).sqrt() }
+    }
+}
+
+/// The four metrics over a set of episodes.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    pub episodes: usize,
+    pub success: Estimate,
+    pub spl: Estimate,
+    pub soft_spl: Estimate,
+    pub dts: Estimate,
+}
+
+impl Summary {
+    pub fn of<'a>(outcomes: impl IntoIterator<Item = &'a EpisodeOutcome> + Clone) -> Summary {
+        let metric = |f: fn(&EpisodeOutcome) -> f64| Estimate::of(outcomes.clone().into_iter().map(f));
+        Summary {
+            episodes: outcomes.clone().into_iter().count(),
+            success: metric(success),
+            spl: metric(spl),
+            soft_spl: metric(soft_spl),
+            dts: metric(dts),
+        }
+    }
+}
+
+/// Share of episodes that succeeded within `budget` steps.
+pub fn success_within<'a>(outcomes: impl IntoIterator<Item = &'a EpisodeOutcome>, budget: u32) -> f64 {
+    let (mut hits, mut n) = (0usize, 0usize);
+    for o in outcomes {
+        n += 1;
+        hits += usize::from(o.success_step.is_some_and(|s| s <= budget));
+    }
+    if n == 0 { f64::NAN } else { hits as f64 / n as f64 }
+}

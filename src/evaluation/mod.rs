@@ -1,0 +1,146 @@
+//! ObjectNav evaluation in process: episodes, a simulator over the scene model, the paper's
+//! metrics, and the policies compared (docs/evaluation.md).
+
+pub mod episodes;
+pub mod metrics;
+pub mod simulator;
+pub mod world;
+
+pub use episodes::{make_episodes, read_episodes, write_episodes, Episode, OBJECTNAV_CATEGORIES};
+pub use metrics::{EpisodeOutcome, Estimate, Summary};
+pub use simulator::{run_navigator, run_oracle, EpisodeRun, SimError, Trace};
+pub use world::{SimParams, World};
+
+use crate::decision::{EstimatorParams, RegionEstimator};
+use crate::model::Model;
+use crate::navigator::{EmbeddingChooser, GroundTruthLabeler, Navigator, NavigatorParams, NearestChooser, RandomChooser, RegionChooser, RegionLabeler};
+use crate::scene::Scene;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// The policies compared on the same episodes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Policy {
+    /// SRG region estimation and GCN embedding ranking: the method.
+    Srgnav,
+    /// True region labels, ranked by the embeddings: the ceiling of better estimation.
+    GroundTruthRegions,
+    /// The nearest unexplored visible region: greedy, frontier-like.
+    Nearest,
+    /// A random unexplored visible region.
+    Random,
+    /// The shortest path: defines SPL = 1.
+    Oracle,
+}
+
+impl Policy {
+    pub const ALL: [Policy; 5] = [Policy::Srgnav, Policy::GroundTruthRegions, Policy::Nearest, Policy::Random, Policy::Oracle];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Policy::Srgnav => "srgnav",
+            Policy::GroundTruthRegions => "ground-truth-regions",
+            Policy::Nearest => "nearest",
+            Policy::Random => "random",
+            Policy::Oracle => "oracle",
+        }
+    }
+}
+
+/// Settings for one evaluation run.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct EvalConfig {
+    pub sim: SimParams,
+    pub navigator: NavigatorParams,
+    pub estimator: EstimatorParams,
+    /// Seeds the random policy (mixed with each episode's id).
+    pub seed: u64,
+}
+
+/// One episode's result.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeResult {
+    pub scene: String,
+    pub episode: usize,
+    pub target: String,
+    pub policy: Policy,
+    pub outcome: EpisodeOutcome,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum EvalError {
+    #[error("episode {episode} names scene `{scene}`, which is not among the scenes given")]
+    MissingScene { episode: usize, scene: String },
+    #[error("episode {episode} of scene `{scene}` targets `{target}`, a category the model does not know")]
+    UnknownTarget { episode: usize, scene: String, target: String },
+    #[error("scene `{0}` has an empty navigation graph: nothing can move in it")]
+    EmptyGraph(String),
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    #[error("invalid parameters: {0}")]
+    Parameters(String),
+}
+
+/// Builds the navigator a policy uses for one episode.
+fn navigator(policy: Policy, model: &Model, estimator: &Arc<RegionEstimator>, truth: &Arc<GroundTruthLabeler>, episode: &Episode, config: &EvalConfig) -> Result<Navigator, EvalError> {
+    let unknown = || EvalError::UnknownTarget { episode: episode.id, scene: episode.scene.clone(), target: episode.target.clone() };
+    let embedding = |labels: &[String]| -> Result<Box<dyn RegionChooser>, EvalError> {
+        Ok(Box::new(EmbeddingChooser::new(&model.ranker_for(labels), &episode.target).ok_or_else(unknown)?))
+    };
+    let (labeler, chooser): (Box<dyn RegionLabeler>, Box<dyn RegionChooser>) = match policy {
+        Policy::Srgnav => (Box::new(estimator.clone()), embedding(estimator.region_labels())?),
+        Policy::GroundTruthRegions => (Box::new(truth.clone()), embedding(truth.region_labels())?),
+        Policy::Nearest => (Box::new(estimator.clone()), Box::new(NearestChooser)),
+        Policy::Random => (Box::new(estimator.clone()), Box::new(RandomChooser::new(config.seed ^ (episode.id as u64).wrapping_mul(0x9e37_79b9)))),
+        Policy::Oracle => unreachable!("the oracle needs no navigator"),
+    };
+    let mut params = config.navigator.clone();
+    params.success_distance = config.sim.success_distance;
+    params.max_steps = config.sim.max_steps;
+    Navigator::new(&episode.target, labeler, chooser, params).map_err(EvalError::Parameters)
+}
+
+/// Runs every episode under `policy`, in parallel. Results come back in episode order.
+pub fn evaluate(model: &Model, scenes: &[Scene], episodes: &[Episode], policy: Policy, config: &EvalConfig) -> Result<Vec<EpisodeResult>, EvalError> {
+    let estimator = Arc::new(model.estimator(config.estimator.clone()).map_err(EvalError::Parameters)?);
+    let by_name: HashMap<&str, &Scene> = scenes.iter().map(|s| (s.name.as_str(), s)).collect();
+    for e in episodes {
+        let scene = by_name.get(e.scene.as_str()).ok_or_else(|| EvalError::MissingScene { episode: e.id, scene: e.scene.clone() })?;
+        if scene.nav.waypoints.is_empty() || scene.nav.edges.is_empty() {
+            return Err(EvalError::EmptyGraph(scene.name.clone()));
+        }
+        if !model.object_labels.contains(&e.target) {
+            return Err(EvalError::UnknownTarget { episode: e.id, scene: e.scene.clone(), target: e.target.clone() });
+        }
+    }
+    let worlds: HashMap<&str, (World, Arc<GroundTruthLabeler>)> = scenes
+        .par_iter()
+        .filter(|s| episodes.iter().any(|e| e.scene == s.name))
+        .map(|s| (s.name.as_str(), (World::new(s, config.sim.clone()), Arc::new(GroundTruthLabeler::new(s, estimator.region_labels())))))
+        .collect();
+    episodes
+        .par_iter()
+        .map(|e| {
+            let (world, truth) = &worlds[e.scene.as_str()];
+            let run = match policy {
+                Policy::Oracle => run_oracle(world, e, false)?,
+                _ => run_navigator(world, e, &mut navigator(policy, model, &estimator, truth, e, config)?, false)?,
+            };
+            Ok(EpisodeResult { scene: e.scene.clone(), episode: e.id, target: e.target.clone(), policy, outcome: run.outcome })
+        })
+        .collect()
+}
+
+/// Runs one episode with its trace, for pictures.
+pub fn trace_episode(model: &Model, scene: &Scene, episode: &Episode, policy: Policy, config: &EvalConfig) -> Result<EpisodeRun, EvalError> {
+    let estimator = Arc::new(model.estimator(config.estimator.clone()).map_err(EvalError::Parameters)?);
+    let truth = Arc::new(GroundTruthLabeler::new(scene, estimator.region_labels()));
+    let world = World::new(scene, config.sim.clone());
+    Ok(match policy {
+        Policy::Oracle => run_oracle(&world, episode, true)?,
+        _ => run_navigator(&world, episode, &mut navigator(policy, model, &estimator, &truth, episode, config)?, true)?,
+    })
+}

@@ -1,0 +1,112 @@
+//! What the simulator knows about a scene, precomputed once: graph neighbours, what can be
+//! seen from each waypoint, and distances to success.
+
+use crate::scene::{planar_distance, Geodesics, Scene, ShortestPaths, WallMap};
+use serde::{Deserialize, Serialize};
+use std::sync::OnceLock;
+
+/// The simulated robot and its sensor.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SimParams {
+    /// Metres per forward step (the paper: 0.3).
+    pub forward_step: f64,
+    /// Degrees per turn step (the paper: 30).
+    pub turn_step_deg: f64,
+    /// Objects farther than this are not detected, metres.
+    pub sight_range: f64,
+    /// Horizontal field of view of the detector, degrees.
+    pub field_of_view_deg: f64,
+    /// Success within this distance of a target instance, metres (the paper: 1.0).
+    pub success_distance: f64,
+    /// Episode length limit (the paper: 350).
+    pub max_steps: u32,
+}
+
+impl Default for SimParams {
+    fn default() -> Self {
+        SimParams { forward_step: 0.3, turn_step_deg: 30.0, sight_range: 6.0, field_of_view_deg: 90.0, success_distance: 1.0, max_steps: 350 }
+    }
+}
+
+/// A scene prepared for simulation.
+pub struct World<'a> {
+    pub scene: &'a Scene,
+    pub params: SimParams,
+    pub geodesics: Geodesics<'a>,
+    pub neighbours: Vec<Vec<usize>>,
+    /// Objects in sight (range and line of sight, any direction) from each waypoint.
+    pub visible_from: Vec<Vec<usize>>,
+    /// Shortest paths from each waypoint, computed on first use and shared by all episodes.
+    paths: Vec<OnceLock<ShortestPaths>>,
+}
+
+impl<'a> World<'a> {
+    /// Line of sight is a ray cast against the walls where the scene has them (generated
+    /// houses); otherwise (Matterport3D) an object is in sight from a waypoint when it lies in
+    /// the waypoint's region or in the region of a waypoint linked to it as `visible`.
+    pub fn new(scene: &'a Scene, params: SimParams) -> Self {
+        let n = scene.nav.waypoints.len();
+        let mut neighbours = vec![Vec::new(); n];
+        for &[a, b] in &scene.nav.edges {
+            neighbours[a].push(b);
+            neighbours[b].push(a);
+        }
+        let walls = WallMap::new(&scene.walls);
+        let mut seen_regions: Vec<Vec<usize>> = scene.nav.waypoints.iter().map(|w| vec![w.region]).collect();
+        for &[a, b] in &scene.nav.visible {
+            seen_regions[a].push(scene.nav.waypoints[b].region);
+            seen_regions[b].push(scene.nav.waypoints[a].region);
+        }
+        let visible_from = scene
+            .nav
+            .waypoints
+            .iter()
+            .enumerate()
+            .map(|(i, w)| {
+                let p = w.position;
+                scene
+                    .objects
+                    .iter()
+                    .filter(|o| planar_distance(&o.position, &p) <= params.sight_range)
+                    .filter(|o| {
+                        if scene.walls.is_empty() {
+                            seen_regions[i].contains(&o.region)
+                        } else {
+                            walls.clear([p.x, p.y], [o.position.x, o.position.y])
+                        }
+                    })
+                    .map(|o| o.id)
+                    .collect()
+            })
+            .collect();
+        let paths = (0..n).map(|_| OnceLock::new()).collect();
+        World { scene, params, geodesics: Geodesics::new(scene), neighbours, visible_from, paths }
+    }
+
+    /// Shortest paths from waypoint `from` (cached).
+    pub fn paths_from(&self, from: usize) -> &ShortestPaths {
+        self.paths[from].get_or_init(|| self.geodesics.from(from))
+    }
+
+    /// The waypoint after `from` on a shortest walk to `to` (`None` if unreachable or equal).
+    pub fn next_hop(&self, from: usize, to: usize) -> Option<usize> {
+        self.paths_from(to).predecessor(from)
+    }
+
+    /// Shortest distance from waypoint `from` to within the success distance of an instance of
+    /// `category`: along the graph to a waypoint of the object's region, then straight, less
+    /// the success distance. Infinite when unreachable or absent.
+    pub fn distance_to_success(&self, paths: &ShortestPaths, category: &str) -> f64 {
+        let waypoints = &self.scene.nav.waypoints;
+        self.scene
+            .instances_of(category)
+            .flat_map(|o| {
+                let in_region: Vec<usize> = (0..waypoints.len()).filter(|&w| waypoints[w].region == o.region).collect();
+                let ends = if in_region.is_empty() { (0..waypoints.len()).collect() } else { in_region };
+                ends.into_iter().map(move |w| {
+                    paths.distance[w] + (planar_distance(&waypoints[w].position, &o.position) - self.params.success_distance).max(0.0)
+                })
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+}

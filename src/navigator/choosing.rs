@@ -1,0 +1,154 @@
+//! How candidate regions get their labels and scores: the pluggable halves of a policy.
+
+use crate::decision::{Detection, Ranker, RegionEstimator};
+use crate::scene::Scene;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Gives remembered objects region classes (method step 4, or a stand-in for comparison).
+pub trait RegionLabeler: Send {
+    /// The region classes labels are indices into.
+    fn region_labels(&self) -> &[String];
+    /// For each object, its region class and the probability given to it, or `None`.
+    fn label(&self, objects: &[Detection]) -> Vec<Option<(usize, f64)>>;
+}
+
+/// A shared labeler (one estimator serves every episode of an evaluation).
+impl<T: RegionLabeler + Sync> RegionLabeler for std::sync::Arc<T> {
+    fn region_labels(&self) -> &[String] {
+        (**self).region_labels()
+    }
+    fn label(&self, objects: &[Detection]) -> Vec<Option<(usize, f64)>> {
+        (**self).label(objects)
+    }
+}
+
+impl RegionLabeler for RegionEstimator {
+    fn region_labels(&self) -> &[String] {
+        RegionEstimator::region_labels(self)
+    }
+
+    fn label(&self, objects: &[Detection]) -> Vec<Option<(usize, f64)>> {
+        let mut labels = vec![None; objects.len()];
+        for o in self.estimate(objects).objects {
+            labels[o.detection] = Some((o.region, o.distribution[o.region]));
+        }
+        labels
+    }
+}
+
+/// The true region of each object, looked up in the scene: the upper bound for estimation.
+pub struct GroundTruthLabeler {
+    labels: Vec<String>,
+    /// (category, position, region class index) of every scene object
+    objects: Vec<(String, [f64; 3], usize)>,
+}
+
+impl GroundTruthLabeler {
+    /// `labels` are the region classes to report in (the model's, so a ranker can score them);
+    /// objects in regions of other classes get `None`.
+    pub fn new(scene: &Scene, labels: &[String]) -> Self {
+        let objects = scene
+            .objects
+            .iter()
+            .filter_map(|o| {
+                let class = labels.iter().position(|l| *l == scene.regions[o.region].label)?;
+                Some((o.category.clone(), o.position.into(), class))
+            })
+            .collect();
+        GroundTruthLabeler { labels: labels.to_vec(), objects }
+    }
+}
+
+impl RegionLabeler for GroundTruthLabeler {
+    fn region_labels(&self) -> &[String] {
+        &self.labels
+    }
+
+    /// Each object is matched to the nearest scene object of its category.
+    fn label(&self, objects: &[Detection]) -> Vec<Option<(usize, f64)>> {
+        objects
+            .iter()
+            .map(|d| {
+                self.objects
+                    .iter()
+                    .filter(|(category, _, _)| *category == d.label)
+                    .map(|(_, p, class)| (super::memory::distance(p, &d.position), *class))
+                    .min_by(|a, b| a.0.total_cmp(&b.0))
+                    .map(|(_, class)| (class, 1.0))
+            })
+            .collect()
+    }
+}
+
+/// A candidate region as the chooser sees it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Candidate {
+    /// Region class index into the labeler's classes.
+    pub region: usize,
+    pub centroid: [f64; 3],
+    /// Remembered objects in it.
+    pub members: Vec<usize>,
+    /// Mean probability the members give the class.
+    pub confidence: f64,
+}
+
+/// Scores candidates; the navigator goes to the highest score (nearest on ties).
+pub trait RegionChooser: Send {
+    fn score(&mut self, candidates: &[Candidate], robot: [f64; 3]) -> Vec<f64>;
+    /// Short name for explanations and reports.
+    fn name(&self) -> &'static str;
+}
+
+/// srgnav's choice (method step 5): cosine of the region class embedding with the target's.
+pub struct EmbeddingChooser {
+    scores: Vec<f64>,
+}
+
+impl EmbeddingChooser {
+    /// `ranker` must be aligned with the labeler's region classes; `None` for an unknown target.
+    pub fn new(ranker: &Ranker, target: &str) -> Option<Self> {
+        Some(EmbeddingChooser { scores: ranker.target_scores(target)? })
+    }
+}
+
+impl RegionChooser for EmbeddingChooser {
+    fn score(&mut self, candidates: &[Candidate], _robot: [f64; 3]) -> Vec<f64> {
+        candidates.iter().map(|c| self.scores.get(c.region).copied().unwrap_or(f64::NEG_INFINITY)).collect()
+    }
+    fn name(&self) -> &'static str {
+        "srg-embedding"
+    }
+}
+
+/// A random visible region: the floor any method must beat.
+pub struct RandomChooser {
+    rng: ChaCha8Rng,
+}
+
+impl RandomChooser {
+    pub fn new(seed: u64) -> Self {
+        RandomChooser { rng: ChaCha8Rng::seed_from_u64(seed) }
+    }
+}
+
+impl RegionChooser for RandomChooser {
+    fn score(&mut self, candidates: &[Candidate], _robot: [f64; 3]) -> Vec<f64> {
+        candidates.iter().map(|_| self.rng.random::<f64>()).collect()
+    }
+    fn name(&self) -> &'static str {
+        "random"
+    }
+}
+
+/// The nearest unexplored visible region: a greedy, frontier-like explorer.
+pub struct NearestChooser;
+
+impl RegionChooser for NearestChooser {
+    fn score(&mut self, candidates: &[Candidate], robot: [f64; 3]) -> Vec<f64> {
+        candidates.iter().map(|c| -super::memory::planar(&c.centroid, &robot)).collect()
+    }
+    fn name(&self) -> &'static str {
+        "nearest"
+    }
+}

@@ -1,0 +1,123 @@
+//! Objects remembered across observations: repeated detections of one object are fused.
+
+use crate::decision::Detection;
+use std::collections::HashMap;
+
+/// One remembered object: the running mean of the detections fused into it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Remembered {
+    pub label: String,
+    pub position: [f64; 3],
+    /// Highest confidence seen (1 when detections carry none).
+    pub confidence: f64,
+    /// Detections fused into it.
+    pub sightings: u32,
+}
+
+/// Object memory with bounded size. A detection within `merge_distance` of a remembered object
+/// of the same label updates it; otherwise it is added. A spatial hash keeps each addition
+/// O(1); when full, the tenth least seen are forgotten at once, so eviction is amortised O(1).
+#[derive(Clone, Debug)]
+pub struct ObjectMemory {
+    objects: Vec<Remembered>,
+    cells: HashMap<[i64; 3], Vec<usize>>,
+    merge_distance: f64,
+    capacity: usize,
+}
+
+impl ObjectMemory {
+    pub fn new(merge_distance: f64, capacity: usize) -> Self {
+        let merge_distance = if merge_distance.is_finite() && merge_distance > 0.0 { merge_distance } else { 0.5 };
+        ObjectMemory { objects: Vec::new(), cells: HashMap::new(), merge_distance, capacity: capacity.max(1) }
+    }
+
+    pub fn objects(&self) -> &[Remembered] {
+        &self.objects
+    }
+
+    pub fn clear(&mut self) {
+        self.objects.clear();
+        self.cells.clear();
+    }
+
+    fn cell(&self, p: &[f64; 3]) -> [i64; 3] {
+        p.map(|c| (c / self.merge_distance).floor() as i64)
+    }
+
+    /// Fuses one detection. Its position must be finite (the navigator drops the others).
+    pub fn add(&mut self, detection: &Detection) {
+        let confidence = detection.confidence.unwrap_or(1.0);
+        let [cx, cy, cz] = self.cell(&detection.position);
+        let mut nearest: Option<(f64, usize)> = None;
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    for &i in self.cells.get(&[cx + dx, cy + dy, cz + dz]).into_iter().flatten() {
+                        let o = &self.objects[i];
+                        let d = distance(&o.position, &detection.position);
+                        if o.label == detection.label && d <= self.merge_distance && nearest.is_none_or(|(best, _)| d < best) {
+                            nearest = Some((d, i));
+                        }
+                    }
+                }
+            }
+        }
+        if let Some((_, i)) = nearest {
+            let before = self.cell(&self.objects[i].position);
+            let o = &mut self.objects[i];
+            o.sightings = o.sightings.saturating_add(1);
+            let w = 1.0 / f64::from(o.sightings);
+            for (p, d) in o.position.iter_mut().zip(detection.position) {
+                *p += (d - *p) * w;
+            }
+            o.confidence = o.confidence.max(confidence);
+            let after = self.cell(&self.objects[i].position);
+            if after != before {
+                // the running mean moved into another cell: re-file it
+                if let Some(list) = self.cells.get_mut(&before) {
+                    list.retain(|&j| j != i);
+                }
+                self.cells.entry(after).or_default().push(i);
+            }
+            return;
+        }
+        if self.objects.len() >= self.capacity {
+            self.forget_least_seen();
+        }
+        let key = self.cell(&detection.position);
+        self.cells.entry(key).or_default().push(self.objects.len());
+        self.objects.push(Remembered { label: detection.label.clone(), position: detection.position, confidence, sightings: 1 });
+    }
+
+    fn forget_least_seen(&mut self) {
+        let keep = self.capacity - (self.capacity / 10).max(1);
+        self.objects.sort_by(|a, b| b.sightings.cmp(&a.sightings));
+        self.objects.truncate(keep);
+        self.reindex();
+    }
+
+    fn reindex(&mut self) {
+        self.cells.clear();
+        for i in 0..self.objects.len() {
+            let key = self.cell(&self.objects[i].position);
+            self.cells.entry(key).or_default().push(i);
+        }
+    }
+
+    /// The remembered objects as detections, for Algorithm 1.
+    pub fn as_detections(&self) -> Vec<Detection> {
+        self.objects
+            .iter()
+            .map(|o| Detection { label: o.label.clone(), position: o.position, confidence: Some(o.confidence) })
+            .collect()
+    }
+}
+
+pub(crate) fn distance(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt()
+}
+
+/// Horizontal distance, the one that matters for reaching things on a floor.
+pub(crate) fn planar(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}

@@ -1,0 +1,344 @@
+//! The navigator core (method step 6): the online method, shared by the evaluator and the ROS
+//! node. It takes observations (pose, detections, steps used) and returns the next subgoal with
+//! its reasons; moving the robot is the caller's job.
+//!
+//! Each decision: fuse the detections into the object memory; give up at the step budget;
+//! if the target has been seen, approach its nearest instance (reached within the success
+//! distance); otherwise label the remembered objects with region classes, split each class
+//! into spatial clusters (the candidate regions), drop those already explored, and go to the
+//! best-scored one. A chosen region stays the goal until the robot gets there (it is then
+//! explored) or the caller reports it unreachable, so the robot does not oscillate.
+
+mod choosing;
+mod memory;
+
+pub use choosing::{Candidate, EmbeddingChooser, GroundTruthLabeler, NearestChooser, RandomChooser, RegionChooser, RegionLabeler};
+pub use memory::{ObjectMemory, Remembered};
+
+use crate::decision::Detection;
+use memory::planar;
+use serde::{Deserialize, Serialize};
+
+/// Navigator settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NavigatorParams {
+    /// The target counts as reached within this distance, metres (the paper: 1.0).
+    pub success_distance: f64,
+    /// Steps after which the navigator gives up (the paper: 350).
+    pub max_steps: u32,
+    /// Objects of one region class closer than this are one candidate region, metres.
+    pub cluster_distance: f64,
+    /// A candidate whose centre is this close to an explored goal is explored too, metres.
+    pub explored_radius: f64,
+    /// Detections of one label this close are one remembered object, metres.
+    pub merge_distance: f64,
+    /// Most objects remembered.
+    pub memory_capacity: usize,
+}
+
+impl Default for NavigatorParams {
+    fn default() -> Self {
+        NavigatorParams {
+            success_distance: 1.0,
+            max_steps: 350,
+            cluster_distance: 3.0,
+            explored_radius: 2.0,
+            merge_distance: 0.5,
+            memory_capacity: 2000,
+        }
+    }
+}
+
+impl NavigatorParams {
+    /// Checks ranges, naming the parameter at fault.
+    pub fn validate(&self) -> Result<(), String> {
+        for (name, value) in [
+            ("success_distance", self.success_distance),
+            ("cluster_distance", self.cluster_distance),
+            ("explored_radius", self.explored_radius),
+            ("merge_distance", self.merge_distance),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(format!("{name} must be a finite number > 0, got {value}"));
+            }
+        }
+        if self.memory_capacity == 0 {
+            return Err("memory_capacity must be at least 1".into());
+        }
+        Ok(())
+    }
+}
+
+/// What the robot knows now.
+#[derive(Clone, Copy, Debug)]
+pub struct Observation<'a> {
+    /// Map frame, metres.
+    pub position: [f64; 3],
+    /// Objects detected since the last observation, map frame.
+    pub detections: &'a [Detection],
+    /// Steps (or their equivalent) used so far in the episode.
+    pub steps: u32,
+}
+
+/// What the navigator is doing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// Going to the chosen region.
+    Exploring,
+    /// No unexplored candidate region: the caller should look around or explore on its own.
+    Searching,
+    /// The target is seen: going to its nearest instance.
+    Approaching,
+    /// Within the success distance of the target.
+    Reached,
+    /// Step budget used up.
+    GaveUp,
+}
+
+/// A candidate region with its score, for explanations and displays.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ScoredCandidate {
+    pub label: String,
+    pub centroid: [f64; 3],
+    pub score: f64,
+    /// Mean probability the member objects give the class.
+    pub confidence: f64,
+    /// Remembered objects (indices into the memory) in the region.
+    pub members: Vec<usize>,
+}
+
+/// The navigator's answer to an observation.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Decision {
+    pub mode: Mode,
+    /// Where to go, map frame (absent when searching, reached or given up).
+    pub goal: Option<[f64; 3]>,
+    /// Region class of the goal (the target's class when approaching).
+    pub region: Option<String>,
+    /// Unexplored candidates, best first.
+    pub candidates: Vec<ScoredCandidate>,
+    /// The robot has just reached the region it was heading for: scan all round before moving
+    /// on (the evaluator turns on the spot; a ROS stack may spin).
+    pub look_around: bool,
+    /// One line saying why.
+    pub explanation: String,
+}
+
+/// The online method for one episode (one target).
+pub struct Navigator {
+    params: NavigatorParams,
+    target: String,
+    memory: ObjectMemory,
+    labeler: Box<dyn RegionLabeler>,
+    chooser: Box<dyn RegionChooser>,
+    /// Goals reached or given up on.
+    explored: Vec<[f64; 3]>,
+    goal: Option<([f64; 3], usize)>,
+    /// Labels of the memory as of `labelled_len` objects (labels are recomputed only when the
+    /// memory gained objects).
+    labels: Vec<Option<(usize, f64)>>,
+    labelled_len: usize,
+}
+
+impl Navigator {
+    pub fn new(target: &str, labeler: Box<dyn RegionLabeler>, chooser: Box<dyn RegionChooser>, params: NavigatorParams) -> Result<Self, String> {
+        params.validate()?;
+        if target.trim().is_empty() {
+            return Err("the target is empty".into());
+        }
+        Ok(Navigator {
+            memory: ObjectMemory::new(params.merge_distance, params.memory_capacity),
+            params,
+            target: target.to_owned(),
+            labeler,
+            chooser,
+            explored: Vec::new(),
+            goal: None,
+            labels: Vec::new(),
+            labelled_len: usize::MAX,
+        })
+    }
+
+    pub fn target(&self) -> &str {
+        &self.target
+    }
+
+    pub fn params(&self) -> &NavigatorParams {
+        &self.params
+    }
+
+    pub fn memory(&self) -> &ObjectMemory {
+        &self.memory
+    }
+
+    /// Points explored so far.
+    pub fn explored(&self) -> &[[f64; 3]] {
+        &self.explored
+    }
+
+    /// The caller could not reach the current goal: count it explored and choose again.
+    pub fn goal_unreachable(&mut self) {
+        if let Some((goal, _)) = self.goal.take() {
+            self.explored.push(goal);
+        }
+    }
+
+    /// Decides what to do next.
+    pub fn decide(&mut self, observation: &Observation) -> Decision {
+        let before = self.memory.objects().len();
+        for d in observation.detections.iter().filter(|d| d.position.iter().all(|c| c.is_finite())) {
+            self.memory.add(d);
+        }
+        if self.memory.objects().len() != before {
+            self.labelled_len = usize::MAX;
+        }
+        let robot = observation.position;
+        if observation.steps >= self.params.max_steps {
+            return self.decision(Mode::GaveUp, None, None, Vec::new(), format!("gave up: {} steps used", observation.steps));
+        }
+        if let Some(decision) = self.approach(robot) {
+            return decision;
+        }
+        self.explore(robot)
+    }
+
+    /// Approaching or reached, when the target is in memory.
+    fn approach(&self, robot: [f64; 3]) -> Option<Decision> {
+        let nearest = self
+            .memory
+            .objects()
+            .iter()
+            .filter(|o| o.label == self.target)
+            .map(|o| (planar(&o.position, &robot), o.position))
+            .min_by(|a, b| a.0.total_cmp(&b.0))?;
+        let (distance, position) = nearest;
+        let region = Some(self.target.clone());
+        Some(if distance <= self.params.success_distance {
+            self.decision(Mode::Reached, None, region, Vec::new(), format!("reached: a {} is {distance:.2} m away", self.target))
+        } else {
+            self.decision(Mode::Approaching, Some(position), region, Vec::new(), format!("approaching the {} seen {distance:.1} m away", self.target))
+        })
+    }
+
+    fn explore(&mut self, robot: [f64; 3]) -> Decision {
+        let mut arrived = false;
+        if let Some((goal, _)) = self.goal {
+            if planar(&goal, &robot) <= self.params.explored_radius {
+                self.explored.push(goal);
+                self.goal = None;
+                arrived = true;
+            }
+        }
+        let mut decision = self.choose(robot);
+        decision.look_around = arrived;
+        decision
+    }
+
+    fn choose(&mut self, robot: [f64; 3]) -> Decision {
+        let candidates = self.unexplored_candidates();
+        let scores = self.chooser.score(&candidates, robot);
+        let mut order: Vec<usize> = (0..candidates.len()).collect();
+        order.sort_by(|&a, &b| {
+            scores[b].total_cmp(&scores[a]).then(planar(&candidates[a].centroid, &robot).total_cmp(&planar(&candidates[b].centroid, &robot)))
+        });
+        let labels = self.labeler.region_labels();
+        let scored: Vec<ScoredCandidate> = order
+            .iter()
+            .map(|&i| ScoredCandidate {
+                label: labels[candidates[i].region].clone(),
+                centroid: candidates[i].centroid,
+                score: scores[i],
+                confidence: candidates[i].confidence,
+                members: candidates[i].members.clone(),
+            })
+            .collect();
+        // keep the current goal while a candidate of its class is still there (its centre may
+        // drift as more of the region is seen)
+        if let Some((goal, region)) = self.goal {
+            let kept = candidates
+                .iter()
+                .filter(|c| c.region == region && planar(&c.centroid, &goal) <= self.params.explored_radius)
+                .min_by(|a, b| planar(&a.centroid, &goal).total_cmp(&planar(&b.centroid, &goal)));
+            if let Some(c) = kept {
+                self.goal = Some((c.centroid, region));
+                let why = format!("still heading for the {} ({})", labels[region], self.chooser.name());
+                return self.decision(Mode::Exploring, Some(c.centroid), Some(labels[region].clone()), scored, why);
+            }
+            self.goal = None;
+        }
+        let Some(&best) = order.first() else {
+            return self.decision(Mode::Searching, None, None, scored, "searching: no unexplored region in view".into());
+        };
+        let chosen = &candidates[best];
+        self.goal = Some((chosen.centroid, chosen.region));
+        let why = format!(
+            "going to the {} (score {:+.3} by {}, {} objects), best of {}",
+            labels[chosen.region],
+            scores[best],
+            self.chooser.name(),
+            chosen.members.len(),
+            candidates.len()
+        );
+        self.decision(Mode::Exploring, Some(chosen.centroid), Some(labels[chosen.region].clone()), scored, why)
+    }
+
+    /// Remembered objects grouped by region class, each class split into clusters by single
+    /// linkage at `cluster_distance`; clusters near an explored point are left out.
+    fn unexplored_candidates(&mut self) -> Vec<Candidate> {
+        let objects = self.memory.objects();
+        if self.labelled_len != objects.len() {
+            self.labels = self.labeler.label(&self.memory.as_detections());
+            self.labelled_len = objects.len();
+        }
+        let mut by_class: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
+        for (i, label) in self.labels.iter().enumerate() {
+            if let Some((class, _)) = label {
+                by_class.entry(*class).or_default().push(i);
+            }
+        }
+        let mut candidates = Vec::new();
+        for (class, members) in by_class {
+            for cluster in single_linkage(&members, |i| objects[i].position, self.params.cluster_distance) {
+                let n = cluster.len() as f64;
+                let mut centroid = [0.0; 3];
+                for &m in &cluster {
+                    for (c, p) in centroid.iter_mut().zip(objects[m].position) {
+                        *c += p / n;
+                    }
+                }
+                if self.explored.iter().any(|e| planar(e, &centroid) <= self.params.explored_radius) {
+                    continue;
+                }
+                let confidence = cluster.iter().map(|&m| self.labels[m].map_or(0.0, |(_, p)| p)).sum::<f64>() / n;
+                candidates.push(Candidate { region: class, centroid, members: cluster, confidence });
+            }
+        }
+        candidates
+    }
+
+    fn decision(&self, mode: Mode, goal: Option<[f64; 3]>, region: Option<String>, candidates: Vec<ScoredCandidate>, explanation: String) -> Decision {
+        Decision { mode, goal, region, candidates, look_around: false, explanation }
+    }
+}
+
+/// Connected components of `items` where two are linked when closer than `distance`.
+fn single_linkage(items: &[usize], position: impl Fn(usize) -> [f64; 3], distance: f64) -> Vec<Vec<usize>> {
+    let mut unassigned: Vec<usize> = items.to_vec();
+    let mut clusters = Vec::new();
+    while let Some(seed) = unassigned.pop() {
+        let mut cluster = vec![seed];
+        let mut frontier = 0;
+        while frontier < cluster.len() {
+            let p = position(cluster[frontier]);
+            let (near, far): (Vec<usize>, Vec<usize>) = unassigned.iter().partition(|&&j| planar(&position(j), &p) <= distance);
+            cluster.extend(near);
+            unassigned = far;
+            frontier += 1;
+        }
+        cluster.sort_unstable();
+        clusters.push(cluster);
+    }
+    clusters.sort();
+    clusters
+}
