@@ -55,3 +55,112 @@ pub fn line_chart(path: &Path, title: &str, x_label: &str, y_label: &str, series
     };
     draw().map_err(|e| format!("{}: {e}", path.display()))
 }
+
+/// Grouped bars: one group per category, one bar per series (`values[i]` for category `i`).
+pub fn bar_chart(path: &Path, title: &str, y_label: &str, categories: &[String], series: &[(String, Vec<f64>)]) -> Result<(), String> {
+    register_font();
+    if categories.is_empty() || series.is_empty() {
+        return Err(format!("{}: nothing to plot", path.display()));
+    }
+    let top = series.iter().flat_map(|(_, v)| v.iter().copied()).filter(|v| v.is_finite()).fold(0.0f64, f64::max).max(1e-9) * 1.1;
+    let draw = || -> Result<(), Box<dyn std::error::Error>> {
+        let width = (140 + categories.len() * 26 * series.len()).clamp(700, 1600) as u32;
+        let root = BitMapBackend::new(path, (width, 480)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let groups = categories.len() as f64;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 22))
+            .margin(16)
+            .x_label_area_size(80)
+            .y_label_area_size(56)
+            .build_cartesian_2d(0.0..groups, 0.0..top)?;
+        let names = categories.to_vec();
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .y_desc(y_label)
+            .x_labels(categories.len())
+            .x_label_formatter(&|x| names.get((*x - 0.5).round() as usize).cloned().unwrap_or_default())
+            .label_style(("sans-serif", 13))
+            .draw()?;
+        let bar = 0.8 / series.len() as f64;
+        for (s, (name, values)) in series.iter().enumerate() {
+            let colour = Palette99::pick(s).to_rgba();
+            chart
+                .draw_series(values.iter().enumerate().filter(|(_, v)| v.is_finite()).map(|(i, v)| {
+                    let x0 = i as f64 + 0.1 + bar * s as f64;
+                    Rectangle::new([(x0, 0.0), (x0 + bar * 0.9, *v)], colour.filled())
+                }))?
+                .label(name.clone())
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled()));
+        }
+        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).label_font(("sans-serif", 14)).draw()?;
+        root.present()?;
+        Ok(())
+    };
+    draw().map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// What to draw over a scene seen from above.
+pub struct TopDown<'a> {
+    pub scene: &'a crate::scene::Scene,
+    pub title: String,
+    /// The robot's path.
+    pub path: &'a [[f64; 3]],
+    /// Subgoals in the order set.
+    pub subgoals: &'a [[f64; 3]],
+    /// Instances of the target.
+    pub targets: &'a [[f64; 3]],
+}
+
+/// A top-down picture: regions with their labels, walls, navigation edges, the path, the
+/// subgoals (numbered) and the target instances.
+pub fn top_down(path: &Path, picture: &TopDown) -> Result<(), String> {
+    register_font();
+    let scene = picture.scene;
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for r in &scene.regions {
+        for (axis, (min, max)) in [(r.bbox.min.x, r.bbox.max.x), (r.bbox.min.y, r.bbox.max.y)].into_iter().enumerate() {
+            lo[axis] = lo[axis].min(min);
+            hi[axis] = hi[axis].max(max);
+        }
+    }
+    if !(lo[0].is_finite() && hi[0] > lo[0] && hi[1] > lo[1]) {
+        return Err(format!("{}: the scene has no regions to draw", path.display()));
+    }
+    let draw = || -> Result<(), Box<dyn std::error::Error>> {
+        let scale = (1100.0 / (hi[0] - lo[0])).min(800.0 / (hi[1] - lo[1]));
+        let size = (((hi[0] - lo[0]) * scale) as u32 + 60, ((hi[1] - lo[1]) * scale) as u32 + 90);
+        let root = BitMapBackend::new(path, size).into_drawing_area();
+        root.fill(&WHITE)?;
+        let mut chart = ChartBuilder::on(&root).caption(&picture.title, ("sans-serif", 20)).margin(20).build_cartesian_2d(lo[0]..hi[0], lo[1]..hi[1])?;
+        let xy = |p: &[f64; 3]| (p[0], p[1]);
+        for (i, r) in scene.regions.iter().enumerate() {
+            let fill = Palette99::pick(i).mix(0.12);
+            chart.draw_series(std::iter::once(Rectangle::new([(r.bbox.min.x, r.bbox.min.y), (r.bbox.max.x, r.bbox.max.y)], fill.filled())))?;
+            chart.draw_series(std::iter::once(Text::new(r.label.clone(), (r.bbox.min.x + 0.15, r.bbox.max.y - 0.15), ("sans-serif", 13).into_font().color(&BLACK))))?;
+        }
+        for w in &scene.walls {
+            chart.draw_series(std::iter::once(PathElement::new(vec![(w.from[0], w.from[1]), (w.to[0], w.to[1])], BLACK.stroke_width(2))))?;
+        }
+        let grey = RGBColor(190, 190, 190);
+        for &[a, b] in &scene.nav.edges {
+            let (p, q) = (scene.nav.waypoints[a].position, scene.nav.waypoints[b].position);
+            chart.draw_series(std::iter::once(PathElement::new(vec![(p.x, p.y), (q.x, q.y)], grey.stroke_width(1))))?;
+        }
+        chart.draw_series(std::iter::once(PathElement::new(picture.path.iter().map(xy).collect::<Vec<_>>(), BLUE.stroke_width(3))))?;
+        if let Some(start) = picture.path.first() {
+            chart.draw_series(std::iter::once(Circle::new(xy(start), 7, BLUE.filled())))?;
+        }
+        for (i, g) in picture.subgoals.iter().enumerate() {
+            chart.draw_series(std::iter::once(Circle::new(xy(g), 6, RGBColor(230, 120, 0).stroke_width(2))))?;
+            chart.draw_series(std::iter::once(Text::new(format!("{}", i + 1), (g[0] + 0.15, g[1] + 0.15), ("sans-serif", 14).into_font().color(&RGBColor(230, 120, 0)))))?;
+        }
+        for t in picture.targets {
+            chart.draw_series(std::iter::once(Cross::new(xy(t), 8, RED.stroke_width(3))))?;
+        }
+        root.present()?;
+        Ok(())
+    };
+    draw().map_err(|e| format!("{}: {e}", path.display()))
+}

@@ -2,6 +2,7 @@
 
 mod data;
 mod decide;
+mod eval;
 mod train;
 
 use clap::{Parser, Subcommand};
@@ -30,6 +31,7 @@ enum Command {
     Train(train::Train),
     Estimate(decide::EstimateCmd),
     Rank(decide::RankCmd),
+    Eval(eval::Eval),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<()> {
@@ -42,5 +44,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Train(c) => c.run(),
         Command::Estimate(c) => c.run(),
         Command::Rank(c) => c.run(),
+        Command::Eval(c) => c.run(),
     }
 }

@@ -3,6 +3,7 @@
 
 pub mod episodes;
 pub mod metrics;
+pub mod report;
 pub mod simulator;
 pub mod world;
 

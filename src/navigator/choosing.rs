@@ -9,8 +9,8 @@ use rand_chacha::ChaCha8Rng;
 pub trait RegionLabeler: Send {
     /// The region classes labels are indices into.
     fn region_labels(&self) -> &[String];
-    /// For each object, its region class and the probability given to it, or `None`.
-    fn label(&self, objects: &[Detection]) -> Vec<Option<(usize, f64)>>;
+    /// For each object, a probability distribution over the region classes, or `None`.
+    fn distributions(&self, objects: &[Detection]) -> Vec<Option<Vec<f64>>>;
 }
 
 /// A shared labeler (one estimator serves every episode of an evaluation).
@@ -18,8 +18,8 @@ impl<T: RegionLabeler + Sync> RegionLabeler for std::sync::Arc<T> {
     fn region_labels(&self) -> &[String] {
         (**self).region_labels()
     }
-    fn label(&self, objects: &[Detection]) -> Vec<Option<(usize, f64)>> {
-        (**self).label(objects)
+    fn distributions(&self, objects: &[Detection]) -> Vec<Option<Vec<f64>>> {
+        (**self).distributions(objects)
     }
 }
 
@@ -28,12 +28,12 @@ impl RegionLabeler for RegionEstimator {
         RegionEstimator::region_labels(self)
     }
 
-    fn label(&self, objects: &[Detection]) -> Vec<Option<(usize, f64)>> {
-        let mut labels = vec![None; objects.len()];
+    fn distributions(&self, objects: &[Detection]) -> Vec<Option<Vec<f64>>> {
+        let mut out = vec![None; objects.len()];
         for o in self.estimate(objects).objects {
-            labels[o.detection] = Some((o.region, o.distribution[o.region]));
+            out[o.detection] = Some(o.distribution);
         }
-        labels
+        out
     }
 }
 
@@ -65,8 +65,8 @@ impl RegionLabeler for GroundTruthLabeler {
         &self.labels
     }
 
-    /// Each object is matched to the nearest scene object of its category.
-    fn label(&self, objects: &[Detection]) -> Vec<Option<(usize, f64)>> {
+    /// Each object is matched to the nearest scene object of its category; certain of its class.
+    fn distributions(&self, objects: &[Detection]) -> Vec<Option<Vec<f64>>> {
         objects
             .iter()
             .map(|d| {
@@ -75,7 +75,11 @@ impl RegionLabeler for GroundTruthLabeler {
                     .filter(|(category, _, _)| *category == d.label)
                     .map(|(_, p, class)| (super::memory::distance(p, &d.position), *class))
                     .min_by(|a, b| a.0.total_cmp(&b.0))
-                    .map(|(_, class)| (class, 1.0))
+                    .map(|(_, class)| {
+                        let mut one_hot = vec![0.0; self.labels.len()];
+                        one_hot[class] = 1.0;
+                        one_hot
+                    })
             })
             .collect()
     }

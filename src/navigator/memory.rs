@@ -12,6 +12,9 @@ pub struct Remembered {
     pub confidence: f64,
     /// Detections fused into it.
     pub sightings: u32,
+    /// Log-probabilities over region classes accumulated from the estimates of the frames it
+    /// was seen in (empty until it has one).
+    pub region_belief: Vec<f64>,
 }
 
 /// Object memory with bounded size. A detection within `merge_distance` of a remembered object
@@ -44,8 +47,13 @@ impl ObjectMemory {
         p.map(|c| (c / self.merge_distance).floor() as i64)
     }
 
-    /// Fuses one detection. Its position must be finite (the navigator drops the others).
-    pub fn add(&mut self, detection: &Detection) {
+    pub fn objects_mut(&mut self) -> &mut [Remembered] {
+        &mut self.objects
+    }
+
+    /// Fuses one detection and returns the index of the object it now belongs to. Its position
+    /// must be finite (the navigator drops the others).
+    pub fn add(&mut self, detection: &Detection) -> usize {
         let confidence = detection.confidence.unwrap_or(1.0);
         let [cx, cy, cz] = self.cell(&detection.position);
         let mut nearest: Option<(f64, usize)> = None;
@@ -79,14 +87,15 @@ impl ObjectMemory {
                 }
                 self.cells.entry(after).or_default().push(i);
             }
-            return;
+            return i;
         }
         if self.objects.len() >= self.capacity {
             self.forget_least_seen();
         }
         let key = self.cell(&detection.position);
         self.cells.entry(key).or_default().push(self.objects.len());
-        self.objects.push(Remembered { label: detection.label.clone(), position: detection.position, confidence, sightings: 1 });
+        self.objects.push(Remembered { label: detection.label.clone(), position: detection.position, confidence, sightings: 1, region_belief: Vec::new() });
+        self.objects.len() - 1
     }
 
     fn forget_least_seen(&mut self) {

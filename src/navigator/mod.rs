@@ -34,6 +34,20 @@ pub struct NavigatorParams {
     pub merge_distance: f64,
     /// Most objects remembered.
     pub memory_capacity: usize,
+    /// What Algorithm 1 runs on.
+    pub estimation_scope: EstimationScope,
+}
+
+/// What Algorithm 1 runs on at each decision. `Memory` is the default: on held-out generated
+/// houses it gives the higher SPL (docs/results.md compares the two).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EstimationScope {
+    /// The detections of the current observation, as in the paper; each remembered object
+    /// accumulates the estimates of every frame it was seen in.
+    Frame,
+    /// All remembered objects together, re-estimated whenever memory gains an object.
+    Memory,
 }
 
 impl Default for NavigatorParams {
@@ -45,6 +59,7 @@ impl Default for NavigatorParams {
             explored_radius: 2.0,
             merge_distance: 0.5,
             memory_capacity: 2000,
+            estimation_scope: EstimationScope::Memory,
         }
     }
 }
@@ -135,10 +150,8 @@ pub struct Navigator {
     /// Goals reached or given up on.
     explored: Vec<[f64; 3]>,
     goal: Option<([f64; 3], usize)>,
-    /// Labels of the memory as of `labelled_len` objects (labels are recomputed only when the
-    /// memory gained objects).
-    labels: Vec<Option<(usize, f64)>>,
-    labelled_len: usize,
+    /// Memory size when it was last estimated as a whole ([`EstimationScope::Memory`]).
+    estimated_len: usize,
 }
 
 impl Navigator {
@@ -155,8 +168,7 @@ impl Navigator {
             chooser,
             explored: Vec::new(),
             goal: None,
-            labels: Vec::new(),
-            labelled_len: usize::MAX,
+            estimated_len: 0,
         })
     }
 
@@ -186,13 +198,7 @@ impl Navigator {
 
     /// Decides what to do next.
     pub fn decide(&mut self, observation: &Observation) -> Decision {
-        let before = self.memory.objects().len();
-        for d in observation.detections.iter().filter(|d| d.position.iter().all(|c| c.is_finite())) {
-            self.memory.add(d);
-        }
-        if self.memory.objects().len() != before {
-            self.labelled_len = usize::MAX;
-        }
+        self.remember(observation.detections);
         let robot = observation.position;
         if observation.steps >= self.params.max_steps {
             return self.decision(Mode::GaveUp, None, None, Vec::new(), format!("gave up: {} steps used", observation.steps));
@@ -201,6 +207,43 @@ impl Navigator {
             return decision;
         }
         self.explore(robot)
+    }
+
+    /// Fuses the detections into memory and updates what each object says about its region.
+    fn remember(&mut self, detections: &[Detection]) {
+        let frame: Vec<&Detection> = detections.iter().filter(|d| d.position.iter().all(|c| c.is_finite())).collect();
+        let indices: Vec<usize> = frame.iter().map(|d| self.memory.add(d)).collect();
+        match self.params.estimation_scope {
+            EstimationScope::Frame => {
+                if frame.is_empty() {
+                    return;
+                }
+                let owned: Vec<Detection> = frame.into_iter().cloned().collect();
+                let distributions = self.labeler.distributions(&owned);
+                let objects = self.memory.objects_mut();
+                for (i, distribution) in indices.into_iter().zip(distributions) {
+                    // an eviction during this frame may have moved objects; skip stale indices
+                    let (Some(o), Some(p)) = (objects.get_mut(i), distribution) else { continue };
+                    if o.region_belief.len() != p.len() {
+                        o.region_belief = vec![0.0; p.len()];
+                    }
+                    for (belief, q) in o.region_belief.iter_mut().zip(p) {
+                        *belief += q.max(1e-9).ln();
+                    }
+                }
+            }
+            EstimationScope::Memory => {
+                let len = self.memory.objects().len();
+                if len == self.estimated_len {
+                    return;
+                }
+                let distributions = self.labeler.distributions(&self.memory.as_detections());
+                for (o, p) in self.memory.objects_mut().iter_mut().zip(distributions) {
+                    o.region_belief = p.map(|p| p.iter().map(|q| q.max(1e-9).ln()).collect()).unwrap_or_default();
+                }
+                self.estimated_len = len;
+            }
+        }
     }
 
     /// Approaching or reached, when the target is in memory.
@@ -287,12 +330,9 @@ impl Navigator {
     /// linkage at `cluster_distance`; clusters near an explored point are left out.
     fn unexplored_candidates(&mut self) -> Vec<Candidate> {
         let objects = self.memory.objects();
-        if self.labelled_len != objects.len() {
-            self.labels = self.labeler.label(&self.memory.as_detections());
-            self.labelled_len = objects.len();
-        }
+        let labels: Vec<Option<(usize, f64)>> = objects.iter().map(|o| most_likely(&o.region_belief)).collect();
         let mut by_class: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
-        for (i, label) in self.labels.iter().enumerate() {
+        for (i, label) in labels.iter().enumerate() {
             if let Some((class, _)) = label {
                 by_class.entry(*class).or_default().push(i);
             }
@@ -310,7 +350,7 @@ impl Navigator {
                 if self.explored.iter().any(|e| planar(e, &centroid) <= self.params.explored_radius) {
                     continue;
                 }
-                let confidence = cluster.iter().map(|&m| self.labels[m].map_or(0.0, |(_, p)| p)).sum::<f64>() / n;
+                let confidence = cluster.iter().map(|&m| labels[m].map_or(0.0, |(_, p)| p)).sum::<f64>() / n;
                 candidates.push(Candidate { region: class, centroid, members: cluster, confidence });
             }
         }
@@ -320,6 +360,16 @@ impl Navigator {
     fn decision(&self, mode: Mode, goal: Option<[f64; 3]>, region: Option<String>, candidates: Vec<ScoredCandidate>, explanation: String) -> Decision {
         Decision { mode, goal, region, candidates, look_around: false, explanation }
     }
+}
+
+/// The most likely class of a log-belief and its normalised probability.
+fn most_likely(belief: &[f64]) -> Option<(usize, f64)> {
+    let (best, max) = belief.iter().copied().enumerate().fold(None, |acc: Option<(usize, f64)>, (i, v)| match acc {
+        Some((_, m)) if m >= v => acc,
+        _ => Some((i, v)),
+    })?;
+    let total: f64 = belief.iter().map(|v| (v - max).exp()).sum();
+    Some((best, 1.0 / total))
 }
 
 /// Connected components of `items` where two are linked when closer than `distance`.

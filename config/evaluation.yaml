@@ -1,0 +1,27 @@
+# The evaluation behind docs/results.md (`launch_scripts/results.sh` makes the inputs, then
+# runs `srgnav eval --plan config/evaluation.yaml`).
+version: 1
+episodes_per_scene: 100
+seed: 1
+models:
+  generated: runs/results/model_generated.json
+  generated+17DRP5sb8fy: runs/results/model_generated_mp3d.json
+splits:
+  - name: held-out generated houses
+    scenes: [runs/results/test_houses]
+    models: [generated]
+  - name: Matterport3D 17DRP5sb8fy
+    scenes: [runs/results/mp3d/17DRP5sb8fy.json]
+    models: [generated, generated+17DRP5sb8fy]
+    paper:
+      label: "paper, SRG (Matterport3D simulator, not ours)"
+      success: 0.864
+      spl: 0.609
+      soft_spl: 0.622
+      dts: 0.52
+ablation:
+  split: held-out generated houses
+  model: generated
+  max_distance: [7, 10]
+  k: [4, 5, 7]
+  estimation_scope: [memory, frame]

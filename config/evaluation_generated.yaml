@@ -1,0 +1,17 @@
+# The same plan without the Matterport3D split, for checkouts without the dataset.
+# runs `srgnav eval --plan config/evaluation.yaml`).
+version: 1
+episodes_per_scene: 100
+seed: 1
+models:
+  generated: runs/results/model_generated.json
+splits:
+  - name: held-out generated houses
+    scenes: [runs/results/test_houses]
+    models: [generated]
+ablation:
+  split: held-out generated houses
+  model: generated
+  max_distance: [7, 10]
+  k: [4, 5, 7]
+  estimation_scope: [memory, frame]

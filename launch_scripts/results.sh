@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Reproduces docs/results.md: trains on generated houses (and, with the Matterport3D data in
+# ../shared/data/mp3d or $SRGNAV_MP3D_DIR, also with 17DRP5sb8fy's own trajectories), then
+# runs the evaluation plan. Takes a few minutes after the first build.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=runs/results
+mp3d=${SRGNAV_MP3D_DIR:-../shared/data/mp3d}
+mkdir -p "$out"
+cargo build --release --quiet
+srgnav=target/release/srgnav
+
+$srgnav generate --seed 1 --count 40 --out-dir "$out/train_houses"
+$srgnav generate --seed 100000 --count 10 --out-dir "$out/test_houses"
+$srgnav trajectories --scenes "$out/train_houses" -o "$out/train_trajectories.jsonl"
+$srgnav srg --scenes "$out/train_houses" --trajectories "$out/train_trajectories.jsonl" -o "$out/srg_generated.json"
+$srgnav train --quiet --srg "$out/srg_generated.json" --trajectories "$out/train_trajectories.jsonl" \
+  -o "$out/model_generated.json" --loss-csv "$out/loss_generated.csv" --loss-png "$out/loss_generated.png"
+
+plan=config/evaluation_generated.yaml
+if [ -f "$mp3d/17DRP5sb8fy.house" ]; then
+  mkdir -p "$out/mp3d"
+  $srgnav import-mp3d --house "$mp3d/17DRP5sb8fy.house" --connectivity "$mp3d/17DRP5sb8fy_connectivity.json" \
+    -o "$out/mp3d/17DRP5sb8fy.json"
+  $srgnav trajectories --scenes "$out/mp3d/17DRP5sb8fy.json" --all-starts -o "$out/mp3d_trajectories.jsonl"
+  cat "$out/train_trajectories.jsonl" "$out/mp3d_trajectories.jsonl" > "$out/train_mp3d_trajectories.jsonl"
+  $srgnav srg --scenes "$out/train_houses" "$out/mp3d/17DRP5sb8fy.json" \
+    --trajectories "$out/train_mp3d_trajectories.jsonl" -o "$out/srg_generated_mp3d.json"
+  $srgnav train --quiet --srg "$out/srg_generated_mp3d.json" --trajectories "$out/train_mp3d_trajectories.jsonl" \
+    -o "$out/model_generated_mp3d.json"
+  plan=config/evaluation.yaml
+else
+  echo "no Matterport3D data at $mp3d: evaluating on generated houses only"
+fi
+$srgnav eval --plan "$plan" --report docs/results.md --figures docs/results --work-dir "$out/eval"

@@ -1,0 +1,232 @@
+//! `srgnav eval`: runs an evaluation plan and writes the Markdown report with its figures.
+
+use anyhow::{bail, Context};
+use clap::Args;
+use srgnav::evaluation::metrics::success_within;
+use srgnav::decision::EstimatorParams;
+use srgnav::evaluation::report::{ablation_table, metrics_table, AblationRow, Plan, Row, SplitPlan};
+use srgnav::evaluation::{
+    evaluate, make_episodes, read_episodes, trace_episode, write_episodes, Episode, EpisodeResult, EvalConfig, Policy, Summary, World,
+};
+use srgnav::model::Model;
+use srgnav::plot::{bar_chart, line_chart, top_down, Series, TopDown};
+use srgnav::scene::{load_scenes, Scene};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Run an ObjectNav evaluation plan (config/evaluation.yaml): every policy on every split's
+/// episodes, the ablations, and a Markdown report with plots and top-down pictures.
+///
+/// The report's tables are also printed, so the numbers in the report are the ones shown.
+#[derive(Args, Debug)]
+pub struct Eval {
+    /// The evaluation plan (YAML).
+    #[arg(long, default_value = "config/evaluation.yaml")]
+    plan: PathBuf,
+    /// Where to write the Markdown report.
+    #[arg(long, default_value = "docs/results.md")]
+    report: PathBuf,
+    /// Folder for the report's pictures (linked relative to the report).
+    #[arg(long, default_value = "docs/results")]
+    figures: PathBuf,
+    /// Folder for episode files and per-episode results.
+    #[arg(long, default_value = "runs/eval")]
+    work_dir: PathBuf,
+}
+
+struct SplitRun {
+    plan: SplitPlan,
+    scenes: Vec<Scene>,
+    episodes: Vec<Episode>,
+    /// (policy, model) -> results
+    results: BTreeMap<(Policy, String), Vec<EpisodeResult>>,
+}
+
+impl Eval {
+    pub fn run(self) -> anyhow::Result<()> {
+        let text = std::fs::read_to_string(&self.plan).with_context(|| format!("reading {}", self.plan.display()))?;
+        let plan: Plan = serde_yaml_ng::from_str(&text).with_context(|| format!("plan {}", self.plan.display()))?;
+        if plan.version != 1 {
+            bail!("plan {}: version is {}, this build reads 1", self.plan.display(), plan.version);
+        }
+        let mut models = BTreeMap::new();
+        for (name, path) in &plan.models {
+            models.insert(name.clone(), Model::load(path).with_context(|| format!("model `{name}`"))?);
+        }
+        for dir in [&self.figures, &self.work_dir] {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        }
+        let config = EvalConfig { seed: plan.seed, ..EvalConfig::default() };
+        let mut report = String::new();
+        writeln!(report, "# Evaluation results\n")?;
+        writeln!(
+            report,
+            "Written by `srgnav eval --plan {}` ({}); every number below is what that command printed. \
+             How episodes are simulated and scored: [evaluation.md](evaluation.md).\n",
+            self.plan.display(),
+            env!("CARGO_PKG_VERSION")
+        )?;
+        let mut runs = Vec::new();
+        for split in &plan.splits {
+            runs.push(self.run_split(split, &plan, &models, &config, &mut report)?);
+        }
+        if let Some(ablation) = &plan.ablation {
+            let run = runs.iter().find(|r| r.plan.name == ablation.split).with_context(|| format!("ablation names unknown split `{}`", ablation.split))?;
+            let model = models.get(&ablation.model).with_context(|| format!("ablation names unknown model `{}`", ablation.model))?;
+            let mut rows = Vec::new();
+            let mut settings = Vec::new();
+            for (i, &scope) in ablation.estimation_scope.iter().enumerate() {
+                for &d in &ablation.max_distance {
+                    for &k in &ablation.k {
+                        // the grid under the first scope; the other scopes at the defaults
+                        let default = EstimatorParams::default();
+                        if i == 0 || (d == default.max_distance && k == default.k) {
+                            settings.push((scope, d, k));
+                        }
+                    }
+                }
+            }
+            for (scope, max_distance, k) in settings {
+                let mut c = config.clone();
+                c.estimator.max_distance = max_distance;
+                c.estimator.k = k;
+                c.navigator.estimation_scope = scope;
+                let results = evaluate(model, &run.scenes, &run.episodes, Policy::Srgnav, &c)?;
+                rows.push(AblationRow { scope, max_distance, k, summary: Summary::of(results.iter().map(|r| &r.outcome)) });
+            }
+            let table = ablation_table(&rows);
+            writeln!(
+                report,
+                "## Ablation: Algorithm 1's d and k, and what it runs on (srgnav, {}, model `{}`)\n\n{table}",
+                ablation.split, ablation.model
+            )?;
+            println!("ablation ({}):\n{table}", ablation.split);
+        }
+        if let Some(first) = runs.first() {
+            self.figures_for(first, &plan, &models, &config, &mut report)?;
+        }
+        std::fs::write(&self.report, report).with_context(|| format!("writing {}", self.report.display()))?;
+        println!("report -> {}", self.report.display());
+        Ok(())
+    }
+
+    fn run_split(&self, split: &SplitPlan, plan: &Plan, models: &BTreeMap<String, Model>, config: &EvalConfig, report: &mut String) -> anyhow::Result<SplitRun> {
+        let scenes = load_scenes(&split.scenes).with_context(|| format!("split `{}`", split.name))?;
+        let first_model = split.models.first().and_then(|m| models.get(m)).with_context(|| format!("split `{}` names no known model", split.name))?;
+        let episodes = match &split.episodes {
+            Some(path) => read_episodes(path)?,
+            None => {
+                let mut episodes = Vec::new();
+                for scene in &scenes {
+                    let world = World::new(scene, config.sim.clone());
+                    episodes.extend(make_episodes(&world, plan.episodes_per_scene, plan.seed, None, |c| first_model.object_labels.iter().any(|l| l == c)));
+                }
+                let path = self.work_dir.join(format!("{}.episodes.jsonl", slug(&split.name)));
+                write_episodes(&path, &episodes).with_context(|| format!("writing {}", path.display()))?;
+                episodes
+            }
+        };
+        if episodes.is_empty() {
+            bail!("split `{}`: no episode could be made (no target category the model knows?)", split.name);
+        }
+        let mut results = BTreeMap::new();
+        let mut rows = Vec::new();
+        for model_name in &split.models {
+            let model = models.get(model_name).with_context(|| format!("split `{}` names unknown model `{model_name}`", split.name))?;
+            for &policy in &split.policies {
+                let started = Instant::now();
+                let r = evaluate(model, &scenes, &episodes, policy, config)?;
+                let rate = r.len() as f64 / started.elapsed().as_secs_f64();
+                eprintln!("  {:<28} {:<22} {:>6} episodes, {:>8.0} episodes/s", split.name, policy.name(), r.len(), rate);
+                rows.push(Row { policy: policy.name().into(), model: model_name.clone(), summary: Summary::of(r.iter().map(|x| &x.outcome)) });
+                results.insert((policy, model_name.clone()), r);
+            }
+        }
+        let table = metrics_table(&rows, split.paper.as_ref());
+        println!("{} ({} scenes, {} episodes):\n{table}", split.name, scenes.len(), episodes.len());
+        writeln!(report, "## {} ({} scenes, {} episodes)\n\n{table}", split.name, scenes.len(), episodes.len())?;
+        let path = self.work_dir.join(format!("{}.results.jsonl", slug(&split.name)));
+        let lines: Vec<String> = results.values().flatten().map(|r| serde_json::to_string(r).expect("results serialise")).collect();
+        std::fs::write(&path, lines.join("\n") + "\n").with_context(|| format!("writing {}", path.display()))?;
+        Ok(SplitRun { plan: split.clone(), scenes, episodes, results })
+    }
+
+    /// Success versus budget, SPL per scene, and top-down pictures of two episodes.
+    fn figures_for(&self, run: &SplitRun, plan: &Plan, models: &BTreeMap<String, Model>, config: &EvalConfig, report: &mut String) -> anyhow::Result<()> {
+        let model_name = &run.plan.models[0];
+        let of_model = |policy: Policy| run.results.get(&(policy, model_name.clone()));
+        let budget = self.figures.join("success_vs_budget.png");
+        let series: Vec<Series> = run
+            .plan
+            .policies
+            .iter()
+            .filter_map(|&p| {
+                let r = of_model(p)?;
+                Some(Series {
+                    name: p.name().into(),
+                    points: plan.budgets.iter().map(|&b| (f64::from(b), success_within(r.iter().map(|x| &x.outcome), b))).collect(),
+                })
+            })
+            .collect();
+        line_chart(&budget, &format!("Success within a step budget ({})", run.plan.name), "steps", "success", &series).map_err(anyhow::Error::msg)?;
+
+        let scene_names: Vec<String> = run.scenes.iter().map(|s| s.name.clone()).collect();
+        let bars: Vec<(String, Vec<f64>)> = run
+            .plan
+            .policies
+            .iter()
+            .filter(|&&p| p != Policy::Oracle)
+            .filter_map(|&p| {
+                let r = of_model(p)?;
+                let per_scene = scene_names
+                    .iter()
+                    .map(|name| Summary::of(r.iter().filter(|x| &x.scene == name).map(|x| &x.outcome)).spl.mean)
+                    .collect();
+                Some((p.name().to_string(), per_scene))
+            })
+            .collect();
+        let per_scene = self.figures.join("spl_per_scene.png");
+        bar_chart(&per_scene, &format!("SPL per scene ({})", run.plan.name), "SPL", &scene_names, &bars).map_err(anyhow::Error::msg)?;
+
+        let rel = |p: &Path| relative(&self.report, p);
+        writeln!(report, "## Figures ({}, model `{model_name}`)\n", run.plan.name)?;
+        writeln!(report, "![success versus step budget]({})\n\n![SPL per scene]({})\n", rel(&budget), rel(&per_scene))?;
+
+        let model = &models[model_name];
+        let srg = of_model(Policy::Srgnav).map(Vec::as_slice).unwrap_or_default();
+        for (tag, wanted) in [("success", true), ("failure", false)] {
+            let Some(result) = srg.iter().find(|r| r.outcome.success == wanted) else { continue };
+            let episode = run.episodes.iter().find(|e| e.scene == result.scene && e.id == result.episode).expect("result of a known episode");
+            let scene = run.scenes.iter().find(|s| s.name == episode.scene).expect("episode of a known scene");
+            let traced = trace_episode(model, scene, episode, Policy::Srgnav, config)?;
+            let trace = traced.trace.unwrap_or_default();
+            let subgoals: Vec<[f64; 3]> = trace.subgoals.iter().map(|(g, _)| *g).collect();
+            let targets: Vec<[f64; 3]> = scene.instances_of(&episode.target).map(|o| o.position.into()).collect();
+            let path = self.figures.join(format!("episode_{tag}.png"));
+            let title = format!(
+                "{} episode {}: find a {} ({}, {} steps, SPL {:.2})",
+                scene.name,
+                episode.id,
+                episode.target,
+                tag,
+                traced.outcome.steps,
+                srgnav::evaluation::metrics::spl(&traced.outcome)
+            );
+            top_down(&path, &TopDown { scene, title: title.clone(), path: &trace.path, subgoals: &subgoals, targets: &targets }).map_err(anyhow::Error::msg)?;
+            writeln!(report, "**{title}.** Blue: path from the start (dot); orange: subgoals in order; red: target instances.\n\n![{tag}]({})\n", rel(&path))?;
+        }
+        Ok(())
+    }
+}
+
+fn slug(name: &str) -> String {
+    name.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect()
+}
+
+/// `target` as a link from the folder of `from`.
+fn relative(from: &Path, target: &Path) -> String {
+    let base = from.parent().unwrap_or(Path::new(""));
+    target.strip_prefix(base).map(|p| p.display().to_string()).unwrap_or_else(|_| target.display().to_string())
+}

@@ -1,0 +1,142 @@
+//! The evaluation plan (what to compare, `config/evaluation.yaml`) and the Markdown tables of
+//! the report.
+
+use super::metrics::{Estimate, Summary};
+use super::Policy;
+use crate::navigator::EstimationScope;
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+/// What `srgnav eval` compares.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plan {
+    pub version: u32,
+    pub episodes_per_scene: usize,
+    pub seed: u64,
+    /// Model name -> model file.
+    pub models: BTreeMap<String, PathBuf>,
+    pub splits: Vec<SplitPlan>,
+    #[serde(default)]
+    pub ablation: Option<AblationPlan>,
+    /// Step budgets for the success-versus-budget plot.
+    #[serde(default = "default_budgets")]
+    pub budgets: Vec<u32>,
+}
+
+fn default_budgets() -> Vec<u32> {
+    (1..=14).map(|i| i * 25).collect()
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SplitPlan {
+    pub name: String,
+    /// Scene files or folders.
+    pub scenes: Vec<PathBuf>,
+    /// Names from `models`.
+    pub models: Vec<String>,
+    /// Episodes file to use; generated (and written beside the results) when absent.
+    #[serde(default)]
+    pub episodes: Option<PathBuf>,
+    #[serde(default = "all_policies")]
+    pub policies: Vec<Policy>,
+    /// Published figures to show beside ours.
+    #[serde(default)]
+    pub paper: Option<PaperFigures>,
+}
+
+fn all_policies() -> Vec<Policy> {
+    Policy::ALL.to_vec()
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PaperFigures {
+    pub label: String,
+    pub success: f64,
+    pub spl: f64,
+    pub soft_spl: f64,
+    pub dts: f64,
+}
+
+/// Algorithm 1's `max_distance` and `k` varied for srgnav on one split (the paper's Tables 5-6).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AblationPlan {
+    pub split: String,
+    pub model: String,
+    pub max_distance: Vec<f64>,
+    pub k: Vec<usize>,
+    /// What Algorithm 1 runs on; the first is the one d and k vary under.
+    #[serde(default = "default_scopes")]
+    pub estimation_scope: Vec<EstimationScope>,
+}
+
+fn default_scopes() -> Vec<EstimationScope> {
+    vec![EstimationScope::Memory]
+}
+
+fn cell(e: &Estimate, digits: usize) -> String {
+    if e.ci95.is_finite() { format!("{:.digits$} ± {:.digits$}", e.mean, e.ci95) } else { format!("{:.digits$}", e.mean) }
+}
+
+/// One row of a results table.
+pub struct Row {
+    pub policy: String,
+    pub model: String,
+    pub summary: Summary,
+}
+
+/// A Markdown table of Success, SPL, SoftSPL and DTS (mean ± 95% CI), with the paper's row last.
+pub fn metrics_table(rows: &[Row], paper: Option<&PaperFigures>) -> String {
+    let mut out = String::from("| policy | model | episodes | Success | SPL | SoftSPL | DTS (m) |\n|---|---|---:|---|---|---|---|\n");
+    for r in rows {
+        let s = &r.summary;
+        out += &format!(
+            "| {} | {} | {} | {} | {} | {} | {} |\n",
+            r.policy,
+            r.model,
+            s.episodes,
+            cell(&s.success, 3),
+            cell(&s.spl, 3),
+            cell(&s.soft_spl, 3),
+            cell(&s.dts, 2)
+        );
+    }
+    if let Some(p) = paper {
+        out += &format!("| {} | | | {:.3} | {:.3} | {:.3} | {:.2} |\n", p.label, p.success, p.spl, p.soft_spl, p.dts);
+    }
+    out
+}
+
+/// One ablation setting and its summary.
+pub struct AblationRow {
+    pub scope: EstimationScope,
+    pub max_distance: f64,
+    pub k: usize,
+    pub summary: Summary,
+}
+
+/// The ablation grid: one row per (scope, d, k).
+pub fn ablation_table(rows: &[AblationRow]) -> String {
+    let mut out = String::from("| estimation over | d (m) | k | Success | SPL | SoftSPL | DTS (m) |\n|---|---:|---:|---|---|---|---|\n");
+    for r in rows {
+        let s = &r.summary;
+        let scope = match r.scope {
+            EstimationScope::Memory => "remembered objects",
+            EstimationScope::Frame => "each frame",
+        };
+        out += &format!(
+            "| {scope} | {} | {} | {} | {} | {} | {} |\n",
+            r.max_distance,
+            r.k,
+            cell(&s.success, 3),
+            cell(&s.spl, 3),
+            cell(&s.soft_spl, 3),
+            cell(&s.dts, 2)
+        );
+    }
+    out
+}

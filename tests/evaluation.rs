@@ -1,0 +1,154 @@
+//! The in-process evaluator: step accounting, budgets, policies on generated houses, episodes,
+//! and bad inputs.
+
+mod common;
+use srgnav::decision::{EstimatorParams, RegionEstimator};
+use srgnav::evaluation::{
+    evaluate, make_episodes, read_episodes, run_navigator, run_oracle, write_episodes, Episode, EvalConfig, EvalError, Policy, SimParams, Summary, World,
+    OBJECTNAV_CATEGORIES,
+};
+use srgnav::model::Model;
+use srgnav::navigator::{NearestChooser, Navigator, NavigatorParams};
+use srgnav::scene::generator::{generate_corpus, HousePriors};
+use srgnav::scene::{NavGraph, Point, Scene, Waypoint};
+use srgnav::srg::Srg;
+use srgnav::training::{fit, valid_trajectories, FitOptions, GcnParams, TrajectoryOptions};
+
+/// A corridor: w0 (0,0) and w1 (3,0) in the hallway, w2 (6,0) in the kitchen; a sink at
+/// (6, 1.5) and a counter at (5, 0.5) in the kitchen, a picture in the hallway.
+fn corridor() -> Scene {
+    let mut scene = common::scene("corridor", &["hallway", "kitchen"], &[("sink", 1, 0.0), ("counter", 1, 0.0), ("picture", 0, 0.0)]);
+    scene.objects[0].position = Point::new(6.0, 1.5, 0.5);
+    scene.objects[1].position = Point::new(5.0, 0.5, 0.5);
+    scene.objects[2].position = Point::new(1.0, 0.5, 0.5);
+    let w = |name: &str, x: f64, region| Waypoint { name: name.into(), position: Point::new(x, 0.0, 0.0), region };
+    scene.nav = NavGraph { waypoints: vec![w("w0", 0.0, 0), w("w1", 3.0, 0), w("w2", 6.0, 1)], edges: vec![[0, 1], [1, 2]], visible: vec![] };
+    scene.validate().unwrap();
+    scene
+}
+
+fn episode(scene: &Scene, target: &str, heading: f64, shortest: f64) -> Episode {
+    Episode { scene: scene.name.clone(), id: 0, start_waypoint: "w0".into(), start_heading_deg: heading, target: target.into(), shortest_distance: shortest }
+}
+
+#[test]
+fn the_oracle_walks_the_shortest_path_and_counts_every_step() {
+    let scene = corridor();
+    let world = World::new(&scene, SimParams::default());
+    let shortest = world.distance_to_success(world.paths_from(0), "sink");
+    assert!((shortest - 6.5).abs() < 1e-9, "6 m along the graph, then 1.5 m less the 1 m success radius");
+    let run = run_oracle(&world, &episode(&scene, "sink", 180.0, shortest), true).unwrap();
+    let o = &run.outcome;
+    assert!(o.success);
+    // turn 180° (6 turns), 3 m (10 steps), 3 m (10 steps), turn 90° (3 turns), 0.5 m (0.3 + 0.2: 2 steps)
+    assert_eq!(o.steps, 31);
+    assert_eq!(o.success_step, Some(31));
+    assert!((o.travelled - 6.5).abs() < 1e-9);
+    assert!((srgnav::evaluation::metrics::spl(o) - 1.0).abs() < 1e-9);
+    let trace = run.trace.unwrap();
+    assert_eq!(trace.path.first(), Some(&[0.0, 0.0, 0.0]));
+}
+
+#[test]
+fn the_step_budget_ends_an_episode_and_leaves_a_distance_to_success() {
+    let scene = corridor();
+    let world = World::new(&scene, SimParams { max_steps: 16, ..SimParams::default() });
+    let run = run_oracle(&world, &episode(&scene, "sink", 0.0, 6.5), false).unwrap();
+    assert!(!run.outcome.success);
+    assert_eq!(run.outcome.steps, 16);
+    // 16 forward steps: 4.8 m walked, 1.2 m back to w1 plus 3.5 m from it
+    assert!((run.outcome.travelled - 4.8).abs() < 1e-9);
+    assert!((run.outcome.distance_to_success - (1.8 + 3.5)).abs() < 1e-6, "{}", run.outcome.distance_to_success);
+}
+
+#[test]
+fn the_navigator_finds_a_target_out_of_sight_at_the_start() {
+    let scene = corridor();
+    let world = World::new(&scene, SimParams::default());
+    let srg = Srg::from_scenes(&[scene.clone(), common::scene_a()]);
+    let estimator = RegionEstimator::new(&srg, EstimatorParams::default()).unwrap();
+    let mut nav = Navigator::new("sink", Box::new(estimator), Box::new(NearestChooser), NavigatorParams::default()).unwrap();
+    // the sink is 6.2 m away, beyond the 6 m sight range; the counter is in range
+    let run = run_navigator(&world, &episode(&scene, "sink", 0.0, 6.5), &mut nav, true).unwrap();
+    assert!(run.outcome.success, "{:?}", run.outcome);
+    assert!(run.outcome.travelled >= 6.5 - 1e-9);
+    assert!(run.outcome.steps >= 12 + 20, "a look-around and two edges at least");
+    assert!(!run.trace.unwrap().subgoals.is_empty());
+}
+
+fn trained(houses: &[Scene]) -> Model {
+    let trajectories: Vec<_> = houses.iter().flat_map(|h| valid_trajectories(h, &TrajectoryOptions::default())).collect();
+    let mut srg = Srg::from_scenes(houses);
+    srg.add_trajectories(&trajectories);
+    let options = FitOptions { params: GcnParams { epochs: 60, ..Default::default() }, held_out_fraction: 0.0, inputs: vec![] };
+    fit(&srg, &trajectories, &options, |_| {}).unwrap().model
+}
+
+#[test]
+fn policies_on_generated_houses_behave_as_their_definitions_say() {
+    let priors = HousePriors::builtin();
+    let model = trained(&generate_corpus(&priors, 1, 15, (6, 12)).unwrap());
+    let test = generate_corpus(&priors, 7_000, 3, (6, 12)).unwrap();
+    let config = EvalConfig::default();
+    let episodes: Vec<Episode> = test
+        .iter()
+        .flat_map(|s| make_episodes(&World::new(s, config.sim.clone()), 20, 3, None, |c| model.object_labels.iter().any(|l| l == c)))
+        .collect();
+    assert_eq!(episodes.len(), 60);
+    let summary = |policy| {
+        let results = evaluate(&model, &test, &episodes, policy, &config).unwrap();
+        assert_eq!(results.len(), episodes.len());
+        Summary::of(results.iter().map(|r| &r.outcome))
+    };
+    let oracle = summary(Policy::Oracle);
+    assert!((oracle.success.mean - 1.0).abs() < 1e-12 && (oracle.spl.mean - 1.0).abs() < 1e-9, "{oracle:?}");
+    for policy in [Policy::Srgnav, Policy::GroundTruthRegions, Policy::Nearest, Policy::Random] {
+        let s = summary(policy);
+        assert!(s.success.mean > 0.5, "{policy:?}: {s:?}");
+        assert!(s.spl.mean < oracle.spl.mean, "{policy:?} cannot beat the shortest path");
+        assert_eq!(s, summary(policy), "{policy:?} is deterministic");
+    }
+}
+
+#[test]
+fn episodes_are_seeded_valid_and_round_trip() {
+    let scene = &generate_corpus(&HousePriors::builtin(), 11, 1, (8, 8)).unwrap()[0];
+    let world = World::new(scene, SimParams::default());
+    let a = make_episodes(&world, 30, 5, None, |_| true);
+    assert_eq!(a, make_episodes(&world, 30, 5, None, |_| true));
+    assert_ne!(a, make_episodes(&world, 30, 6, None, |_| true));
+    for e in &a {
+        assert!(OBJECTNAV_CATEGORIES.contains(&e.target.as_str()));
+        assert!(scene.instances_of(&e.target).next().is_some());
+        assert!(e.shortest_distance > 0.0 && e.shortest_distance.is_finite());
+    }
+    let only_beds = make_episodes(&world, 5, 5, None, |c| c == "bed");
+    assert!(only_beds.iter().all(|e| e.target == "bed"));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("e.jsonl");
+    write_episodes(&path, &a).unwrap();
+    assert_eq!(read_episodes(&path).unwrap(), a);
+}
+
+#[test]
+fn bad_inputs_are_refused_with_what_is_wrong() {
+    let priors = HousePriors::builtin();
+    let houses = generate_corpus(&priors, 1, 4, (6, 8)).unwrap();
+    let model = trained(&houses);
+    let config = EvalConfig::default();
+    let mut e = make_episodes(&World::new(&houses[0], config.sim.clone()), 1, 1, None, |_| true).remove(0);
+
+    let missing = evaluate(&model, &houses[1..], std::slice::from_ref(&e), Policy::Srgnav, &config).unwrap_err();
+    assert!(matches!(missing, EvalError::MissingScene { .. }), "{missing}");
+    assert!(missing.to_string().contains(&houses[0].name));
+
+    e.target = "unicorn".into();
+    let unknown = evaluate(&model, &houses, std::slice::from_ref(&e), Policy::Srgnav, &config).unwrap_err();
+    assert!(unknown.to_string().contains("unicorn") && unknown.to_string().contains("does not know"), "{unknown}");
+
+    let mut empty = houses[0].clone();
+    empty.nav = NavGraph::default();
+    e.target = "bed".into();
+    let error = evaluate(&model, &[empty], &[e], Policy::Srgnav, &config).unwrap_err();
+    assert!(error.to_string().contains("empty navigation graph"), "{error}");
+}
