@@ -62,7 +62,8 @@ pub fn bar_chart(path: &Path, title: &str, y_label: &str, categories: &[String],
     if categories.is_empty() || series.is_empty() {
         return Err(format!("{}: nothing to plot", path.display()));
     }
-    let top = series.iter().flat_map(|(_, v)| v.iter().copied()).filter(|v| v.is_finite()).fold(0.0f64, f64::max).max(1e-9) * 1.1;
+    // headroom above the bars for the legend
+    let top = series.iter().flat_map(|(_, v)| v.iter().copied()).filter(|v| v.is_finite()).fold(0.0f64, f64::max).max(1e-9) * 1.4;
     let draw = || -> Result<(), Box<dyn std::error::Error>> {
         let width = (140 + categories.len() * 26 * series.len()).clamp(700, 1600) as u32;
         let root = BitMapBackend::new(path, (width, 480)).into_drawing_area();
@@ -71,18 +72,19 @@ pub fn bar_chart(path: &Path, title: &str, y_label: &str, categories: &[String],
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 22))
             .margin(16)
-            .x_label_area_size(80)
+            .x_label_area_size(36)
             .y_label_area_size(56)
             .build_cartesian_2d(0.0..groups, 0.0..top)?;
-        let names = categories.to_vec();
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .y_desc(y_label)
-            .x_labels(categories.len())
-            .x_label_formatter(&|x| names.get((*x - 0.5).round() as usize).cloned().unwrap_or_default())
-            .label_style(("sans-serif", 13))
-            .draw()?;
+        chart.configure_mesh().disable_x_mesh().x_labels(0).y_desc(y_label).label_style(("sans-serif", 13)).draw()?;
+        // category names under the middle of each group (the mesh would label round numbers)
+        for (i, name) in categories.iter().enumerate() {
+            let (x, y) = chart.backend_coord(&(i as f64 + 0.5, 0.0));
+            let style = ("sans-serif", 13).into_font().color(&BLACK).pos(plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Center,
+                plotters::style::text_anchor::VPos::Top,
+            ));
+            root.draw(&Text::new(name.clone(), (x, y + 8), style))?;
+        }
         let bar = 0.8 / series.len() as f64;
         for (s, (name, values)) in series.iter().enumerate() {
             let colour = Palette99::pick(s).to_rgba();
@@ -94,7 +96,13 @@ pub fn bar_chart(path: &Path, title: &str, y_label: &str, categories: &[String],
                 .label(name.clone())
                 .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled()));
         }
-        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).label_font(("sans-serif", 14)).draw()?;
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .draw()?;
         root.present()?;
         Ok(())
     };
