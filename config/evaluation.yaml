@@ -6,6 +6,9 @@ seed: 1
 models:
   generated: runs/results/model_generated.json
   generated+17DRP5sb8fy: runs/results/model_generated_mp3d.json
+rcn:
+  generated: runs/results/rcn_generated.json
+  generated+17DRP5sb8fy: runs/results/rcn_generated_mp3d.json
 splits:
   - name: held-out generated houses
     scenes: [runs/results/test_houses]
@@ -25,3 +28,7 @@ ablation:
   max_distance: [7, 10]
   k: [4, 5, 7]
   estimation_scope: [memory, frame]
+estimation_cost:
+  model: generated
+  train_scenes: [runs/results/train_houses]
+  test_scenes: [runs/results/test_houses]

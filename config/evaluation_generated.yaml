@@ -5,6 +5,8 @@ episodes_per_scene: 100
 seed: 1
 models:
   generated: runs/results/model_generated.json
+rcn:
+  generated: runs/results/rcn_generated.json
 splits:
   - name: held-out generated houses
     scenes: [runs/results/test_houses]
@@ -15,3 +17,7 @@ ablation:
   max_distance: [7, 10]
   k: [4, 5, 7]
   estimation_scope: [memory, frame]
+estimation_cost:
+  model: generated
+  train_scenes: [runs/results/train_houses]
+  test_scenes: [runs/results/test_houses]

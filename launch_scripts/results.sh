@@ -16,6 +16,7 @@ $srgnav trajectories --scenes "$out/train_houses" -o "$out/train_trajectories.js
 $srgnav srg --scenes "$out/train_houses" --trajectories "$out/train_trajectories.jsonl" -o "$out/srg_generated.json"
 $srgnav train --quiet --srg "$out/srg_generated.json" --trajectories "$out/train_trajectories.jsonl" \
   -o "$out/model_generated.json" --loss-csv "$out/loss_generated.csv" --loss-png "$out/loss_generated.png"
+$srgnav train-rcn --quiet --scenes "$out/train_houses" -o "$out/rcn_generated.json"
 
 plan=config/evaluation_generated.yaml
 if [ -f "$mp3d/17DRP5sb8fy.house" ]; then
@@ -28,6 +29,7 @@ if [ -f "$mp3d/17DRP5sb8fy.house" ]; then
     --trajectories "$out/train_mp3d_trajectories.jsonl" -o "$out/srg_generated_mp3d.json"
   $srgnav train --quiet --srg "$out/srg_generated_mp3d.json" --trajectories "$out/train_mp3d_trajectories.jsonl" \
     -o "$out/model_generated_mp3d.json"
+  $srgnav train-rcn --quiet --scenes "$out/train_houses" "$out/mp3d/17DRP5sb8fy.json" -o "$out/rcn_generated_mp3d.json"
   plan=config/evaluation.yaml
 else
   echo "no Matterport3D data at $mp3d: evaluating on generated houses only"

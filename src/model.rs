@@ -97,31 +97,13 @@ struct ModelFile<M> {
 impl Model {
     /// Writes the model file.
     pub fn save(&self, path: &Path) -> std::io::Result<()> {
-        let body = serde_json::to_string(self).expect("a model always serialises");
-        let file = ModelFile {
-            format: MODEL_FORMAT.to_owned(),
-            version: MODEL_FORMAT_VERSION,
-            sha256: hex(&Sha256::digest(body.as_bytes())),
-            model: RawValue::from_string(body).expect("serde_json wrote valid JSON"),
-        };
-        std::fs::write(path, serde_json::to_string(&file).expect("a model always serialises"))
+        save_checked(path, MODEL_FORMAT, MODEL_FORMAT_VERSION, self)
     }
 
     /// Reads and checks a model file.
     pub fn load(path: &Path) -> Result<Model, ModelError> {
-        let fail = |kind, problem: String| ModelError { path: path.to_owned(), kind, problem };
-        let text = std::fs::read_to_string(path).map_err(|e| fail(ModelErrorKind::Io, e.to_string()))?;
-        let syntax = |e: serde_json::Error| fail(ModelErrorKind::Syntax, format!("{}: {e}", syntax_place(&e)));
-        check_header(&text, MODEL_FORMAT, MODEL_FORMAT_VERSION).map_err(|(place, problem)| {
-            let kind = if place.starts_with("line") { ModelErrorKind::Syntax } else { ModelErrorKind::Format };
-            fail(kind, format!("{place}: {problem}"))
-        })?;
-        let file: ModelFile<Box<RawValue>> = serde_json::from_str(&text).map_err(syntax)?;
-        if hex(&Sha256::digest(file.model.get().as_bytes())) != file.sha256 {
-            return Err(fail(ModelErrorKind::Checksum, "checksum mismatch: the file is damaged or was edited by hand".into()));
-        }
-        let model: Model = serde_json::from_str(file.model.get()).map_err(syntax)?;
-        model.check().map_err(|p| fail(ModelErrorKind::Inconsistent, p))?;
+        let model: Model = load_checked(path, MODEL_FORMAT, MODEL_FORMAT_VERSION)?;
+        model.check().map_err(|problem| ModelError { path: path.to_owned(), kind: ModelErrorKind::Inconsistent, problem })?;
         Ok(model)
     }
 
@@ -181,6 +163,35 @@ impl Model {
     pub fn object_embedding(&self, label: &str) -> Option<&[f32]> {
         self.object_labels.iter().position(|l| l == label).map(|i| self.object_embeddings[i].as_slice())
     }
+}
+
+/// Writes `body` as a checked file: `{"format", "version", "sha256", "model": body}`, the
+/// digest taken over the exact text of `model`.
+pub(crate) fn save_checked<T: Serialize>(path: &Path, format: &str, version: u32, body: &T) -> std::io::Result<()> {
+    let body = serde_json::to_string(body).expect("model files always serialise");
+    let file = ModelFile {
+        format: format.to_owned(),
+        version,
+        sha256: hex(&Sha256::digest(body.as_bytes())),
+        model: RawValue::from_string(body).expect("serde_json wrote valid JSON"),
+    };
+    std::fs::write(path, serde_json::to_string(&file).expect("model files always serialise"))
+}
+
+/// Reads a file written by [`save_checked`], refusing other formats, versions and damage.
+pub(crate) fn load_checked<T: serde::de::DeserializeOwned>(path: &Path, format: &str, version: u32) -> Result<T, ModelError> {
+    let fail = |kind, problem: String| ModelError { path: path.to_owned(), kind, problem };
+    let text = std::fs::read_to_string(path).map_err(|e| fail(ModelErrorKind::Io, e.to_string()))?;
+    let syntax = |e: serde_json::Error| fail(ModelErrorKind::Syntax, format!("{}: {e}", syntax_place(&e)));
+    check_header(&text, format, version).map_err(|(place, problem)| {
+        let kind = if place.starts_with("line") { ModelErrorKind::Syntax } else { ModelErrorKind::Format };
+        fail(kind, format!("{place}: {problem}"))
+    })?;
+    let file: ModelFile<Box<RawValue>> = serde_json::from_str(&text).map_err(syntax)?;
+    if hex(&Sha256::digest(file.model.get().as_bytes())) != file.sha256 {
+        return Err(fail(ModelErrorKind::Checksum, "checksum mismatch: the file is damaged or was edited by hand".into()));
+    }
+    serde_json::from_str(file.model.get()).map_err(syntax)
 }
 
 /// SHA-256 of a file's bytes, hex, for recording training inputs.

@@ -2,12 +2,16 @@
 
 use anyhow::{bail, Context};
 use clap::Args;
-use srgnav::evaluation::metrics::success_within;
-use srgnav::decision::EstimatorParams;
-use srgnav::evaluation::report::{ablation_table, metrics_table, AblationRow, Plan, Row, SplitPlan};
+use srgnav::evaluation::metrics::{spl, success_within};
+use srgnav::decision::{Detection, EstimatorParams, Rcn, RcnLabeler};
+use srgnav::evaluation::report::{ablation_table, cost_table, metrics_table, AblationRow, CostPlan, CostRow, Plan, Row, SplitPlan};
 use srgnav::evaluation::{
-    evaluate, make_episodes, read_episodes, trace_episode, write_episodes, Episode, EpisodeResult, EvalConfig, Policy, Summary, World,
+    evaluate, make_episodes, read_episodes, trace_episode, write_episodes, Episode, EpisodeResult, EvalConfig, Knowledge, Policy, Summary, World,
 };
+use srgnav::navigator::RegionLabeler;
+use srgnav::srg::Srg;
+use srgnav::training::frames::{accuracy, frames, Frame};
+use std::sync::Arc;
 use srgnav::model::Model;
 use srgnav::plot::{bar_chart, line_chart, top_down, Series, TopDown};
 use srgnav::scene::{load_scenes, Scene};
@@ -55,6 +59,11 @@ impl Eval {
         for (name, path) in &plan.models {
             models.insert(name.clone(), Model::load(path).with_context(|| format!("model `{name}`"))?);
         }
+        let mut rcns = BTreeMap::new();
+        for (name, path) in &plan.rcn {
+            rcns.insert(name.clone(), Arc::new(Rcn::load(path).with_context(|| format!("RCN of model `{name}`"))?.labeler()));
+        }
+        let models = Models { models, rcns };
         for dir in [&self.figures, &self.work_dir] {
             std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         }
@@ -74,7 +83,7 @@ impl Eval {
         }
         if let Some(ablation) = &plan.ablation {
             let run = runs.iter().find(|r| r.plan.name == ablation.split).with_context(|| format!("ablation names unknown split `{}`", ablation.split))?;
-            let model = models.get(&ablation.model).with_context(|| format!("ablation names unknown model `{}`", ablation.model))?;
+            let model = models.models.get(&ablation.model).with_context(|| format!("ablation names unknown model `{}`", ablation.model))?;
             let mut rows = Vec::new();
             let mut settings = Vec::new();
             for (i, &scope) in ablation.estimation_scope.iter().enumerate() {
@@ -104,6 +113,9 @@ impl Eval {
             )?;
             println!("ablation ({}):\n{table}", ablation.split);
         }
+        if let Some(cost) = &plan.estimation_cost {
+            self.estimation_cost(cost, &models, &config, &mut report)?;
+        }
         if let Some(first) = runs.first() {
             self.figures_for(first, &plan, &models, &config, &mut report)?;
         }
@@ -112,9 +124,9 @@ impl Eval {
         Ok(())
     }
 
-    fn run_split(&self, split: &SplitPlan, plan: &Plan, models: &BTreeMap<String, Model>, config: &EvalConfig, report: &mut String) -> anyhow::Result<SplitRun> {
+    fn run_split(&self, split: &SplitPlan, plan: &Plan, models: &Models, config: &EvalConfig, report: &mut String) -> anyhow::Result<SplitRun> {
         let scenes = load_scenes(&split.scenes).with_context(|| format!("split `{}`", split.name))?;
-        let first_model = split.models.first().and_then(|m| models.get(m)).with_context(|| format!("split `{}` names no known model", split.name))?;
+        let first_model = split.models.first().and_then(|m| models.models.get(m)).with_context(|| format!("split `{}` names no known model", split.name))?;
         let episodes = match &split.episodes {
             Some(path) => read_episodes(path)?,
             None => {
@@ -134,10 +146,14 @@ impl Eval {
         let mut results = BTreeMap::new();
         let mut rows = Vec::new();
         for model_name in &split.models {
-            let model = models.get(model_name).with_context(|| format!("split `{}` names unknown model `{model_name}`", split.name))?;
+            let knowledge = models.knowledge(model_name).with_context(|| format!("split `{}` names unknown model `{model_name}`", split.name))?;
             for &policy in &split.policies {
+                if policy == Policy::Rcn && knowledge.rcn.is_none() {
+                    eprintln!("  {:<28} rcn: no RCN for model `{model_name}` in the plan, skipped", split.name);
+                    continue;
+                }
                 let started = Instant::now();
-                let r = evaluate(model, &scenes, &episodes, policy, config)?;
+                let r = evaluate(knowledge, &scenes, &episodes, policy, config)?;
                 let rate = r.len() as f64 / started.elapsed().as_secs_f64();
                 eprintln!("  {:<28} {:<22} {:>6} episodes, {:>8.0} episodes/s", split.name, policy.name(), r.len(), rate);
                 rows.push(Row { policy: policy.name().into(), model: model_name.clone(), summary: Summary::of(r.iter().map(|x| &x.outcome)) });
@@ -145,8 +161,9 @@ impl Eval {
             }
         }
         let table = metrics_table(&rows, split.paper.as_ref());
-        println!("{} ({} scenes, {} episodes):\n{table}", split.name, scenes.len(), episodes.len());
-        writeln!(report, "## {} ({} scenes, {} episodes)\n\n{table}", split.name, scenes.len(), episodes.len())?;
+        let verdicts = paired_comparisons(&results, &split.models[0]);
+        println!("{} ({} scenes, {} episodes):\n{table}\n{verdicts}", split.name, scenes.len(), episodes.len());
+        writeln!(report, "## {} ({} scenes, {} episodes)\n\n{table}\n{verdicts}", split.name, scenes.len(), episodes.len())?;
         let path = self.work_dir.join(format!("{}.results.jsonl", slug(&split.name)));
         let lines: Vec<String> = results.values().flatten().map(|r| serde_json::to_string(r).expect("results serialise")).collect();
         std::fs::write(&path, lines.join("\n") + "\n").with_context(|| format!("writing {}", path.display()))?;
@@ -154,7 +171,60 @@ impl Eval {
     }
 
     /// Success versus budget, SPL per scene, and top-down pictures of two episodes.
-    fn figures_for(&self, run: &SplitRun, plan: &Plan, models: &BTreeMap<String, Model>, config: &EvalConfig, report: &mut String) -> anyhow::Result<()> {
+    /// The paper's H2: SRG estimation learns by counting, the RCN by gradient descent; both
+    /// label the same held-out frames.
+    fn estimation_cost(&self, plan: &CostPlan, models: &Models, config: &EvalConfig, report: &mut String) -> anyhow::Result<()> {
+        let knowledge = models.knowledge(&plan.model).with_context(|| format!("estimation_cost names unknown model `{}`", plan.model))?;
+        let train = load_scenes(&plan.train_scenes)?;
+        let test = load_scenes(&plan.test_scenes)?;
+        let frames: Vec<Frame> = test.iter().flat_map(|s| frames(s, config.sim.sight_range)).collect();
+        let objects: usize = frames.iter().map(|f| f.detections.len()).sum();
+        let timed = |run: &dyn Fn()| {
+            let started = Instant::now();
+            run();
+            started.elapsed().as_secs_f64()
+        };
+        let counting = (0..5).map(|_| timed(&|| drop(std::hint::black_box(Srg::from_scenes(&train))))).fold(f64::INFINITY, f64::min);
+        let estimator = knowledge.model.estimator(config.estimator.clone()).map_err(anyhow::Error::msg)?;
+        let per_frame = |label: &dyn Fn(&[Detection]) -> Vec<Option<Vec<f64>>>| {
+            let seconds = timed(&|| {
+                for f in &frames {
+                    std::hint::black_box(label(&f.detections));
+                }
+            });
+            seconds * 1e6 / frames.len().max(1) as f64
+        };
+        let srg_label = |d: &[Detection]| RegionLabeler::distributions(&estimator, d);
+        let mut rows = vec![CostRow {
+            estimator: "SRG (Algorithm 1)".into(),
+            learning: format!("counting {} scenes", train.len()),
+            learning_seconds: counting,
+            inference_micros: per_frame(&srg_label),
+            accuracy: accuracy(&frames, estimator.region_labels(), srg_label),
+        }];
+        if let Some(rcn) = knowledge.rcn {
+            let rcn_label = |d: &[Detection]| rcn.distributions(d);
+            let t = &rcn.rcn().training;
+            rows.push(CostRow {
+                estimator: "RCN (GCN over nearest objects)".into(),
+                learning: format!("{} epochs on {} frames", t.epochs, t.frames),
+                learning_seconds: t.seconds,
+                inference_micros: per_frame(&rcn_label),
+                accuracy: accuracy(&frames, rcn.region_labels(), rcn_label),
+            });
+        }
+        let table = cost_table(&rows, frames.len(), objects);
+        println!("estimation cost:\n{table}");
+        writeln!(
+            report,
+            "## Region estimation: cost and accuracy (model `{}`)\n\nEach estimator labels every object of the frames seen from the waypoints of the test scenes; \
+             accuracy is the share labelled with the object's true region class. The RCN's learning time is the one recorded when it was trained.\n\n{table}",
+            plan.model
+        )?;
+        Ok(())
+    }
+
+    fn figures_for(&self, run: &SplitRun, plan: &Plan, models: &Models, config: &EvalConfig, report: &mut String) -> anyhow::Result<()> {
         let model_name = &run.plan.models[0];
         let of_model = |policy: Policy| run.results.get(&(policy, model_name.clone()));
         let budget = self.figures.join("success_vs_budget.png");
@@ -194,13 +264,13 @@ impl Eval {
         writeln!(report, "## Figures ({}, model `{model_name}`)\n", run.plan.name)?;
         writeln!(report, "![success versus step budget]({})\n\n![SPL per scene]({})\n", rel(&budget), rel(&per_scene))?;
 
-        let model = &models[model_name];
+        let knowledge = models.knowledge(model_name).expect("the split's models were checked");
         let srg = of_model(Policy::Srgnav).map(Vec::as_slice).unwrap_or_default();
         for (tag, wanted) in [("success", true), ("failure", false)] {
             let Some(result) = srg.iter().find(|r| r.outcome.success == wanted) else { continue };
             let episode = run.episodes.iter().find(|e| e.scene == result.scene && e.id == result.episode).expect("result of a known episode");
             let scene = run.scenes.iter().find(|s| s.name == episode.scene).expect("episode of a known scene");
-            let traced = trace_episode(model, scene, episode, Policy::Srgnav, config)?;
+            let traced = trace_episode(knowledge, scene, episode, Policy::Srgnav, config)?;
             let trace = traced.trace.unwrap_or_default();
             let subgoals: Vec<[f64; 3]> = trace.subgoals.iter().map(|(g, _)| *g).collect();
             let targets: Vec<[f64; 3]> = scene.instances_of(&episode.target).map(|o| o.position.into()).collect();
@@ -212,12 +282,47 @@ impl Eval {
                 episode.target,
                 tag,
                 traced.outcome.steps,
-                srgnav::evaluation::metrics::spl(&traced.outcome)
+                spl(&traced.outcome)
             );
             top_down(&path, &TopDown { scene, title: title.clone(), path: &trace.path, subgoals: &subgoals, targets: &targets }).map_err(anyhow::Error::msg)?;
             writeln!(report, "**{title}.** Blue: path from the start (dot); orange: subgoals in order; red: target instances.\n\n![{tag}]({})\n", rel(&path))?;
         }
         Ok(())
+    }
+}
+
+/// srgnav against each other policy on the same episodes: the mean per-episode SPL difference
+/// with its 95% interval, and whether it excludes zero.
+fn paired_comparisons(results: &BTreeMap<(Policy, String), Vec<EpisodeResult>>, model: &str) -> String {
+    let Some(ours) = results.get(&(Policy::Srgnav, model.to_string())) else { return String::new() };
+    let mut out = format!("Paired SPL differences, srgnav minus each policy on the same episodes (model `{model}`):\n\n");
+    for ((policy, m), theirs) in results {
+        if m != model || *policy == Policy::Srgnav {
+            continue;
+        }
+        let diffs = ours.iter().zip(theirs).map(|(a, b)| spl(&a.outcome) - spl(&b.outcome));
+        let d = srgnav::evaluation::Estimate::of(diffs);
+        let verdict = if d.mean - d.ci95 > 0.0 {
+            "srgnav is better"
+        } else if d.mean + d.ci95 < 0.0 {
+            "srgnav is worse"
+        } else {
+            "no significant difference"
+        };
+        out += &format!("- vs {}: {:+.3} ± {:.3}, {verdict} at 95%\n", policy.name(), d.mean, d.ci95);
+    }
+    out
+}
+
+/// The plan's models and RCNs, by model name.
+struct Models {
+    models: BTreeMap<String, Model>,
+    rcns: BTreeMap<String, Arc<RcnLabeler>>,
+}
+
+impl Models {
+    fn knowledge(&self, name: &str) -> Option<Knowledge<'_>> {
+        Some(Knowledge { model: self.models.get(name)?, rcn: self.rcns.get(name) })
     }
 }
 

@@ -29,6 +29,8 @@ enum Command {
     Srg(data::LearnSrg),
     #[cfg(feature = "train")]
     Train(train::Train),
+    #[cfg(feature = "train")]
+    TrainRcn(train::TrainRcn),
     Estimate(decide::EstimateCmd),
     Rank(decide::RankCmd),
     Eval(eval::Eval),
@@ -42,6 +44,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Srg(c) => c.run(),
         #[cfg(feature = "train")]
         Command::Train(c) => c.run(),
+        #[cfg(feature = "train")]
+        Command::TrainRcn(c) => c.run(),
         Command::Estimate(c) => c.run(),
         Command::Rank(c) => c.run(),
         Command::Eval(c) => c.run(),

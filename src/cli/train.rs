@@ -6,6 +6,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use srgnav::model::{sha256_file, InputDigest};
 use srgnav::plot::{line_chart, Series};
 use srgnav::srg::Srg;
+use srgnav::training::rcn::{train_rcn, RcnParams};
 use srgnav::training::{fit, read_jsonl, EpochRecord, FitOptions, GcnParams};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -139,4 +140,73 @@ fn plot_history(path: &Path, history: &[EpochRecord]) -> Result<(), String> {
             series("held-out negative cosine", |r| r.held_out_negative),
         ],
     )
+}
+
+/// Train the paper's RCN variant of region estimation: a GCN over the frames' k-nearest-object
+/// graphs, one-hot object classes in, region classes out, on what the robot sees from every
+/// waypoint of the scenes. Held-out scenes measure its per-object accuracy.
+#[derive(Args, Debug)]
+pub struct TrainRcn {
+    /// Scene files or folders of them.
+    #[arg(long, required = true, num_args = 1..)]
+    scenes: Vec<PathBuf>,
+    #[arg(long, default_value_t = RcnParams::default().epochs)]
+    epochs: usize,
+    #[arg(long, default_value_t = RcnParams::default().learning_rate)]
+    learning_rate: f64,
+    #[arg(long, default_value_t = RcnParams::default().hidden_dim)]
+    hidden_dim: usize,
+    /// Graph edges: each object's k nearest objects...
+    #[arg(long, default_value_t = RcnParams::default().k)]
+    k: usize,
+    /// ...within this distance, metres.
+    #[arg(long, default_value_t = RcnParams::default().max_distance)]
+    max_distance: f64,
+    #[arg(long, default_value_t = RcnParams::default().seed)]
+    seed: u64,
+    /// Share of scenes held out to measure accuracy.
+    #[arg(long, default_value_t = RcnParams::default().held_out_fraction)]
+    held_out: f64,
+    /// Where to write the RCN file.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+impl TrainRcn {
+    pub fn run(self) -> anyhow::Result<()> {
+        let scenes = srgnav::scene::load_scenes(&self.scenes)?;
+        let params = RcnParams {
+            epochs: self.epochs,
+            learning_rate: self.learning_rate,
+            hidden_dim: self.hidden_dim,
+            k: self.k,
+            max_distance: self.max_distance,
+            seed: self.seed,
+            held_out_fraction: self.held_out,
+            ..RcnParams::default()
+        };
+        let bar = if self.quiet { ProgressBar::hidden() } else { ProgressBar::new(self.epochs as u64) };
+        bar.set_style(ProgressStyle::with_template("training RCN {bar:40} {pos}/{len} epochs  {msg}").expect("valid template"));
+        let rcn = train_rcn(&scenes, &params, |epoch, loss| {
+            bar.set_position(epoch as u64);
+            bar.set_message(format!("loss {loss:.4}"));
+        })?;
+        bar.finish_and_clear();
+        rcn.save(&self.output).with_context(|| format!("writing {}", self.output.display()))?;
+        let t = &rcn.training;
+        println!(
+            "RCN: {} frames ({} held out), {} epochs in {:.1} s, loss {:.4}, held-out accuracy {} -> {}",
+            t.frames,
+            t.held_out_frames,
+            t.epochs,
+            t.seconds,
+            t.final_loss,
+            show(t.held_out_accuracy),
+            self.output.display()
+        );
+        Ok(())
+    }
 }

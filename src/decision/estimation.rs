@@ -9,10 +9,9 @@
 //! region.
 
 use crate::srg::Srg;
-use kiddo::{ImmutableKdTree, SquaredEuclidean};
+use super::neighbours::nearest_neighbours;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
-use std::num::NonZeroUsize;
 
 /// A detected object in the map frame.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -200,16 +199,13 @@ impl RegionEstimator {
             return estimate;
         }
         let points: Vec<[f64; 3]> = usable.iter().map(|&(i, _, _)| detections[i].position).collect();
-        let tree: ImmutableKdTree<f64, 3> = ImmutableKdTree::new_from_slice(&points);
-        let wanted = NonZeroUsize::new(self.params.k.saturating_add(1)).expect("k + 1 > 0");
-        let radius_squared = self.params.max_distance * self.params.max_distance;
+        let neighbours = nearest_neighbours(&points, self.params.k, self.params.max_distance);
         let regions = self.region_labels.len();
         let mut log_posterior = vec![0.0; regions];
-        for (u, point) in points.iter().enumerate() {
-            let neighbours = tree.nearest_n_within::<SquaredEuclidean>(point, radius_squared, wanted, true);
-            let mut evidence = Vec::with_capacity(wanted.get());
+        for (u, near) in neighbours.into_iter().enumerate() {
+            let mut evidence = Vec::with_capacity(near.len() + 1);
             evidence.push(u);
-            evidence.extend(neighbours.iter().map(|n| n.item as usize).filter(|&v| v != u).take(self.params.k));
+            evidence.extend(near);
             log_posterior.fill(0.0);
             for &v in &evidence {
                 let (_, row, weight) = usable[v];

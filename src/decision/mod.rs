@@ -2,7 +2,10 @@
 //! visible (Algorithm 1) and which of them leads to the target.
 
 pub mod estimation;
+pub mod neighbours;
+pub mod rcn;
 pub mod ranking;
 
 pub use estimation::{Detection, Estimate, EstimatorParams, IgnoreReason, ObjectEstimate, RegionEstimator, Smoothing, VisibleRegion};
 pub use ranking::{Ranked, Ranker};
+pub use rcn::{Rcn, RcnLabeler};

@@ -12,7 +12,7 @@ pub use metrics::{EpisodeOutcome, Estimate, Summary};
 pub use simulator::{run_navigator, run_oracle, EpisodeRun, SimError, Trace};
 pub use world::{SimParams, World};
 
-use crate::decision::{EstimatorParams, RegionEstimator};
+use crate::decision::{EstimatorParams, RcnLabeler, RegionEstimator};
 use crate::model::Model;
 use crate::navigator::{EmbeddingChooser, GroundTruthLabeler, Navigator, NavigatorParams, NearestChooser, RandomChooser, RegionChooser, RegionLabeler};
 use crate::scene::Scene;
@@ -33,12 +33,15 @@ pub enum Policy {
     Nearest,
     /// A random unexplored visible region.
     Random,
+    /// The paper's RCN region estimation (a GCN over the objects' nearest-neighbour graph) with
+    /// the same embedding ranking.
+    Rcn,
     /// The shortest path: defines SPL = 1.
     Oracle,
 }
 
 impl Policy {
-    pub const ALL: [Policy; 5] = [Policy::Srgnav, Policy::GroundTruthRegions, Policy::Nearest, Policy::Random, Policy::Oracle];
+    pub const ALL: [Policy; 6] = [Policy::Srgnav, Policy::Rcn, Policy::GroundTruthRegions, Policy::Nearest, Policy::Random, Policy::Oracle];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -46,6 +49,7 @@ impl Policy {
             Policy::GroundTruthRegions => "ground-truth-regions",
             Policy::Nearest => "nearest",
             Policy::Random => "random",
+            Policy::Rcn => "rcn",
             Policy::Oracle => "oracle",
         }
     }
@@ -71,6 +75,19 @@ pub struct EpisodeResult {
     pub outcome: EpisodeOutcome,
 }
 
+/// What the policies know: the model (SRG and embeddings) and, for [`Policy::Rcn`], an RCN.
+#[derive(Clone, Copy)]
+pub struct Knowledge<'a> {
+    pub model: &'a Model,
+    pub rcn: Option<&'a Arc<RcnLabeler>>,
+}
+
+impl<'a> From<&'a Model> for Knowledge<'a> {
+    fn from(model: &'a Model) -> Self {
+        Knowledge { model, rcn: None }
+    }
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum EvalError {
     #[error("episode {episode} names scene `{scene}`, which is not among the scenes given")]
@@ -83,10 +100,13 @@ pub enum EvalError {
     Sim(#[from] SimError),
     #[error("invalid parameters: {0}")]
     Parameters(String),
+    #[error("the rcn policy needs an RCN (srgnav train-rcn)")]
+    NoRcn,
 }
 
 /// Builds the navigator a policy uses for one episode.
-fn navigator(policy: Policy, model: &Model, estimator: &Arc<RegionEstimator>, truth: &Arc<GroundTruthLabeler>, episode: &Episode, config: &EvalConfig) -> Result<Navigator, EvalError> {
+fn navigator(policy: Policy, knowledge: Knowledge, estimator: &Arc<RegionEstimator>, truth: &Arc<GroundTruthLabeler>, episode: &Episode, config: &EvalConfig) -> Result<Navigator, EvalError> {
+    let model = knowledge.model;
     let unknown = || EvalError::UnknownTarget { episode: episode.id, scene: episode.scene.clone(), target: episode.target.clone() };
     let embedding = |labels: &[String]| -> Result<Box<dyn RegionChooser>, EvalError> {
         Ok(Box::new(EmbeddingChooser::new(&model.ranker_for(labels), &episode.target).ok_or_else(unknown)?))
@@ -94,6 +114,10 @@ fn navigator(policy: Policy, model: &Model, estimator: &Arc<RegionEstimator>, tr
     let (labeler, chooser): (Box<dyn RegionLabeler>, Box<dyn RegionChooser>) = match policy {
         Policy::Srgnav => (Box::new(estimator.clone()), embedding(estimator.region_labels())?),
         Policy::GroundTruthRegions => (Box::new(truth.clone()), embedding(truth.region_labels())?),
+        Policy::Rcn => {
+            let rcn = knowledge.rcn.ok_or(EvalError::NoRcn)?;
+            (Box::new(rcn.clone()), embedding(rcn.region_labels())?)
+        }
         Policy::Nearest => (Box::new(estimator.clone()), Box::new(NearestChooser)),
         Policy::Random => (Box::new(estimator.clone()), Box::new(RandomChooser::new(config.seed ^ (episode.id as u64).wrapping_mul(0x9e37_79b9)))),
         Policy::Oracle => unreachable!("the oracle needs no navigator"),
@@ -105,7 +129,12 @@ fn navigator(policy: Policy, model: &Model, estimator: &Arc<RegionEstimator>, tr
 }
 
 /// Runs every episode under `policy`, in parallel. Results come back in episode order.
-pub fn evaluate(model: &Model, scenes: &[Scene], episodes: &[Episode], policy: Policy, config: &EvalConfig) -> Result<Vec<EpisodeResult>, EvalError> {
+pub fn evaluate<'a>(knowledge: impl Into<Knowledge<'a>>, scenes: &[Scene], episodes: &[Episode], policy: Policy, config: &EvalConfig) -> Result<Vec<EpisodeResult>, EvalError> {
+    let knowledge = knowledge.into();
+    let model = knowledge.model;
+    if policy == Policy::Rcn && knowledge.rcn.is_none() {
+        return Err(EvalError::NoRcn);
+    }
     let estimator = Arc::new(model.estimator(config.estimator.clone()).map_err(EvalError::Parameters)?);
     let by_name: HashMap<&str, &Scene> = scenes.iter().map(|s| (s.name.as_str(), s)).collect();
     for e in episodes {
@@ -128,7 +157,7 @@ pub fn evaluate(model: &Model, scenes: &[Scene], episodes: &[Episode], policy: P
             let (world, truth) = &worlds[e.scene.as_str()];
             let run = match policy {
                 Policy::Oracle => run_oracle(world, e, false)?,
-                _ => run_navigator(world, e, &mut navigator(policy, model, &estimator, truth, e, config)?, false)?,
+                _ => run_navigator(world, e, &mut navigator(policy, knowledge, &estimator, truth, e, config)?, false)?,
             };
             Ok(EpisodeResult { scene: e.scene.clone(), episode: e.id, target: e.target.clone(), policy, outcome: run.outcome })
         })
@@ -136,12 +165,14 @@ pub fn evaluate(model: &Model, scenes: &[Scene], episodes: &[Episode], policy: P
 }
 
 /// Runs one episode with its trace, for pictures.
-pub fn trace_episode(model: &Model, scene: &Scene, episode: &Episode, policy: Policy, config: &EvalConfig) -> Result<EpisodeRun, EvalError> {
+pub fn trace_episode<'a>(knowledge: impl Into<Knowledge<'a>>, scene: &Scene, episode: &Episode, policy: Policy, config: &EvalConfig) -> Result<EpisodeRun, EvalError> {
+    let knowledge = knowledge.into();
+    let model = knowledge.model;
     let estimator = Arc::new(model.estimator(config.estimator.clone()).map_err(EvalError::Parameters)?);
     let truth = Arc::new(GroundTruthLabeler::new(scene, estimator.region_labels()));
     let world = World::new(scene, config.sim.clone());
     Ok(match policy {
         Policy::Oracle => run_oracle(&world, episode, true)?,
-        _ => run_navigator(&world, episode, &mut navigator(policy, model, &estimator, &truth, episode, config)?, true)?,
+        _ => run_navigator(&world, episode, &mut navigator(policy, knowledge, &estimator, &truth, episode, config)?, true)?,
     })
 }

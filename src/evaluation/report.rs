@@ -17,9 +17,14 @@ pub struct Plan {
     pub seed: u64,
     /// Model name -> model file.
     pub models: BTreeMap<String, PathBuf>,
+    /// Model name -> RCN file, for the rcn policy.
+    #[serde(default)]
+    pub rcn: BTreeMap<String, PathBuf>,
     pub splits: Vec<SplitPlan>,
     #[serde(default)]
     pub ablation: Option<AblationPlan>,
+    #[serde(default)]
+    pub estimation_cost: Option<CostPlan>,
     /// Step budgets for the success-versus-budget plot.
     #[serde(default = "default_budgets")]
     pub budgets: Vec<u32>,
@@ -76,6 +81,39 @@ pub struct AblationPlan {
 
 fn default_scopes() -> Vec<EstimationScope> {
     vec![EstimationScope::Memory]
+}
+
+/// SRG estimation against the RCN: what learning and running each costs, and how often each
+/// labels an object's region right (the paper's H2).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CostPlan {
+    /// Name from `models` (and `rcn`).
+    pub model: String,
+    /// Scenes the SRG is learnt from, to time it.
+    pub train_scenes: Vec<PathBuf>,
+    /// Scenes whose frames both estimators label.
+    pub test_scenes: Vec<PathBuf>,
+}
+
+/// One estimator's costs and accuracy.
+pub struct CostRow {
+    pub estimator: String,
+    pub learning: String,
+    pub learning_seconds: f64,
+    pub inference_micros: f64,
+    pub accuracy: f64,
+}
+
+pub fn cost_table(rows: &[CostRow], frames: usize, objects: usize) -> String {
+    let mut out = format!(
+        "| estimator | learns by | learning time | inference per frame | accuracy on {frames} held-out frames ({objects} objects) |\n|---|---|---:|---:|---:|\n"
+    );
+    for r in rows {
+        let learning = if r.learning_seconds < 1.0 { format!("{:.2} ms", r.learning_seconds * 1e3) } else { format!("{:.1} s", r.learning_seconds) };
+        out += &format!("| {} | {} | {learning} | {:.1} µs | {:.3} |\n", r.estimator, r.learning, r.inference_micros, r.accuracy);
+    }
+    out
 }
 
 fn cell(e: &Estimate, digits: usize) -> String {

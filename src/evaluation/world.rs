@@ -1,7 +1,7 @@
 //! What the simulator knows about a scene, precomputed once: graph neighbours, what can be
 //! seen from each waypoint, and distances to success.
 
-use crate::scene::{planar_distance, Geodesics, Scene, ShortestPaths, WallMap};
+use crate::scene::{objects_in_sight, planar_distance, Geodesics, Scene, ShortestPaths};
 use serde::{Deserialize, Serialize};
 use std::sync::OnceLock;
 
@@ -41,9 +41,7 @@ pub struct World<'a> {
 }
 
 impl<'a> World<'a> {
-    /// Line of sight is a ray cast against the walls where the scene has them (generated
-    /// houses); otherwise (Matterport3D) an object is in sight from a waypoint when it lies in
-    /// the waypoint's region or in the region of a waypoint linked to it as `visible`.
+    /// What is in sight from where: [`objects_in_sight`].
     pub fn new(scene: &'a Scene, params: SimParams) -> Self {
         let n = scene.nav.waypoints.len();
         let mut neighbours = vec![Vec::new(); n];
@@ -51,34 +49,7 @@ impl<'a> World<'a> {
             neighbours[a].push(b);
             neighbours[b].push(a);
         }
-        let walls = WallMap::new(&scene.walls);
-        let mut seen_regions: Vec<Vec<usize>> = scene.nav.waypoints.iter().map(|w| vec![w.region]).collect();
-        for &[a, b] in &scene.nav.visible {
-            seen_regions[a].push(scene.nav.waypoints[b].region);
-            seen_regions[b].push(scene.nav.waypoints[a].region);
-        }
-        let visible_from = scene
-            .nav
-            .waypoints
-            .iter()
-            .enumerate()
-            .map(|(i, w)| {
-                let p = w.position;
-                scene
-                    .objects
-                    .iter()
-                    .filter(|o| planar_distance(&o.position, &p) <= params.sight_range)
-                    .filter(|o| {
-                        if scene.walls.is_empty() {
-                            seen_regions[i].contains(&o.region)
-                        } else {
-                            walls.clear([p.x, p.y], [o.position.x, o.position.y])
-                        }
-                    })
-                    .map(|o| o.id)
-                    .collect()
-            })
-            .collect();
+        let visible_from = objects_in_sight(scene, params.sight_range);
         let paths = (0..n).map(|_| OnceLock::new()).collect();
         World { scene, params, geodesics: Geodesics::new(scene), neighbours, visible_from, paths }
     }

@@ -1,6 +1,6 @@
 //! How candidate regions get their labels and scores: the pluggable halves of a policy.
 
-use crate::decision::{Detection, Ranker, RegionEstimator};
+use crate::decision::{Detection, Ranker, RcnLabeler, RegionEstimator};
 use crate::scene::Scene;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -34,6 +34,17 @@ impl RegionLabeler for RegionEstimator {
             out[o.detection] = Some(o.distribution);
         }
         out
+    }
+}
+
+/// The paper's RCN variant: a GCN over the detected objects' nearest-neighbour graph.
+impl RegionLabeler for RcnLabeler {
+    fn region_labels(&self) -> &[String] {
+        RcnLabeler::region_labels(self)
+    }
+
+    fn distributions(&self, objects: &[Detection]) -> Vec<Option<Vec<f64>>> {
+        RcnLabeler::distributions(self, objects)
     }
 }
 

@@ -13,7 +13,7 @@ mod visibility;
 
 pub use format::{load_scenes, SceneLoadError, SCENE_FORMAT, SCENE_FORMAT_VERSION};
 pub use geodesic::{GeodesicPath, Geodesics, ShortestPaths};
-pub use visibility::WallMap;
+pub use visibility::{objects_in_sight, WallMap};
 
 use nalgebra::Point3;
 use serde::{Deserialize, Serialize};

@@ -1,6 +1,6 @@
 //! Line of sight against a scene's walls, with parry's ray casts.
 
-use super::Wall;
+use super::{planar_distance, Scene, Wall};
 use parry2d::math::Vector;
 use parry2d::query::{Ray, RayCast};
 use parry2d::shape::Polyline;
@@ -37,4 +37,39 @@ impl WallMap {
         // Time of impact is in units of `direction`, so 1.0 is the far end of the segment.
         !walls.intersects_local_ray(&Ray::new(origin, direction), 1.0)
     }
+}
+
+/// For each waypoint, the objects within `sight_range` (horizontal) and in line of sight, in any
+/// direction. Line of sight is a ray cast against the walls where the scene has them (generated
+/// houses); otherwise (Matterport3D) an object is in sight from a waypoint when it lies in the
+/// waypoint's region or in the region of a waypoint linked to it as `visible`.
+pub fn objects_in_sight(scene: &Scene, sight_range: f64) -> Vec<Vec<usize>> {
+    let walls = WallMap::new(&scene.walls);
+    let mut seen_regions: Vec<Vec<usize>> = scene.nav.waypoints.iter().map(|w| vec![w.region]).collect();
+    for &[a, b] in &scene.nav.visible {
+        seen_regions[a].push(scene.nav.waypoints[b].region);
+        seen_regions[b].push(scene.nav.waypoints[a].region);
+    }
+    scene
+        .nav
+        .waypoints
+        .iter()
+        .enumerate()
+        .map(|(i, w)| {
+            let p = w.position;
+            scene
+                .objects
+                .iter()
+                .filter(|o| planar_distance(&o.position, &p) <= sight_range)
+                .filter(|o| {
+                    if scene.walls.is_empty() {
+                        seen_regions[i].contains(&o.region)
+                    } else {
+                        walls.clear([p.x, p.y], [o.position.x, o.position.y])
+                    }
+                })
+                .map(|o| o.id)
+                .collect()
+        })
+        .collect()
 }

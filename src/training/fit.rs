@@ -4,7 +4,7 @@ use super::gcn::{self, TrainError};
 use super::{normalized_adjacency, training_pairs, EpochRecord, GcnParams, NodeSet, Trajectory};
 use crate::model::{InputDigest, Model, TrainingMetadata};
 use crate::srg::Srg;
-use std::collections::BTreeSet;
+use super::frames::held_out_scenes;
 
 /// What [`fit`] needs besides the data.
 #[derive(Clone, Debug)]
@@ -66,10 +66,8 @@ fn split(trajectories: &[Trajectory], fraction: f64) -> (Vec<&Trajectory>, Vec<&
     if fraction <= 0.0 {
         return (trajectories.iter().collect(), Vec::new());
     }
-    let scenes: BTreeSet<&str> = trajectories.iter().map(|t| t.scene.as_str()).collect();
-    if scenes.len() >= 2 {
-        let held = ((scenes.len() as f64 * fraction).ceil() as usize).min(scenes.len() - 1);
-        let held_out: BTreeSet<&str> = scenes.iter().rev().take(held).copied().collect();
+    let held_out = held_out_scenes(trajectories.iter().map(|t| t.scene.as_str()), fraction);
+    if !held_out.is_empty() {
         trajectories.iter().partition(|t| !held_out.contains(t.scene.as_str()))
     } else {
         let every = (1.0 / fraction).round().max(2.0) as usize;

@@ -36,18 +36,19 @@ pub enum TrainError {
     Parameter(String),
 }
 
+/// Stacked GCNConv layers, Z = Â (H W + b), ReLU between them.
 #[derive(Module, Debug)]
-struct Gcn {
-    layers: Vec<Linear>,
+pub(crate) struct Gcn {
+    pub(crate) layers: Vec<Linear>,
 }
 
 impl Gcn {
-    fn new(nodes: usize, params: &GcnParams, device: &Device) -> Self {
-        let dims = [nodes, params.hidden_dim, params.hidden_dim, params.embedding_dim];
+    /// Layers mapping `dims[0]` features through to `dims[last]` outputs.
+    pub(crate) fn new(dims: &[usize], device: &Device) -> Self {
         Gcn { layers: dims.windows(2).map(|w| LinearConfig::new(w[0], w[1]).init(device)).collect() }
     }
 
-    fn forward(&self, adjacency: Tensor<2>, features: Tensor<2>) -> Tensor<2> {
+    pub(crate) fn forward(&self, adjacency: Tensor<2>, features: Tensor<2>) -> Tensor<2> {
         let last = self.layers.len() - 1;
         self.layers.iter().enumerate().fold(features, |h, (i, layer)| {
             let h = adjacency.clone().matmul(layer.forward(h));
@@ -112,7 +113,7 @@ pub fn train(
     let device = Device::flex().autodiff();
     // Weights initialise lazily, so the seed goes right before the model is built.
     device.seed(params.seed);
-    let mut model = Gcn::new(nodes, params, &device);
+    let mut model = Gcn::new(&[nodes, params.hidden_dim, params.hidden_dim, params.embedding_dim], &device);
     let mut optimizer = AdamConfig::new().init();
     let adjacency = Tensor::<2>::from_data(TensorData::new(adjacency.to_vec(), [nodes, nodes]), &device);
     let features = Tensor::<2>::eye(nodes, &device);
@@ -171,7 +172,7 @@ fn check_inputs(adjacency: &[f32], nodes: usize, train: &[Pair], held_out: &[Pai
     Ok(())
 }
 
-fn scalar(t: Tensor<1>) -> f64 {
+pub(crate) fn scalar(t: Tensor<1>) -> f64 {
     f64::from(t.into_data().try_into_vec::<f32>().expect("loss is f32")[0])
 }
 

@@ -5,6 +5,9 @@
 mod fit;
 #[cfg(feature = "train")]
 pub mod gcn;
+#[cfg(feature = "train")]
+pub mod rcn;
+pub mod frames;
 pub mod graph;
 pub mod pairs;
 mod params;
