@@ -12,6 +12,7 @@
 
 pub mod decision;
 pub mod evaluation;
+mod jsonl;
 pub mod model;
 pub mod navigator;
 pub mod plot;

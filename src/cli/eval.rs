@@ -6,7 +6,7 @@ use srgnav::evaluation::metrics::{spl, success_within};
 use srgnav::decision::{Detection, EstimatorParams, Rcn, RcnLabeler};
 use srgnav::evaluation::report::{ablation_table, cost_table, metrics_table, AblationRow, CostPlan, CostRow, Plan, Row, SplitPlan};
 use srgnav::evaluation::{
-    evaluate, make_episodes, read_episodes, trace_episode, write_episodes, Episode, EpisodeResult, EvalConfig, Knowledge, Policy, Summary, World,
+    evaluate, make_episodes, read_episodes, trace_episode, write_episodes, write_results, Episode, EpisodeResult, EvalConfig, Knowledge, Policy, Summary, World,
 };
 use srgnav::navigator::RegionLabeler;
 use srgnav::srg::Srg;
@@ -165,8 +165,8 @@ impl Eval {
         println!("{} ({} scenes, {} episodes):\n{table}\n{verdicts}", split.name, scenes.len(), episodes.len());
         writeln!(report, "## {} ({} scenes, {} episodes)\n\n{table}\n{verdicts}", split.name, scenes.len(), episodes.len())?;
         let path = self.work_dir.join(format!("{}.results.jsonl", slug(&split.name)));
-        let lines: Vec<String> = results.values().flatten().map(|r| serde_json::to_string(r).expect("results serialise")).collect();
-        std::fs::write(&path, lines.join("\n") + "\n").with_context(|| format!("writing {}", path.display()))?;
+        let all: Vec<EpisodeResult> = results.values().flatten().cloned().collect();
+        write_results(&path, &all).with_context(|| format!("writing {}", path.display()))?;
         Ok(SplitRun { plan: split.clone(), scenes, episodes, results })
     }
 

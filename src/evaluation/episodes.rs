@@ -5,7 +5,6 @@ use super::world::World;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 
 /// The 21 Matterport3D ObjectNav target categories.
@@ -77,23 +76,9 @@ pub struct EpisodeFileError {
 }
 
 pub fn write_episodes(path: &Path, episodes: &[Episode]) -> std::io::Result<()> {
-    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
-    for e in episodes {
-        serde_json::to_writer(&mut out, e)?;
-        out.write_all(b"\n")?;
-    }
-    out.flush()
+    crate::jsonl::write(path, episodes)
 }
 
 pub fn read_episodes(path: &Path) -> Result<Vec<Episode>, EpisodeFileError> {
-    let fail = |place: String, problem: String| EpisodeFileError { path: path.into(), place, problem };
-    let file = std::fs::File::open(path).map_err(|e| fail("file".into(), e.to_string()))?;
-    let mut out = Vec::new();
-    for (i, line) in std::io::BufReader::new(file).lines().enumerate() {
-        let line = line.map_err(|e| fail(format!("line {}", i + 1), e.to_string()))?;
-        if !line.trim().is_empty() {
-            out.push(serde_json::from_str(&line).map_err(|e| fail(format!("line {}", i + 1), e.to_string()))?);
-        }
-    }
-    Ok(out)
+    crate::jsonl::read(path, |_: &Episode| Ok(())).map_err(|(place, problem)| EpisodeFileError { path: path.into(), place, problem })
 }

@@ -164,6 +164,11 @@ pub fn evaluate<'a>(knowledge: impl Into<Knowledge<'a>>, scenes: &[Scene], episo
         .collect()
 }
 
+/// Writes per-episode results as JSON lines.
+pub fn write_results(path: &std::path::Path, results: &[EpisodeResult]) -> std::io::Result<()> {
+    crate::jsonl::write(path, results)
+}
+
 /// Runs one episode with its trace, for pictures.
 pub fn trace_episode<'a>(knowledge: impl Into<Knowledge<'a>>, scene: &Scene, episode: &Episode, policy: Policy, config: &EvalConfig) -> Result<EpisodeRun, EvalError> {
     let knowledge = knowledge.into();

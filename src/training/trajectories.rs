@@ -7,7 +7,6 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
-use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 
 /// One valid trajectory, a line of the trajectories file.
@@ -113,29 +112,16 @@ pub struct TrajectoryFileError {
 
 /// Writes one JSON object per line.
 pub fn write_jsonl(path: &Path, trajectories: &[Trajectory]) -> std::io::Result<()> {
-    let mut file = std::io::BufWriter::new(std::fs::File::create(path)?);
-    for t in trajectories {
-        serde_json::to_writer(&mut file, t)?;
-        file.write_all(b"\n")?;
-    }
-    file.flush()
+    crate::jsonl::write(path, trajectories)
 }
 
 /// Reads a JSON-lines trajectories file; blank lines are allowed.
 pub fn read_jsonl(path: &Path) -> Result<Vec<Trajectory>, TrajectoryFileError> {
-    let fail = |place: String, problem: String| TrajectoryFileError { path: path.into(), place, problem };
-    let file = std::fs::File::open(path).map_err(|e| fail("file".into(), e.to_string()))?;
-    let mut out = Vec::new();
-    for (i, line) in std::io::BufReader::new(file).lines().enumerate() {
-        let line = line.map_err(|e| fail(format!("line {}", i + 1), e.to_string()))?;
-        if line.trim().is_empty() {
-            continue;
-        }
-        let t: Trajectory = serde_json::from_str(&line).map_err(|e| fail(format!("line {}", i + 1), e.to_string()))?;
+    crate::jsonl::read(path, |t: &Trajectory| {
         if t.regions.is_empty() || t.regions.len() != t.region_ids.len() {
-            return Err(fail(format!("line {}", i + 1), "regions must be non-empty and as long as region_ids".into()));
+            return Err("regions must be non-empty and as long as region_ids".into());
         }
-        out.push(t);
-    }
-    Ok(out)
+        Ok(())
+    })
+    .map_err(|(place, problem)| TrajectoryFileError { path: path.into(), place, problem })
 }
