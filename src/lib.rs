@@ -8,7 +8,7 @@
 //! - [`decision`]: visible-region estimation (Algorithm 1) and ranking, the online half.
 //! - [`model`]: the versioned model file the navigator loads (no burn needed).
 //!
-//! Nothing here knows about ROS.
+//! Only [`ros`], the node's adapter, knows about ROS.
 
 pub mod decision;
 pub mod evaluation;
@@ -16,6 +16,8 @@ mod jsonl;
 pub mod model;
 pub mod navigator;
 pub mod plot;
+#[cfg(feature = "ros")]
+pub mod ros;
 pub mod scene;
 pub mod srg;
 pub mod training;

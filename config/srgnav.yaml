@@ -1,0 +1,30 @@
+# Parameters of srgnav_node, in the ROS 2 parameter-file shape:
+#   srgnav_node --ros-args --params-file config/srgnav.yaml
+# Every parameter is listed with its default (src/ros/params.rs says what each does).
+srgnav:
+  ros__parameters:
+    model_path: models/default_model.json   # from `srgnav train`
+    # Algorithm 1
+    k: 4
+    max_distance: 10.0
+    smoothing_strength: 1.0
+    confidence_weighting: false
+    min_confidence: 0.0
+    # navigator
+    success_distance: 1.0
+    max_steps: 350
+    cluster_distance: 3.0
+    explored_radius: 2.0
+    memory_capacity: 2000
+    max_detections_per_message: 500
+    # frames and poses
+    map_frame: map
+    robot_frame: base_link
+    pose_type: pose_stamped                  # or odometry (nav_msgs/Odometry)
+    pose_timeout: 1.0
+    keepalive_period: 2.0
+    # topics (relative names resolve in the node's namespace; remap with -r)
+    detections_topic: detections
+    pose_topic: pose
+    target_topic: target
+    goal_topic: goal_pose

@@ -1,0 +1,283 @@
+//! The node's logic between messages and the navigator core, with no DDS in it: each incoming
+//! message gives a list of outputs to publish or log. Every malformed input is dropped with a
+//! (throttled) warning; nothing here panics on a message.
+
+use super::msgs::{DetectedObjectArray, Header, Point, Pose, PoseStamped, Quaternion, RegionEstimate, RegionSubgoal, Time};
+use super::params::NodeParams;
+use crate::decision::{Detection, EstimatorParams, RegionEstimator, Smoothing};
+use crate::model::Model;
+use crate::navigator::{Decision, EmbeddingChooser, Mode, Navigator, NavigatorParams};
+use nalgebra::{Quaternion as Quat, UnitQuaternion, Vector3};
+use std::collections::HashMap;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// Something the node should do.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Output {
+    /// Publish on `goal_pose` (what Nav2's bt_navigator follows).
+    Goal(PoseStamped),
+    /// Publish on `~/subgoal`.
+    Subgoal(RegionSubgoal),
+    /// Publish on `~/status`.
+    Status(String),
+    Warn(String),
+    Info(String),
+}
+
+struct PoseSample {
+    position: [f64; 3],
+    orientation: UnitQuaternion<f64>,
+    received: Instant,
+}
+
+/// The node's state: parameters, model, current episode.
+pub struct NodeCore {
+    params: NodeParams,
+    model: Model,
+    estimator: Arc<RegionEstimator>,
+    navigator: Option<Navigator>,
+    target: Option<String>,
+    pose: Option<PoseSample>,
+    /// The paper's steps used in this episode, from the pose track.
+    steps: f64,
+    last: Option<RegionSubgoal>,
+    last_sent: Option<Instant>,
+    warned: HashMap<&'static str, Instant>,
+}
+
+const WARN_EVERY: Duration = Duration::from_secs(5);
+
+impl NodeCore {
+    pub fn new(params: NodeParams, model: Model) -> Result<Self, String> {
+        params.validate()?;
+        let estimator_params = EstimatorParams {
+            k: params.k as usize,
+            max_distance: params.max_distance,
+            smoothing: Smoothing::Background(params.smoothing_strength),
+            confidence_weighting: params.confidence_weighting,
+        };
+        let estimator = Arc::new(model.estimator(estimator_params)?);
+        Ok(NodeCore { params, model, estimator, navigator: None, target: None, pose: None, steps: 0.0, last: None, last_sent: None, warned: HashMap::new() })
+    }
+
+    pub fn params(&self) -> &NodeParams {
+        &self.params
+    }
+
+    fn navigator_params(&self) -> NavigatorParams {
+        NavigatorParams {
+            success_distance: self.params.success_distance,
+            max_steps: self.params.max_steps as u32,
+            cluster_distance: self.params.cluster_distance,
+            explored_radius: self.params.explored_radius,
+            memory_capacity: self.params.memory_capacity as usize,
+            ..NavigatorParams::default()
+        }
+    }
+
+    fn warn(&mut self, kind: &'static str, text: String, now: Instant) -> Vec<Output> {
+        match self.warned.get(kind) {
+            Some(at) if now.duration_since(*at) < WARN_EVERY => Vec::new(),
+            _ => {
+                self.warned.insert(kind, now);
+                vec![Output::Warn(text)]
+            }
+        }
+    }
+
+    /// A new target starts an episode; an empty one cancels.
+    pub fn on_target(&mut self, target: &str, now: Instant) -> Vec<Output> {
+        let target = target.trim();
+        self.steps = 0.0;
+        self.last = None;
+        if target.is_empty() {
+            self.navigator = None;
+            self.target = None;
+            return vec![Output::Info("target cleared: idle".into()), Output::Status("idle".into())];
+        }
+        let ranker = self.model.ranker(&self.estimator);
+        let Some(chooser) = EmbeddingChooser::new(&ranker, target) else {
+            self.navigator = None;
+            self.target = None;
+            let known = self.model.object_labels.join(", ");
+            return self.warn("target", format!("unknown target `{target}`: the model knows {known}; staying idle"), now);
+        };
+        match Navigator::new(target, Box::new(self.estimator.clone()), Box::new(chooser), self.navigator_params()) {
+            Ok(navigator) => {
+                self.navigator = Some(navigator);
+                self.target = Some(target.to_string());
+                let mut out = vec![Output::Info(format!("new episode: find a {target}")), Output::Status(format!("searching for a {target}"))];
+                out.extend(self.decide(&[], now));
+                out
+            }
+            Err(e) => self.warn("target", format!("cannot start an episode for `{target}`: {e}"), now),
+        }
+    }
+
+    /// A robot pose in the map frame.
+    pub fn on_pose(&mut self, pose: &Pose, now: Instant) -> Vec<Output> {
+        let p = pose.position;
+        let q = pose.orientation;
+        let values = [p.x, p.y, p.z, q.x, q.y, q.z, q.w];
+        if values.iter().any(|v| !v.is_finite()) {
+            return self.warn("pose", "dropped a pose with a non-finite value".into(), now);
+        }
+        let norm = (q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w).sqrt();
+        let orientation = if norm > 1e-9 { UnitQuaternion::from_quaternion(Quat::new(q.w, q.x, q.y, q.z)) } else { UnitQuaternion::identity() };
+        let position = [p.x, p.y, p.z];
+        if let Some(previous) = &self.pose {
+            let moved = (position[0] - previous.position[0]).hypot(position[1] - previous.position[1]);
+            let turned = previous.orientation.angle_to(&orientation);
+            self.steps += moved / 0.3 + turned / 30f64.to_radians();
+        }
+        self.pose = Some(PoseSample { position, orientation, received: now });
+        Vec::new()
+    }
+
+    /// A frame of detections: moved to the map frame, checked, and decided on.
+    pub fn on_detections(&mut self, msg: &DetectedObjectArray, now: Instant) -> Vec<Output> {
+        if self.navigator.is_none() {
+            return Vec::new();
+        }
+        let mut out = Vec::new();
+        let frame = msg.header.frame_id.trim_start_matches('/');
+        let in_robot_frame = frame == self.params.robot_frame;
+        if !in_robot_frame && frame != self.params.map_frame && !frame.is_empty() {
+            let (map, robot) = (self.params.map_frame.clone(), self.params.robot_frame.clone());
+            return self.warn("frame", format!("dropped detections in frame `{frame}`: expected `{map}` or `{robot}`"), now);
+        }
+        let fresh = self.pose.as_ref().is_some_and(|p| now.duration_since(p.received).as_secs_f64() <= self.params.pose_timeout);
+        if !fresh {
+            return self.warn("stale", "dropped detections: no pose received recently (see pose_timeout)".into(), now);
+        }
+        let cap = self.params.max_detections_per_message as usize;
+        if msg.objects.len() > cap {
+            out.extend(self.warn("cap", format!("a detection message held {} objects; reading the first {cap} (max_detections_per_message)", msg.objects.len()), now));
+        }
+        let pose = self.pose.as_ref().expect("checked fresh");
+        let (orientation, origin) = (pose.orientation, Vector3::from(pose.position));
+        let (mut detections, mut bad) = (Vec::new(), 0usize);
+        for o in msg.objects.iter().take(cap) {
+            let p = Vector3::new(o.position.x, o.position.y, o.position.z);
+            let finite = p.iter().all(|c| c.is_finite()) && o.confidence.is_finite();
+            let known = self.estimator.knows_object(&o.label) || self.target.as_deref() == Some(o.label.as_str());
+            if !finite || !known {
+                bad += 1;
+                continue;
+            }
+            let confidence = (o.confidence >= 0.0).then_some(f64::from(o.confidence).min(1.0));
+            if confidence.is_some_and(|c| c < self.params.min_confidence) {
+                continue;
+            }
+            let map = if in_robot_frame { orientation * p + origin } else { p };
+            detections.push(Detection { label: o.label.clone(), position: [map.x, map.y, map.z], confidence });
+        }
+        if bad > 0 {
+            out.extend(self.warn("objects", format!("dropped {bad} detected objects with unknown labels or non-finite values"), now));
+        }
+        out.extend(self.decide(&detections, now));
+        out
+    }
+
+    /// Re-publishes the current subgoal when it has not been sent for `keepalive_period`.
+    pub fn on_tick(&mut self, now: Instant) -> Vec<Output> {
+        let due = self.last_sent.is_none_or(|t| now.duration_since(t).as_secs_f64() >= self.params.keepalive_period);
+        match (&self.last, due) {
+            (Some(last), true) => {
+                self.last_sent = Some(now);
+                let mut out = vec![Output::Subgoal(stamped(last.clone()))];
+                if last.mode == RegionSubgoal::EXPLORING || last.mode == RegionSubgoal::APPROACHING {
+                    out.push(Output::Goal(stamped_goal(&last.goal)));
+                }
+                out
+            }
+            _ => Vec::new(),
+        }
+    }
+
+    fn decide(&mut self, detections: &[Detection], now: Instant) -> Vec<Output> {
+        let (Some(navigator), Some(pose)) = (self.navigator.as_mut(), self.pose.as_ref()) else { return Vec::new() };
+        let decision = navigator.decide(&crate::navigator::Observation { position: pose.position, detections, steps: self.steps as u32 });
+        let subgoal = to_subgoal(&decision, navigator.target(), &self.params.map_frame, navigator);
+        let changed = self.last.as_ref().is_none_or(|last| differs(last, &subgoal));
+        let mut out = Vec::new();
+        if changed {
+            out.push(Output::Subgoal(subgoal.clone()));
+            if decision.goal.is_some() {
+                out.push(Output::Goal(subgoal.goal.clone()));
+            }
+            out.push(Output::Status(format!("{}: {}", mode_name(subgoal.mode), subgoal.explanation)));
+            self.last_sent = Some(now);
+        }
+        if matches!(decision.mode, Mode::Reached | Mode::GaveUp) {
+            out.push(Output::Info(format!("episode over: {}", decision.explanation)));
+            self.navigator = None;
+        }
+        self.last = Some(subgoal);
+        out
+    }
+}
+
+fn differs(a: &RegionSubgoal, b: &RegionSubgoal) -> bool {
+    let (p, q) = (a.goal.pose.position, b.goal.pose.position);
+    a.mode != b.mode || a.region != b.region || (p.x - q.x).hypot(p.y - q.y) > 0.25
+}
+
+fn mode_of(mode: Mode) -> u8 {
+    match mode {
+        Mode::Exploring => RegionSubgoal::EXPLORING,
+        Mode::Searching => RegionSubgoal::SEARCHING,
+        Mode::Approaching => RegionSubgoal::APPROACHING,
+        Mode::Reached => RegionSubgoal::REACHED,
+        Mode::GaveUp => RegionSubgoal::GAVE_UP,
+    }
+}
+
+pub fn mode_name(mode: u8) -> &'static str {
+    match mode {
+        RegionSubgoal::EXPLORING => "exploring",
+        RegionSubgoal::SEARCHING => "searching",
+        RegionSubgoal::APPROACHING => "approaching",
+        RegionSubgoal::REACHED => "reached",
+        RegionSubgoal::GAVE_UP => "gave_up",
+        _ => "idle",
+    }
+}
+
+fn to_subgoal(decision: &Decision, target: &str, map_frame: &str, navigator: &Navigator) -> RegionSubgoal {
+    let header = Header { stamp: Time::now(), frame_id: map_frame.to_string() };
+    let goal = decision.goal.unwrap_or_default();
+    let memory = navigator.memory().objects();
+    RegionSubgoal {
+        header: header.clone(),
+        target: target.to_string(),
+        region: decision.region.clone().unwrap_or_default(),
+        goal: PoseStamped { header, pose: Pose { position: Point { x: goal[0], y: goal[1], z: goal[2] }, orientation: Quaternion::default() } },
+        candidates: decision
+            .candidates
+            .iter()
+            .map(|c| RegionEstimate {
+                label: c.label.clone(),
+                probability: c.confidence as f32,
+                centroid: Point { x: c.centroid[0], y: c.centroid[1], z: c.centroid[2] },
+                score: c.score as f32,
+                evidence: c.members.iter().filter_map(|&m| memory.get(m).map(|o| o.label.clone())).collect(),
+            })
+            .collect(),
+        mode: mode_of(decision.mode),
+        explanation: decision.explanation.clone(),
+    }
+}
+
+fn stamped(mut subgoal: RegionSubgoal) -> RegionSubgoal {
+    subgoal.header.stamp = Time::now();
+    subgoal.goal.header.stamp = subgoal.header.stamp;
+    subgoal
+}
+
+fn stamped_goal(goal: &PoseStamped) -> PoseStamped {
+    let mut goal = goal.clone();
+    goal.header.stamp = Time::now();
+    goal
+}

@@ -1,0 +1,157 @@
+//! Rust mirrors of the ROS messages the node uses: serde structs with fields in `.msg` order,
+//! which is what CDR serialisation needs. Ours mirror `msg/msg/*.msg` (a test checks them
+//! against the files); the standard ones mirror ROS 2 Jazzy's definitions.
+
+use serde::{Deserialize, Serialize};
+
+/// `builtin_interfaces/Time`
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Time {
+    pub sec: i32,
+    pub nanosec: u32,
+}
+
+impl Time {
+    pub fn now() -> Self {
+        let since = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
+        Time { sec: since.as_secs() as i32, nanosec: since.subsec_nanos() }
+    }
+}
+
+/// `std_msgs/Header`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    pub stamp: Time,
+    pub frame_id: String,
+}
+
+/// `geometry_msgs/Point`
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Point {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+}
+
+/// `geometry_msgs/Quaternion`
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Quaternion {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub w: f64,
+}
+
+impl Default for Quaternion {
+    fn default() -> Self {
+        Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 1.0 }
+    }
+}
+
+/// `geometry_msgs/Pose`
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Pose {
+    pub position: Point,
+    pub orientation: Quaternion,
+}
+
+/// `geometry_msgs/PoseStamped`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PoseStamped {
+    pub header: Header,
+    pub pose: Pose,
+}
+
+/// `geometry_msgs/Vector3`
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Vector3 {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+}
+
+/// `geometry_msgs/PoseWithCovariance` (the 36 covariance entries as 6 rows: CDR lays both out alike)
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PoseWithCovariance {
+    pub pose: Pose,
+    pub covariance: [[f64; 6]; 6],
+}
+
+/// `geometry_msgs/Twist`
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Twist {
+    pub linear: Vector3,
+    pub angular: Vector3,
+}
+
+/// `geometry_msgs/TwistWithCovariance`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TwistWithCovariance {
+    pub twist: Twist,
+    pub covariance: [[f64; 6]; 6],
+}
+
+/// `nav_msgs/Odometry`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Odometry {
+    pub header: Header,
+    pub child_frame_id: String,
+    pub pose: PoseWithCovariance,
+    pub twist: TwistWithCovariance,
+}
+
+/// `std_msgs/String`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct StringMsg {
+    pub data: String,
+}
+
+/// `srgnav_msgs/DetectedObject` (msg/msg/DetectedObject.msg)
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DetectedObject {
+    pub label: String,
+    pub confidence: f32,
+    pub position: Point,
+    pub id: String,
+}
+
+/// `srgnav_msgs/DetectedObjectArray` (msg/msg/DetectedObjectArray.msg)
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DetectedObjectArray {
+    pub header: Header,
+    pub objects: Vec<DetectedObject>,
+}
+
+/// `srgnav_msgs/RegionEstimate` (msg/msg/RegionEstimate.msg)
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RegionEstimate {
+    pub label: String,
+    pub probability: f32,
+    pub centroid: Point,
+    pub score: f32,
+    pub evidence: Vec<String>,
+}
+
+/// `srgnav_msgs/RegionSubgoal` (msg/msg/RegionSubgoal.msg)
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RegionSubgoal {
+    pub header: Header,
+    pub target: String,
+    pub region: String,
+    pub goal: PoseStamped,
+    pub candidates: Vec<RegionEstimate>,
+    pub mode: u8,
+    pub explanation: String,
+}
+
+impl RegionSubgoal {
+    pub const EXPLORING: u8 = 0;
+    pub const SEARCHING: u8 = 1;
+    pub const APPROACHING: u8 = 2;
+    pub const REACHED: u8 = 3;
+    pub const GAVE_UP: u8 = 4;
+    pub const IDLE: u8 = 5;
+}
+
+/// Our package name, for DDS type names (`srgnav_msgs::msg::dds_::RegionSubgoal_`).
+pub const PACKAGE: &str = "srgnav_msgs";

@@ -1,0 +1,300 @@
+//! The node's parameters and the standard `--ros-args` command line: `--params-file FILE`,
+//! `-p name:=value`, `-r from:=to`, `-r __ns:=/ns`, `-r __node:=name`. Every parameter is
+//! declared once, with its default, in [`NodeParams`]; files use the ROS 2 parameter-file
+//! shape (`<node name or /**>: ros__parameters: {...}`).
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+/// Every parameter of the node, with its default.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NodeParams {
+    /// Model file from `srgnav train` (required).
+    pub model_path: String,
+    /// Algorithm 1: neighbours used as evidence, and how far they may be (m).
+    pub k: i64,
+    pub max_distance: f64,
+    /// Strength m of the background m-estimate smoothing of p(object | region).
+    pub smoothing_strength: f64,
+    /// Weight each detection's evidence by its confidence.
+    pub confidence_weighting: bool,
+    /// Detections below this confidence are dropped (confidence < 0 means "unknown" and is kept).
+    pub min_confidence: f64,
+    /// Target reached within this distance (m).
+    pub success_distance: f64,
+    /// Budget in the paper's steps (0.3 m forward or 30 degrees turned each), from the pose track.
+    pub max_steps: i64,
+    /// Objects of one region class closer than this form one candidate region (m).
+    pub cluster_distance: f64,
+    /// A region within this distance of an explored goal counts as explored (m).
+    pub explored_radius: f64,
+    /// Most objects remembered.
+    pub memory_capacity: i64,
+    /// Objects read from one detection message; the rest are dropped (bounded work per message).
+    pub max_detections_per_message: i64,
+    /// Frame of goals and remembered objects.
+    pub map_frame: String,
+    /// Detections in this frame are moved to the map frame with the latest pose.
+    pub robot_frame: String,
+    /// `pose_stamped` (geometry_msgs/PoseStamped) or `odometry` (nav_msgs/Odometry).
+    pub pose_type: String,
+    /// A pose older than this (s) is stale: robot-frame detections wait for a fresh one.
+    pub pose_timeout: f64,
+    /// The current subgoal is re-published at this period (s) even when unchanged.
+    pub keepalive_period: f64,
+    pub detections_topic: String,
+    pub pose_topic: String,
+    pub target_topic: String,
+    pub goal_topic: String,
+}
+
+impl Default for NodeParams {
+    fn default() -> Self {
+        NodeParams {
+            model_path: String::new(),
+            k: 4,
+            max_distance: 10.0,
+            smoothing_strength: 1.0,
+            confidence_weighting: false,
+            min_confidence: 0.0,
+            success_distance: 1.0,
+            max_steps: 350,
+            cluster_distance: 3.0,
+            explored_radius: 2.0,
+            memory_capacity: 2000,
+            max_detections_per_message: 500,
+            map_frame: "map".into(),
+            robot_frame: "base_link".into(),
+            pose_type: "pose_stamped".into(),
+            pose_timeout: 1.0,
+            keepalive_period: 2.0,
+            detections_topic: "detections".into(),
+            pose_topic: "pose".into(),
+            target_topic: "target".into(),
+            goal_topic: "goal_pose".into(),
+        }
+    }
+}
+
+impl NodeParams {
+    /// Checks every value, naming the parameter at fault.
+    pub fn validate(&self) -> Result<(), String> {
+        let positive = |name: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { Err(format!("parameter `{name}` must be a number > 0, got {v}")) };
+        if self.model_path.trim().is_empty() {
+            return Err("parameter `model_path` is required (the model file from `srgnav train`)".into());
+        }
+        for (name, v) in [
+            ("max_distance", self.max_distance),
+            ("smoothing_strength", self.smoothing_strength),
+            ("success_distance", self.success_distance),
+            ("cluster_distance", self.cluster_distance),
+            ("explored_radius", self.explored_radius),
+            ("pose_timeout", self.pose_timeout),
+            ("keepalive_period", self.keepalive_period),
+        ] {
+            positive(name, v)?;
+        }
+        for (name, v, min) in [("k", self.k, 0), ("max_steps", self.max_steps, 1), ("memory_capacity", self.memory_capacity, 1), ("max_detections_per_message", self.max_detections_per_message, 1)] {
+            if v < min {
+                return Err(format!("parameter `{name}` must be an integer >= {min}, got {v}"));
+            }
+        }
+        if !self.min_confidence.is_finite() {
+            return Err("parameter `min_confidence` must be a finite number".into());
+        }
+        if self.pose_type != "pose_stamped" && self.pose_type != "odometry" {
+            return Err(format!("parameter `pose_type` must be `pose_stamped` or `odometry`, got `{}`", self.pose_type));
+        }
+        for (name, topic) in [("detections_topic", &self.detections_topic), ("pose_topic", &self.pose_topic), ("target_topic", &self.target_topic), ("goal_topic", &self.goal_topic)] {
+            if topic.trim().is_empty() {
+                return Err(format!("parameter `{name}` is empty"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What the command line asked for.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RosArgs {
+    pub params_files: Vec<PathBuf>,
+    /// `-p name:=value`, in order (later wins).
+    pub params: Vec<(String, String)>,
+    /// `-r from:=to` topic remappings.
+    pub remaps: Vec<(String, String)>,
+    pub namespace: Option<String>,
+    pub node_name: Option<String>,
+}
+
+/// Parses the arguments after the program name. Arguments outside `--ros-args ... [--]` are
+/// refused, so a typo is not silently ignored.
+pub fn parse_ros_args(args: &[String]) -> Result<RosArgs, String> {
+    let mut out = RosArgs::default();
+    let mut in_ros = false;
+    let mut i = 0;
+    let pair = |flag: &str, value: Option<&String>| -> Result<(String, String), String> {
+        let value = value.ok_or_else(|| format!("`{flag}` needs `name:=value`"))?;
+        let (a, b) = value.split_once(":=").ok_or_else(|| format!("`{flag} {value}`: expected `name:=value`"))?;
+        if a.is_empty() {
+            return Err(format!("`{flag} {value}`: the name is empty"));
+        }
+        Ok((a.to_string(), b.to_string()))
+    };
+    while i < args.len() {
+        let arg = args[i].as_str();
+        match (in_ros, arg) {
+            (_, "--ros-args") => in_ros = true,
+            (true, "--") => in_ros = false,
+            (true, "--params-file") => {
+                let file = args.get(i + 1).ok_or("`--params-file` needs a file")?;
+                out.params_files.push(PathBuf::from(file));
+                i += 1;
+            }
+            (true, "-p" | "--param") => {
+                out.params.push(pair(arg, args.get(i + 1))?);
+                i += 1;
+            }
+            (true, "-r" | "--remap") => {
+                let (from, to) = pair(arg, args.get(i + 1))?;
+                match from.as_str() {
+                    "__ns" => out.namespace = Some(to),
+                    "__node" | "__name" => out.node_name = Some(to),
+                    _ => out.remaps.push((from, to)),
+                }
+                i += 1;
+            }
+            (true, other) => return Err(format!("unsupported ROS argument `{other}` (supported: --params-file, -p, -r)")),
+            (false, other) => return Err(format!("unexpected argument `{other}`: give settings as `--ros-args -p name:=value` or `--params-file FILE`")),
+        }
+        i += 1;
+    }
+    Ok(out)
+}
+
+/// Applies parameter files (entries for `node_name`, its full name or `/**`) then `-p` values
+/// over the defaults. Unknown parameters are errors naming them.
+pub fn resolve_params(args: &RosArgs, node_name: &str, full_name: &str) -> Result<NodeParams, String> {
+    let mut values: BTreeMap<String, serde_yaml_ng::Value> = BTreeMap::new();
+    for file in &args.params_files {
+        let text = std::fs::read_to_string(file).map_err(|e| format!("parameter file {}: {e}", file.display()))?;
+        let doc: serde_yaml_ng::Value = serde_yaml_ng::from_str(&text).map_err(|e| format!("parameter file {}: {e}", file.display()))?;
+        let Some(map) = doc.as_mapping() else {
+            return Err(format!("parameter file {}: expected `<node>: ros__parameters: ...` at the top", file.display()));
+        };
+        for (key, section) in map {
+            let key = key.as_str().unwrap_or_default();
+            let key = key.trim_start_matches('/');
+            if key != "**" && key != node_name && key != full_name.trim_start_matches('/') {
+                continue;
+            }
+            let Some(params) = section.get("ros__parameters").and_then(|p| p.as_mapping()) else {
+                return Err(format!("parameter file {}: `{key}` has no `ros__parameters` mapping", file.display()));
+            };
+            for (name, value) in params {
+                let name = name.as_str().ok_or_else(|| format!("parameter file {}: a parameter name is not a string", file.display()))?;
+                values.insert(name.to_string(), value.clone());
+            }
+        }
+    }
+    for (name, value) in &args.params {
+        // `-p` values are YAML scalars, as in ROS: `k:=5` is an integer, `frame:=map` a string
+        let parsed = serde_yaml_ng::from_str(value).unwrap_or_else(|_| serde_yaml_ng::Value::String(value.clone()));
+        values.insert(name.clone(), parsed);
+    }
+    let as_params = |entries: Vec<(String, serde_yaml_ng::Value)>| -> Result<NodeParams, serde_yaml_ng::Error> {
+        let mapping: serde_yaml_ng::Mapping = entries.into_iter().map(|(k, v)| (serde_yaml_ng::Value::String(k), v)).collect();
+        serde_yaml_ng::from_value(serde_yaml_ng::Value::Mapping(mapping))
+    };
+    // one at a time first, so an error names the parameter
+    for (name, value) in &values {
+        as_params(vec![(name.clone(), value.clone())]).map_err(|e| format!("parameter `{name}` = {}: {e}", yaml_text(value)))?;
+    }
+    let params = as_params(values.into_iter().collect()).map_err(|e| format!("parameters: {e}"))?;
+    params.validate()?;
+    Ok(params)
+}
+
+fn yaml_text(value: &serde_yaml_ng::Value) -> String {
+    serde_yaml_ng::to_string(value).map(|s| s.trim().to_string()).unwrap_or_default()
+}
+
+/// Fully qualified topic name after namespace and remapping rules, as ROS resolves it:
+/// `~/x` is private to the node, `x` is relative to the namespace, `/x` is absolute.
+pub fn resolve_topic(name: &str, namespace: &str, node_name: &str, remaps: &[(String, String)]) -> String {
+    let absolute = |n: &str| -> String {
+        let ns = namespace.trim_end_matches('/');
+        if let Some(private) = n.strip_prefix("~/") {
+            format!("{ns}/{node_name}/{private}")
+        } else if n.starts_with('/') {
+            n.to_string()
+        } else {
+            format!("{ns}/{n}")
+        }
+    };
+    let resolved = absolute(name);
+    for (from, to) in remaps {
+        if absolute(from) == resolved {
+            return absolute(to);
+        }
+    }
+    resolved
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(list: &[&str]) -> Vec<String> {
+        list.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn ros_args_are_parsed_in_their_usual_forms() {
+        let parsed = parse_ros_args(&args(&[
+            "--ros-args", "--params-file", "a.yaml", "-p", "k:=5", "--param", "map_frame:=world", "-r", "detections:=/camera/objects", "-r", "__ns:=/robot1",
+            "-r", "__node:=finder", "--",
+        ]))
+        .unwrap();
+        assert_eq!(parsed.params_files, [PathBuf::from("a.yaml")]);
+        assert_eq!(parsed.params, [("k".into(), "5".into()), ("map_frame".into(), "world".into())]);
+        assert_eq!(parsed.remaps, [("detections".to_string(), "/camera/objects".to_string())]);
+        assert_eq!(parsed.namespace.as_deref(), Some("/robot1"));
+        assert_eq!(parsed.node_name.as_deref(), Some("finder"));
+        assert!(parse_ros_args(&args(&["--ros-args", "-p", "k=5"])).unwrap_err().contains("name:=value"));
+        assert!(parse_ros_args(&args(&["--verbose"])).unwrap_err().contains("--verbose"));
+        assert!(parse_ros_args(&args(&["--ros-args", "--enclave", "x"])).unwrap_err().contains("--enclave"));
+    }
+
+    #[test]
+    fn files_then_command_line_values_override_the_defaults() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("p.yaml");
+        std::fs::write(&file, "srgnav:\n  ros__parameters:\n    model_path: m.json\n    k: 7\nother:\n  ros__parameters:\n    k: 99\n/**:\n  ros__parameters:\n    map_frame: odom\n").unwrap();
+        let cli = RosArgs { params_files: vec![file.clone()], params: vec![("max_distance".into(), "7.5".into())], ..Default::default() };
+        let p = resolve_params(&cli, "srgnav", "/srgnav").unwrap();
+        assert_eq!((p.model_path.as_str(), p.k, p.max_distance, p.map_frame.as_str()), ("m.json", 7, 7.5, "odom"));
+        assert_eq!(p.robot_frame, "base_link", "untouched parameters keep their defaults");
+
+        let unknown = RosArgs { params_files: vec![file.clone()], params: vec![("kk".into(), "3".into())], ..Default::default() };
+        assert!(resolve_params(&unknown, "srgnav", "/srgnav").unwrap_err().contains("kk"));
+        let bad = RosArgs { params_files: vec![file.clone()], params: vec![("max_distance".into(), "-1".into())], ..Default::default() };
+        assert!(resolve_params(&bad, "srgnav", "/srgnav").unwrap_err().contains("max_distance"));
+        let wrong_type = RosArgs { params_files: vec![file], params: vec![("k".into(), "many".into())], ..Default::default() };
+        let error = resolve_params(&wrong_type, "srgnav", "/srgnav").unwrap_err();
+        assert!(error.contains("`k`") && error.contains("many"), "{error}");
+        let missing = RosArgs { params_files: vec![dir.path().join("none.yaml")], ..Default::default() };
+        assert!(resolve_params(&missing, "srgnav", "/srgnav").unwrap_err().contains("none.yaml"));
+        assert!(resolve_params(&RosArgs::default(), "srgnav", "/srgnav").unwrap_err().contains("model_path"));
+    }
+
+    #[test]
+    fn topics_resolve_against_namespace_node_and_remaps() {
+        let remaps = vec![("detections".to_string(), "/camera/objects".to_string())];
+        assert_eq!(resolve_topic("detections", "/robot1", "srgnav", &remaps), "/camera/objects");
+        assert_eq!(resolve_topic("goal_pose", "/robot1", "srgnav", &remaps), "/robot1/goal_pose");
+        assert_eq!(resolve_topic("~/subgoal", "/", "srgnav", &remaps), "/srgnav/subgoal");
+        assert_eq!(resolve_topic("/target", "/robot1", "srgnav", &[]), "/target");
+    }
+}
