@@ -60,6 +60,8 @@ fn a_target_and_detections_give_a_goal_then_reached() {
     assert_eq!(s.mode, RegionSubgoal::EXPLORING);
     assert!(!s.candidates.is_empty() && s.candidates.iter().all(|c| !c.evidence.is_empty()));
     assert!(goal(&out).is_some());
+    let markers = out.iter().find_map(|o| if let Output::Regions(m) = o { Some(m) } else { None }).expect("region markers for RViz");
+    assert_eq!(markers.markers.len(), 1 + 2 * s.candidates.len(), "a clear-all, then a sphere and a label per candidate");
     // an unchanged decision is not re-sent, until the keep-alive period passes
     assert!(subgoal(&core.on_detections(&frame("map", &[]), now)).is_none());
     assert!(core.on_tick(now + Duration::from_millis(500)).is_empty());

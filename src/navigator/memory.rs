@@ -1,7 +1,7 @@
 //! Objects remembered across observations: repeated detections of one object are fused.
 
 use crate::decision::Detection;
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 /// One remembered object: the running mean of the detections fused into it.
 #[derive(Clone, Debug, PartialEq)]
@@ -23,7 +23,8 @@ pub struct Remembered {
 #[derive(Clone, Debug)]
 pub struct ObjectMemory {
     objects: Vec<Remembered>,
-    cells: HashMap<[i64; 3], Vec<usize>>,
+    /// Objects by grid cell; a fast non-cryptographic hash, as the keys are our own integers.
+    cells: FxHashMap<[i64; 3], Vec<usize>>,
     merge_distance: f64,
     capacity: usize,
 }
@@ -31,7 +32,7 @@ pub struct ObjectMemory {
 impl ObjectMemory {
     pub fn new(merge_distance: f64, capacity: usize) -> Self {
         let merge_distance = if merge_distance.is_finite() && merge_distance > 0.0 { merge_distance } else { 0.5 };
-        ObjectMemory { objects: Vec::new(), cells: HashMap::new(), merge_distance, capacity: capacity.max(1) }
+        ObjectMemory { objects: Vec::new(), cells: FxHashMap::default(), merge_distance, capacity: capacity.max(1) }
     }
 
     pub fn objects(&self) -> &[Remembered] {

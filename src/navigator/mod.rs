@@ -281,10 +281,9 @@ impl Navigator {
     fn choose(&mut self, robot: [f64; 3]) -> Decision {
         let candidates = self.unexplored_candidates();
         let scores = self.chooser.score(&candidates, robot);
+        let distances: Vec<f64> = candidates.iter().map(|c| planar(&c.centroid, &robot)).collect();
         let mut order: Vec<usize> = (0..candidates.len()).collect();
-        order.sort_by(|&a, &b| {
-            scores[b].total_cmp(&scores[a]).then(planar(&candidates[a].centroid, &robot).total_cmp(&planar(&candidates[b].centroid, &robot)))
-        });
+        order.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]).then(distances[a].total_cmp(&distances[b])));
         let labels = self.labeler.region_labels();
         let scored: Vec<ScoredCandidate> = order
             .iter()
@@ -372,23 +371,46 @@ fn most_likely(belief: &[f64]) -> Option<(usize, f64)> {
     Some((best, 1.0 / total))
 }
 
-/// Connected components of `items` where two are linked when closer than `distance`.
+/// Connected components of `items` where two are linked when closer than `distance`
+/// (horizontally): union-find over a grid of `distance`-sized cells, so each item is compared
+/// only with the items of its own and the eight neighbouring cells.
 fn single_linkage(items: &[usize], position: impl Fn(usize) -> [f64; 3], distance: f64) -> Vec<Vec<usize>> {
-    let mut unassigned: Vec<usize> = items.to_vec();
-    let mut clusters = Vec::new();
-    while let Some(seed) = unassigned.pop() {
-        let mut cluster = vec![seed];
-        let mut frontier = 0;
-        while frontier < cluster.len() {
-            let p = position(cluster[frontier]);
-            let (near, far): (Vec<usize>, Vec<usize>) = unassigned.iter().partition(|&&j| planar(&position(j), &p) <= distance);
-            cluster.extend(near);
-            unassigned = far;
-            frontier += 1;
-        }
-        cluster.sort_unstable();
-        clusters.push(cluster);
+    let cell = |p: [f64; 3]| [(p[0] / distance).floor() as i64, (p[1] / distance).floor() as i64];
+    let mut grid: rustc_hash::FxHashMap<[i64; 2], Vec<usize>> = rustc_hash::FxHashMap::default();
+    for (local, &item) in items.iter().enumerate() {
+        grid.entry(cell(position(item))).or_default().push(local);
     }
+    let mut parent: Vec<usize> = (0..items.len()).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for (local, &item) in items.iter().enumerate() {
+        let p = position(item);
+        let [cx, cy] = cell(p);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for &other in grid.get(&[cx + dx, cy + dy]).into_iter().flatten() {
+                    if other > local && planar(&position(items[other]), &p) <= distance {
+                        let (a, b) = (root(&mut parent, local), root(&mut parent, other));
+                        parent[a.max(b)] = a.min(b);
+                    }
+                }
+            }
+        }
+    }
+    let mut clusters: std::collections::BTreeMap<usize, Vec<usize>> = std::collections::BTreeMap::new();
+    for local in 0..items.len() {
+        let r = root(&mut parent, local);
+        clusters.entry(r).or_default().push(items[local]);
+    }
+    let mut clusters: Vec<Vec<usize>> = clusters.into_values().map(|mut c| {
+        c.sort_unstable();
+        c
+    }).collect();
     clusters.sort();
     clusters
 }

@@ -2,7 +2,7 @@
 //! message gives a list of outputs to publish or log. Every malformed input is dropped with a
 //! (throttled) warning; nothing here panics on a message.
 
-use super::msgs::{DetectedObjectArray, Header, Point, Pose, PoseStamped, Quaternion, RegionEstimate, RegionSubgoal, Time};
+use super::msgs::{ColorRgba, DetectedObjectArray, Header, Marker, MarkerArray, Point, Pose, PoseStamped, Quaternion, RegionEstimate, RegionSubgoal, Time, Vector3 as Scale};
 use super::params::NodeParams;
 use crate::decision::{Detection, EstimatorParams, RegionEstimator, Smoothing};
 use crate::model::Model;
@@ -21,6 +21,8 @@ pub enum Output {
     Subgoal(RegionSubgoal),
     /// Publish on `~/status`.
     Status(String),
+    /// Publish on `~/regions` (RViz).
+    Regions(MarkerArray),
     Warn(String),
     Info(String),
 }
@@ -208,6 +210,7 @@ impl NodeCore {
                 out.push(Output::Goal(subgoal.goal.clone()));
             }
             out.push(Output::Status(format!("{}: {}", mode_name(subgoal.mode), subgoal.explanation)));
+            out.push(Output::Regions(region_markers(&subgoal)));
             self.last_sent = Some(now);
         }
         if matches!(decision.mode, Mode::Reached | Mode::GaveUp) {
@@ -268,6 +271,37 @@ fn to_subgoal(decision: &Decision, target: &str, map_frame: &str, navigator: &Na
         mode: mode_of(decision.mode),
         explanation: decision.explanation.clone(),
     }
+}
+
+/// One sphere per candidate region (green for the best, shading to red) with its label and
+/// score above it; the first marker clears the previous set.
+pub fn region_markers(subgoal: &RegionSubgoal) -> MarkerArray {
+    let header = subgoal.header.clone();
+    let mut markers = vec![Marker { header: header.clone(), ns: "srgnav_regions".into(), action: Marker::DELETEALL, ..Marker::default() }];
+    let n = subgoal.candidates.len().max(1) as f32;
+    for (i, c) in subgoal.candidates.iter().enumerate() {
+        let rank = i as f32 / n;
+        let at = |z: f64| Pose { position: Point { z, ..c.centroid }, orientation: Quaternion::default() };
+        let base = Marker { header: header.clone(), ns: "srgnav_regions".into(), action: Marker::ADD, ..Marker::default() };
+        markers.push(Marker {
+            id: 2 * i as i32,
+            kind: Marker::SPHERE,
+            pose: at(c.centroid.z),
+            scale: Scale { x: 0.6, y: 0.6, z: 0.6 },
+            color: ColorRgba { r: rank, g: 1.0 - rank, b: 0.1, a: 0.8 },
+            ..base.clone()
+        });
+        markers.push(Marker {
+            id: 2 * i as i32 + 1,
+            kind: Marker::TEXT_VIEW_FACING,
+            pose: at(c.centroid.z + 0.8),
+            scale: Scale { x: 0.0, y: 0.0, z: 0.35 },
+            color: ColorRgba { r: 1.0, g: 1.0, b: 1.0, a: 1.0 },
+            text: format!("{} {:+.2}", c.label, c.score),
+            ..base
+        });
+    }
+    MarkerArray { markers }
 }
 
 fn stamped(mut subgoal: RegionSubgoal) -> RegionSubgoal {

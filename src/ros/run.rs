@@ -3,7 +3,7 @@
 //! loop until SIGINT or SIGTERM, so DDS can announce the exit.
 
 use super::core::{NodeCore, Output};
-use super::msgs::{DetectedObjectArray, Odometry, PoseStamped, RegionSubgoal, StringMsg, PACKAGE};
+use super::msgs::{DetectedObjectArray, MarkerArray, Odometry, PoseStamped, RegionSubgoal, StringMsg, PACKAGE};
 use super::params::{parse_ros_args, resolve_params, resolve_topic, NodeParams};
 use crate::model::Model;
 use futures::stream::{LocalBoxStream, StreamExt};
@@ -21,7 +21,7 @@ const SENSOR_QOS: QosProfile = QosProfile::subscription_default().reliability_be
 const COMMAND_QOS: QosProfile =
     QosProfile::subscription_default().reliability_reliable(WhenFull::DEFAULT).durability(Durability::Volatile).history(History::KeepLast { depth: 10 });
 
-/// Outputs (goal_pose, ~/subgoal, ~/status): reliable and transient-local with depth 1, so a
+/// Outputs (goal_pose, ~/subgoal, ~/status, ~/regions): reliable and transient-local with depth 1, so a
 /// late subscriber (Nav2 starting after us, RViz) gets the current goal at once; such a
 /// publisher matches volatile subscriptions too.
 const LATCHED_QOS: QosProfile =
@@ -60,6 +60,7 @@ struct Names {
     goal: String,
     subgoal: String,
     status: String,
+    regions: String,
 }
 
 fn setup(args: &[String]) -> Result<(NodeCore, Names), (u8, String)> {
@@ -77,6 +78,7 @@ fn setup(args: &[String]) -> Result<(NodeCore, Names), (u8, String)> {
         goal: topic(&params.goal_topic),
         subgoal: topic("~/subgoal"),
         status: topic("~/status"),
+        regions: topic("~/regions"),
         namespace,
         node,
     };
@@ -111,12 +113,14 @@ async fn run(mut core: NodeCore, names: Names) -> Result<(), String> {
     let goal_topic = topic(&mut node, &names.goal, "geometry_msgs", "PoseStamped", &LATCHED_QOS)?;
     let subgoal_topic = topic(&mut node, &names.subgoal, PACKAGE, "RegionSubgoal", &LATCHED_QOS)?;
     let status_topic = topic(&mut node, &names.status, "std_msgs", "String", &LATCHED_QOS)?;
+    let regions_topic = topic(&mut node, &names.regions, "visualization_msgs", "MarkerArray", &LATCHED_QOS)?;
 
     let detections_sub = node.create_subscription::<DetectedObjectArray>(&detections_topic, Some(SENSOR_QOS)).map_err(dds("detections"))?;
     let target_sub = node.create_subscription::<StringMsg>(&target_topic, Some(COMMAND_QOS)).map_err(dds("target"))?;
     let goal_pub = node.create_publisher::<PoseStamped>(&goal_topic, Some(LATCHED_QOS)).map_err(dds("goal_pose"))?;
     let subgoal_pub = node.create_publisher::<RegionSubgoal>(&subgoal_topic, Some(LATCHED_QOS)).map_err(dds("subgoal"))?;
     let status_pub = node.create_publisher::<StringMsg>(&status_topic, Some(LATCHED_QOS)).map_err(dds("status"))?;
+    let regions_pub = node.create_publisher::<MarkerArray>(&regions_topic, Some(LATCHED_QOS)).map_err(dds("regions"))?;
 
     let odometry = core.params().pose_type == "odometry";
     let (pose_stamped_sub, odometry_sub);
@@ -165,6 +169,7 @@ async fn run(mut core: NodeCore, names: Names) -> Result<(), String> {
                 Output::Goal(goal) => goal_pub.publish(goal).map_err(|e| format!("{e:?}")),
                 Output::Subgoal(subgoal) => subgoal_pub.publish(subgoal).map_err(|e| format!("{e:?}")),
                 Output::Status(text) => status_pub.publish(StringMsg { data: text }).map_err(|e| format!("{e:?}")),
+                Output::Regions(markers) => regions_pub.publish(markers).map_err(|e| format!("{e:?}")),
                 Output::Warn(text) => Ok(log(LogLevel::Warn, &text)),
                 Output::Info(text) => Ok(log(LogLevel::Info, &text)),
             };
