@@ -4,7 +4,7 @@
 
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription};
-use srgnav::ros::msgs::{DetectedObject, DetectedObjectArray, Header, Point, Pose, PoseStamped, Quaternion, RegionSubgoal, StringMsg};
+use srgnav::ros::msgs::{DetectedObject, DetectedObjectArray, Header, Odometry, Point, Pose, PoseStamped, Quaternion, RegionSubgoal, StringMsg};
 use srgnav::scene::generator::{generate_corpus, HousePriors};
 use srgnav::srg::Srg;
 use srgnav::training::{fit, valid_trajectories, FitOptions, GcnParams, TrajectoryOptions};
@@ -189,6 +189,41 @@ fn parameters_and_remapping_are_honoured() {
     // the node listens on the remapped detections topic, /r2/objects
     futures::executor::block_on(t.node.wait_for_subscription("/r2/objects"));
     futures::executor::block_on(t.node.wait_for_publisher("/r2/goal_pose"));
+    assert!(node.alive());
+    assert!(node.stop().success());
+}
+
+#[test]
+fn odometry_poses_and_robot_frame_detections_drive_it_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = model_file(dir.path());
+    let domain = domain(3);
+    let ns = "/r3";
+    let mut node = NodeProcess::start(domain, &["--ros-args", "-p", &format!("model_path:={}", model.display()), "-p", "pose_type:=odometry", "-r", &format!("__ns:={ns}")]);
+    let mut t = tester(domain, ns);
+    let odom_topic = t.node.create_topic(&Name::parse(&format!("{ns}/pose")).unwrap(), MessageTypeName::new("nav_msgs", "Odometry"), &RELIABLE).unwrap();
+    let odometry: Publisher<Odometry> = t.node.create_publisher(&odom_topic, Some(RELIABLE)).unwrap();
+    t.await_discovery(ns);
+    t.target.publish(StringMsg { data: "sink".into() }).unwrap();
+    // robot at (3, 0) facing +x; a sink 0.5 m ahead in its own frame: reached
+    let mut odom = Odometry { header: Header { frame_id: "map".into(), ..Header::default() }, child_frame_id: "base_link".into(), ..Odometry::default() };
+    odom.pose.pose.position.x = 3.0;
+    let mut ahead = seen(&[("sink", 0.5, 0.0)]);
+    ahead.header.frame_id = "base_link".into();
+    let mut reached = None;
+    for _ in 0..200 {
+        odometry.publish(odom.clone()).unwrap();
+        t.detections.publish(ahead.clone()).unwrap();
+        std::thread::sleep(Duration::from_millis(100));
+        if let Ok(Some((s, _))) = t.subgoal.take() {
+            if s.mode == RegionSubgoal::REACHED {
+                reached = Some(s);
+                break;
+            }
+        }
+    }
+    assert!(reached.is_some(), "an odometry pose and robot-frame detections reach the target");
+    t.target.publish(StringMsg { data: String::new() }).unwrap();
     assert!(node.alive());
     assert!(node.stop().success());
 }
