@@ -62,6 +62,8 @@ fn a_target_and_detections_give_a_goal_then_reached() {
     assert!(goal(&out).is_some());
     let markers = out.iter().find_map(|o| if let Output::Regions(m) = o { Some(m) } else { None }).expect("region markers for RViz");
     assert_eq!(markers.markers.len(), 1 + 2 * s.candidates.len(), "a clear-all, then a sphere and a label per candidate");
+    // the same target again does not restart the episode (its memory stays)
+    assert!(core.on_target("sink", now).is_empty());
     // an unchanged decision is not re-sent, until the keep-alive period passes
     assert!(subgoal(&core.on_detections(&frame("map", &[]), now)).is_none());
     assert!(core.on_tick(now + Duration::from_millis(500)).is_empty());

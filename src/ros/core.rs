@@ -88,9 +88,13 @@ impl NodeCore {
         }
     }
 
-    /// A new target starts an episode; an empty one cancels.
+    /// A new target starts an episode; an empty one cancels. The target of the episode under
+    /// way, sent again (a latched or periodic publisher), changes nothing.
     pub fn on_target(&mut self, target: &str, now: Instant) -> Vec<Output> {
         let target = target.trim();
+        if self.navigator.is_some() && self.target.as_deref() == Some(target) {
+            return Vec::new();
+        }
         self.steps = 0.0;
         self.last = None;
         if target.is_empty() {
