@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs every test: the Rust unit, integration and doc tests (release build, shared with the demo
-# and the node), with the benchmarks compiled and run once each as a check. Ends with one
-# summary line: "tests: N passed, N failed".
+# and the node; the benchmarks are compiled and run once each as a check), then the Python tests
+# with real rclpy against the real node. Ends with one summary line: "tests: N passed, N failed".
 set -uo pipefail
 cd "$(dirname "$0")/.."
 log=$(mktemp)
@@ -9,7 +9,16 @@ trap 'rm -f "$log"' EXIT
 status=0
 cargo test --release --all-targets 2>&1 | tee -a "$log" || status=1
 cargo test --release --doc 2>&1 | tee -a "$log" || status=1
-summary=$(awk '/^test result:/ { for (i = 1; i <= NF; i++) { if ($i ~ /^passed;?$/) p += $(i-1); if ($i ~ /^failed;?$/) f += $(i-1) } }
+if bash launch_scripts/setup_ros_python.sh; then
+  # shellcheck disable=SC1090
+  (set +u; . "$(bash launch_scripts/setup_ros_python.sh --print-env)" && "$SRGNAV_PYTHON" -m pytest sim/tests -q -p no:cacheprovider) 2>&1 | tee -a "$log" || status=1
+else
+  echo "could not set up rclpy for the Python tests"
+  status=1
+fi
+summary=$(awk '
+  /^test result:/ { for (i = 1; i <= NF; i++) { if ($i ~ /^passed;?$/) p += $(i-1); if ($i ~ /^failed;?$/) f += $(i-1) } }
+  /^[0-9]+ (passed|failed)/ { for (i = 1; i <= NF; i++) { if ($i ~ /^passed,?$/) p += $(i-1); if ($i ~ /^failed,?$/) f += $(i-1) } }
   END { printf "%d passed, %d failed", p, f }' "$log")
 echo "tests: $summary"
 exit $status
