@@ -7,12 +7,10 @@ use srgnav::evaluation::{
     evaluate, make_episodes, read_episodes, run_navigator, run_oracle, write_episodes, Episode, EvalConfig, EvalError, Policy, SimParams, Summary, World,
     OBJECTNAV_CATEGORIES,
 };
-use srgnav::model::Model;
 use srgnav::navigator::{NearestChooser, Navigator, NavigatorParams};
 use srgnav::scene::generator::{generate_corpus, HousePriors};
 use srgnav::scene::{NavGraph, Point, Scene, Waypoint};
 use srgnav::srg::Srg;
-use srgnav::training::{fit, valid_trajectories, FitOptions, GcnParams, TrajectoryOptions};
 
 /// A corridor: w0 (0,0) and w1 (3,0) in the hallway, w2 (6,0) in the kitchen; a sink at
 /// (6, 1.5) and a counter at (5, 0.5) in the kitchen, a picture in the hallway.
@@ -76,18 +74,10 @@ fn the_navigator_finds_a_target_out_of_sight_at_the_start() {
     assert!(!run.trace.unwrap().subgoals.is_empty());
 }
 
-fn trained(houses: &[Scene]) -> Model {
-    let trajectories: Vec<_> = houses.iter().flat_map(|h| valid_trajectories(h, &TrajectoryOptions::default())).collect();
-    let mut srg = Srg::from_scenes(houses);
-    srg.add_trajectories(&trajectories);
-    let options = FitOptions { params: GcnParams { epochs: 60, ..Default::default() }, held_out_fraction: 0.0, inputs: vec![] };
-    fit(&srg, &trajectories, &options, |_| {}).unwrap().model
-}
-
 #[test]
 fn policies_on_generated_houses_behave_as_their_definitions_say() {
     let priors = HousePriors::builtin();
-    let model = trained(&generate_corpus(&priors, 1, 15, (6, 12)).unwrap());
+    let model = common::trained_model(1, 15, 60);
     let test = generate_corpus(&priors, 7_000, 3, (6, 12)).unwrap();
     let config = EvalConfig::default();
     let episodes: Vec<Episode> = test
@@ -134,7 +124,7 @@ fn episodes_are_seeded_valid_and_round_trip() {
 fn bad_inputs_are_refused_with_what_is_wrong() {
     let priors = HousePriors::builtin();
     let houses = generate_corpus(&priors, 1, 4, (6, 8)).unwrap();
-    let model = trained(&houses);
+    let model = common::trained_model(1, 4, 60);
     let config = EvalConfig::default();
     let mut e = make_episodes(&World::new(&houses[0], config.sim.clone()), 1, 1, None, |_| true).remove(0);
 

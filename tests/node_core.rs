@@ -2,26 +2,13 @@
 #![cfg(feature = "ros")]
 
 mod common;
-use srgnav::model::Model;
 use srgnav::ros::core::{NodeCore, Output};
 use srgnav::ros::msgs::{DetectedObject, DetectedObjectArray, Header, Point, Pose, Quaternion, RegionSubgoal};
 use srgnav::ros::params::NodeParams;
-use srgnav::scene::generator::{generate_corpus, HousePriors};
-use srgnav::srg::Srg;
-use srgnav::training::{fit, valid_trajectories, FitOptions, GcnParams, TrajectoryOptions};
 use std::time::{Duration, Instant};
 
-fn model() -> Model {
-    let houses = generate_corpus(&HousePriors::builtin(), 1, 8, (6, 10)).unwrap();
-    let trajectories: Vec<_> = houses.iter().flat_map(|h| valid_trajectories(h, &TrajectoryOptions::default())).collect();
-    let mut srg = Srg::from_scenes(&houses);
-    srg.add_trajectories(&trajectories);
-    let options = FitOptions { params: GcnParams { epochs: 30, ..Default::default() }, held_out_fraction: 0.0, inputs: vec![] };
-    fit(&srg, &trajectories, &options, |_| {}).unwrap().model
-}
-
 fn core() -> NodeCore {
-    NodeCore::new(NodeParams { model_path: "unused.json".into(), ..NodeParams::default() }, model()).unwrap()
+    NodeCore::new(NodeParams { model_path: "unused.json".into(), ..NodeParams::default() }, common::trained_model(1, 8, 30)).unwrap()
 }
 
 fn pose(x: f64, y: f64, yaw: f64) -> Pose {

@@ -2,12 +2,11 @@
 //! and detections and listens to the node's outputs. Discovery is awaited, never slept on.
 #![cfg(feature = "ros")]
 
+mod common;
+
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription};
 use srgnav::ros::msgs::{DetectedObject, DetectedObjectArray, Header, Odometry, Point, Pose, PoseStamped, Quaternion, RegionSubgoal, StringMsg};
-use srgnav::scene::generator::{generate_corpus, HousePriors};
-use srgnav::srg::Srg;
-use srgnav::training::{fit, valid_trajectories, FitOptions, GcnParams, TrajectoryOptions};
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
@@ -21,13 +20,8 @@ fn domain(offset: u16) -> u16 {
 }
 
 fn model_file(dir: &std::path::Path) -> std::path::PathBuf {
-    let houses = generate_corpus(&HousePriors::builtin(), 1, 8, (6, 10)).unwrap();
-    let trajectories: Vec<_> = houses.iter().flat_map(|h| valid_trajectories(h, &TrajectoryOptions::default())).collect();
-    let mut srg = Srg::from_scenes(&houses);
-    srg.add_trajectories(&trajectories);
-    let options = FitOptions { params: GcnParams { epochs: 30, ..Default::default() }, held_out_fraction: 0.0, inputs: vec![] };
     let path = dir.join("model.json");
-    fit(&srg, &trajectories, &options, |_| {}).unwrap().model.save(&path).unwrap();
+    common::trained_model(1, 8, 30).save(&path).unwrap();
     path
 }
 

@@ -86,3 +86,15 @@ pub fn mp3d_dir() -> Option<PathBuf> {
 pub fn close(a: f64, b: f64) -> bool {
     (a - b).abs() < 1e-9
 }
+
+/// A model trained quickly on `count` generated houses from `first_seed`: enough for tests
+/// that need real embeddings, not good ones.
+pub fn trained_model(first_seed: u64, count: usize, epochs: usize) -> srgnav::model::Model {
+    use srgnav::training::{fit, valid_trajectories, FitOptions, GcnParams, TrajectoryOptions};
+    let houses = srgnav::scene::generator::generate_corpus(&srgnav::scene::generator::HousePriors::builtin(), first_seed, count, (6, 12)).unwrap();
+    let trajectories: Vec<Trajectory> = houses.iter().flat_map(|h| valid_trajectories(h, &TrajectoryOptions::default())).collect();
+    let mut srg = srgnav::srg::Srg::from_scenes(&houses);
+    srg.add_trajectories(&trajectories);
+    let options = FitOptions { params: GcnParams { epochs, ..Default::default() }, held_out_fraction: 0.0, inputs: vec![] };
+    fit(&srg, &trajectories, &options, |_| {}).unwrap().model
+}
