@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 status=0
-cargo test --release --all-targets 2>&1 | tee -a "$log" || status=1
+cargo test --release --all-targets --no-fail-fast 2>&1 | tee -a "$log" || status=1
 cargo test --release --doc 2>&1 | tee -a "$log" || status=1
 if bash launch_scripts/setup_ros_python.sh; then
   # shellcheck disable=SC1090

@@ -115,11 +115,12 @@ impl Tester {
         });
     }
 
-    /// Sends the target, then pose and detections every 100 ms, until a subgoal with the wanted
-    /// mode arrives (or 20 s pass).
+    /// Sends target, pose and detections every 100 ms, until a subgoal with the wanted mode
+    /// arrives (or 20 s pass). The target goes out every time: a sample sent before the node has
+    /// matched our writer is lost, and the node ignores repeats of its running episode's target.
     fn drive_until(&self, target: &str, pose: &PoseStamped, frame: &DetectedObjectArray, mode: u8) -> Option<RegionSubgoal> {
-        self.target.publish(StringMsg { data: target.into() }).unwrap();
         for _ in 0..200 {
+            self.target.publish(StringMsg { data: target.into() }).unwrap();
             self.pose.publish(pose.clone()).unwrap();
             self.detections.publish(frame.clone()).unwrap();
             std::thread::sleep(Duration::from_millis(100));
@@ -198,7 +199,6 @@ fn odometry_poses_and_robot_frame_detections_drive_it_too() {
     let odom_topic = t.node.create_topic(&Name::parse(&format!("{ns}/pose")).unwrap(), MessageTypeName::new("nav_msgs", "Odometry"), &RELIABLE).unwrap();
     let odometry: Publisher<Odometry> = t.node.create_publisher(&odom_topic, Some(RELIABLE)).unwrap();
     t.await_discovery(ns);
-    t.target.publish(StringMsg { data: "sink".into() }).unwrap();
     // robot at (3, 0) facing +x; a sink 0.5 m ahead in its own frame: reached
     let mut odom = Odometry { header: Header { frame_id: "map".into(), ..Header::default() }, child_frame_id: "base_link".into(), ..Odometry::default() };
     odom.pose.pose.position.x = 3.0;
@@ -206,6 +206,7 @@ fn odometry_poses_and_robot_frame_detections_drive_it_too() {
     ahead.header.frame_id = "base_link".into();
     let mut reached = None;
     for _ in 0..200 {
+        t.target.publish(StringMsg { data: "sink".into() }).unwrap();
         odometry.publish(odom.clone()).unwrap();
         t.detections.publish(ahead.clone()).unwrap();
         std::thread::sleep(Duration::from_millis(100));

@@ -40,10 +40,11 @@ def test_rclpy_drives_the_node_and_decodes_every_output(rclpy_node, srgnav_node)
     matched = lambda: all(p.get_subscription_count() > 0 for p in (target, pose, detections))
     assert spin_until(rclpy_node, matched, 30), "the node's subscriptions were not discovered"
 
-    target.publish(String(data="sink"))
     exploring = lambda: any(s.mode == RegionSubgoal.EXPLORING for s in got["subgoals"])
     deadline = time.monotonic() + 30
     while not exploring() and time.monotonic() < deadline:
+        # sent every time: the node ignores repeats of its running episode's target
+        target.publish(String(data="sink"))
         here = PoseStamped()
         here.header.frame_id = "map"
         pose.publish(here)
