@@ -14,7 +14,7 @@ use super::metrics::EpisodeOutcome;
 use super::world::World;
 use crate::decision::Detection;
 use crate::navigator::{Mode, Navigator, Observation};
-use crate::scene::planar_distance;
+use crate::scene::{planar_distance, planar_xy as planar};
 use std::f64::consts::TAU;
 
 /// Where the robot went, for pictures.
@@ -212,9 +212,6 @@ impl<'w, 'a> Robot<'w, 'a> {
     }
 }
 
-fn planar(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1])
-}
 
 /// Runs one episode with the navigator choosing subgoals.
 pub fn run_navigator(world: &World, episode: &Episode, navigator: &mut Navigator, trace: bool) -> Result<EpisodeRun, SimError> {

@@ -127,7 +127,4 @@ pub(crate) fn distance(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt()
 }
 
-/// Horizontal distance, the one that matters for reaching things on a floor.
-pub(crate) fn planar(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1])
-}
+pub(crate) use crate::scene::planar_xy as planar;

@@ -215,3 +215,8 @@ fn finite(p: &Point) -> bool {
 pub fn planar_distance(a: &Point, b: &Point) -> f64 {
     (a.x - b.x).hypot(a.y - b.y)
 }
+
+/// [`planar_distance`] for plain `[x, y, z]` arrays, as detections and goals carry them.
+pub fn planar_xy(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
