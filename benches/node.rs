@@ -6,7 +6,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use srgnav::model::Model;
 use srgnav::ros::core::NodeCore;
-use srgnav::ros::msgs::{DetectedObject, DetectedObjectArray, Header, Point, Pose};
+use srgnav::ros::msgs::{DetectedObject, DetectedObjectArray, Header, Point, Pose, Time};
 use srgnav::ros::params::NodeParams;
 use std::hint::black_box;
 use std::path::Path;
@@ -32,7 +32,7 @@ fn node(c: &mut Criterion) {
     let mut core = NodeCore::new(NodeParams { model_path: "shipped".into(), max_steps: i64::from(u32::MAX), ..NodeParams::default() }, model).unwrap();
     let now = Instant::now();
     core.on_target("sink", now);
-    core.on_pose(&Pose::default(), now);
+    core.on_pose(Time::default(), &Pose::default(), now);
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     // steady state: a house of 300 objects, each message 100 of them again with 5 cm of noise
     let house = frame(&mut rng, &labels);

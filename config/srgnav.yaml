@@ -23,6 +23,8 @@ srgnav:
     pose_type: pose_stamped                  # or odometry (nav_msgs/Odometry)
     pose_timeout: 1.0
     keepalive_period: 2.0
+    stall_decisions: 50                      # no progress to an exploring goal over this many frames: choose another
+    publish_every_decision: false            # true: ~/subgoal after every frame (lockstep simulators, logging)
     # topics (relative names resolve in the node's namespace; remap with -r)
     detections_topic: detections
     pose_topic: pose

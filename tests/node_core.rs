@@ -3,7 +3,7 @@
 
 mod common;
 use srgnav::ros::core::{NodeCore, Output};
-use srgnav::ros::msgs::{DetectedObject, DetectedObjectArray, Header, Point, Pose, Quaternion, RegionSubgoal};
+use srgnav::ros::msgs::{DetectedObject, DetectedObjectArray, Header, Point, Pose, Quaternion, RegionSubgoal, Time};
 use srgnav::ros::params::NodeParams;
 use std::time::{Duration, Instant};
 
@@ -41,7 +41,7 @@ fn a_target_and_detections_give_a_goal_then_reached() {
     let mut core = core();
     let now = Instant::now();
     assert!(core.on_target("sink", now).iter().any(|o| matches!(o, Output::Status(s) if s.contains("sink"))));
-    core.on_pose(&pose(0.0, 0.0, 0.0), now);
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now);
     let out = core.on_detections(&frame("map", &[("counter", 8.0, 0.0), ("appliances", 8.5, 0.5), ("bed", -8.0, 0.0)]), now);
     let s = subgoal(&out).expect("a subgoal");
     assert_eq!(s.mode, RegionSubgoal::EXPLORING);
@@ -67,7 +67,7 @@ fn robot_frame_detections_are_moved_to_the_map_with_the_latest_pose() {
     let now = Instant::now();
     core.on_target("sink", now);
     // robot at (10, 5) facing +y: 4 m ahead in the robot frame is (10, 9) in the map
-    core.on_pose(&pose(10.0, 5.0, std::f64::consts::FRAC_PI_2), now);
+    core.on_pose(Time::default(), &pose(10.0, 5.0, std::f64::consts::FRAC_PI_2), now);
     let out = core.on_detections(&frame("base_link", &[("sink", 4.0, 0.0)]), now);
     let s = subgoal(&out).unwrap();
     assert_eq!(s.mode, RegionSubgoal::APPROACHING);
@@ -84,8 +84,8 @@ fn bad_messages_are_dropped_with_warnings_and_work_stays_bounded() {
     assert!(core.on_detections(&frame("map", &[("sink", 0.0, 0.0)]), now).is_empty(), "idle after an unknown target");
     core.on_target("sink", now);
     assert!(warned(&core.on_detections(&frame("map", &[("counter", 1.0, 1.0)]), now)), "no pose yet");
-    assert!(warned(&core.on_pose(&pose(f64::NAN, 0.0, 0.0), now + Duration::from_secs(10))));
-    core.on_pose(&pose(0.0, 0.0, 0.0), now + Duration::from_secs(10));
+    assert!(warned(&core.on_pose(Time::default(), &pose(f64::NAN, 0.0, 0.0), now + Duration::from_secs(10))));
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now + Duration::from_secs(10));
     let later = now + Duration::from_secs(10);
     assert!(warned(&core.on_detections(&frame("camera_optical", &[("counter", 1.0, 1.0)]), later)), "unknown frame");
     let out = core.on_detections(&frame("map", &[("spaceship", 1.0, 1.0), ("counter", f64::INFINITY, 0.0)]), later + Duration::from_secs(6));
@@ -99,4 +99,82 @@ fn bad_messages_are_dropped_with_warnings_and_work_stays_bounded() {
     assert!(warned(&core.on_detections(&frame("base_link", &[("sink", 1.0, 0.0)]), later + Duration::from_secs(60))));
     // an empty target cancels
     assert!(core.on_target("", now).iter().any(|o| matches!(o, Output::Status(s) if s == "idle")));
+}
+
+fn stamped(mut msg: DetectedObjectArray, sec: i32) -> DetectedObjectArray {
+    msg.header.stamp = Time { sec, nanosec: 0 };
+    msg
+}
+
+fn kitchen_and_bedroom() -> DetectedObjectArray {
+    frame("map", &[("counter", 8.0, 0.0), ("appliances", 8.5, 0.5), ("cabinet", 8.2, -0.4), ("bed", -8.0, 0.0), ("cushion", -8.4, 0.3)])
+}
+
+#[test]
+fn a_frame_newer_than_the_pose_waits_for_the_pose_of_its_time() {
+    let mut core = core();
+    let now = Instant::now();
+    core.on_target("sink", now);
+    core.on_pose(Time { sec: 1, nanosec: 0 }, &pose(0.0, 0.0, 0.0), now);
+    assert!(core.on_detections(&stamped(frame("base_link", &[("sink", 4.0, 0.0)]), 2), now).is_empty(), "held");
+    // the pose of the frame's time: robot at (10, 5) facing +y, so the sink is at (10, 9)
+    let out = core.on_pose(Time { sec: 2, nanosec: 0 }, &pose(10.0, 5.0, std::f64::consts::FRAC_PI_2), now);
+    let g = goal(&out).expect("decided once its pose came");
+    assert!((g[0] - 10.0).abs() < 1e-9 && (g[1] - 9.0).abs() < 1e-9, "{g:?}");
+    assert_eq!(subgoal(&out).unwrap().header.stamp, Time { sec: 2, nanosec: 0 }, "the decision carries the frame's stamp");
+}
+
+#[test]
+fn a_held_frame_whose_pose_never_comes_is_decided_on_after_pose_timeout() {
+    let mut core = core();
+    let now = Instant::now();
+    core.on_target("sink", now);
+    core.on_pose(Time { sec: 1, nanosec: 0 }, &pose(0.0, 0.0, 0.0), now);
+    assert!(core.on_detections(&stamped(frame("map", &[("sink", 4.0, 0.0)]), 5), now).is_empty());
+    assert!(goal(&core.on_tick(now + Duration::from_millis(100))).is_none(), "still waiting within pose_timeout");
+    let out = core.on_tick(now + Duration::from_millis(1500));
+    assert_eq!(subgoal(&out).map(|s| s.mode), Some(RegionSubgoal::APPROACHING));
+}
+
+#[test]
+fn every_decision_is_published_when_asked_for_lockstep_simulators() {
+    let params = NodeParams { model_path: "unused.json".into(), publish_every_decision: true, ..NodeParams::default() };
+    let mut core = NodeCore::new(params, common::trained_model(1, 8, 30)).unwrap();
+    let now = Instant::now();
+    core.on_target("sink", now);
+    for sec in 1..4 {
+        core.on_pose(Time { sec, nanosec: 0 }, &pose(0.0, 0.0, 0.0), now);
+        let out = core.on_detections(&stamped(kitchen_and_bedroom(), sec), now);
+        assert_eq!(subgoal(&out).map(|s| s.header.stamp.sec), Some(sec), "a subgoal for frame {sec}, changed or not");
+        assert_eq!(goal(&out).is_some(), sec == 1, "goal_pose only when the goal changes");
+    }
+}
+
+#[test]
+fn a_goal_the_robot_cannot_get_closer_to_is_given_up_for_the_next_region() {
+    let params = NodeParams { model_path: "unused.json".into(), stall_decisions: 3, ..NodeParams::default() };
+    let mut core = NodeCore::new(params, common::trained_model(1, 8, 30)).unwrap();
+    let now = Instant::now();
+    core.on_target("sink", now);
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now);
+    let first = goal(&core.on_detections(&kitchen_and_bedroom(), now)).expect("a first goal");
+    let mut goals = Vec::new();
+    for _ in 0..3 {
+        goals.extend(goal(&core.on_detections(&frame("map", &[]), now)));
+    }
+    assert_eq!(goals.len(), 1, "the goal changes once, at the third frame without progress: {goals:?}");
+    assert!((goals[0][0] - first[0]).abs() > 5.0, "the other region: {first:?} then {goals:?}");
+}
+
+#[test]
+fn arriving_at_an_explored_region_asks_for_a_look_around() {
+    let mut core = core();
+    let now = Instant::now();
+    core.on_target("sink", now);
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now);
+    let first = goal(&core.on_detections(&kitchen_and_bedroom(), now)).expect("a first goal");
+    assert!(!subgoal(&core.on_detections(&kitchen_and_bedroom(), now)).is_some_and(|s| s.look_around));
+    core.on_pose(Time::default(), &pose(first[0], first[1], 0.0), now);
+    let out = core.on_detections(&frame("map", &[]), now);
+    assert!(subgoal(&out).expect("a new decision on arrival").look_around);
 }

@@ -12,4 +12,5 @@ string region                 # region class of the goal (the target's class whe
 geometry_msgs/PoseStamped goal
 RegionEstimate[] candidates   # unexplored candidate regions, best first
 uint8 mode
+bool look_around              # just arrived at an explored region: a turn on the spot shows the rest of it
 string explanation            # one line saying why

@@ -28,9 +28,17 @@ pub enum Output {
 }
 
 struct PoseSample {
+    stamp: Time,
     position: [f64; 3],
     orientation: UnitQuaternion<f64>,
     received: Instant,
+}
+
+/// Progress towards the current exploring goal, to notice a goal the robot cannot reach.
+struct Progress {
+    goal: [f64; 3],
+    closest: f64,
+    stalled: i64,
 }
 
 /// The node's state: parameters, model, current episode.
@@ -45,6 +53,9 @@ pub struct NodeCore {
     steps: f64,
     last: Option<RegionSubgoal>,
     last_sent: Option<Instant>,
+    /// A detection frame stamped after the latest pose, held until that pose arrives.
+    held: Option<(DetectedObjectArray, Instant)>,
+    progress: Option<Progress>,
     warned: HashMap<&'static str, Instant>,
 }
 
@@ -60,7 +71,7 @@ impl NodeCore {
             confidence_weighting: params.confidence_weighting,
         };
         let estimator = Arc::new(model.estimator(estimator_params)?);
-        Ok(NodeCore { params, model, estimator, navigator: None, target: None, pose: None, steps: 0.0, last: None, last_sent: None, warned: HashMap::new() })
+        Ok(NodeCore { params, model, estimator, navigator: None, target: None, pose: None, steps: 0.0, last: None, last_sent: None, held: None, progress: None, warned: HashMap::new() })
     }
 
     pub fn params(&self) -> &NodeParams {
@@ -97,6 +108,8 @@ impl NodeCore {
         }
         self.steps = 0.0;
         self.last = None;
+        self.held = None;
+        self.progress = None;
         if target.is_empty() {
             self.navigator = None;
             self.target = None;
@@ -114,15 +127,16 @@ impl NodeCore {
                 self.navigator = Some(navigator);
                 self.target = Some(target.to_string());
                 let mut out = vec![Output::Info(format!("new episode: find a {target}")), Output::Status(format!("searching for a {target}"))];
-                out.extend(self.decide(&[], now));
+                out.extend(self.decide(&[], Time::now(), now));
                 out
             }
             Err(e) => self.warn("target", format!("cannot start an episode for `{target}`: {e}"), now),
         }
     }
 
-    /// A robot pose in the map frame.
-    pub fn on_pose(&mut self, pose: &Pose, now: Instant) -> Vec<Output> {
+    /// A robot pose in the map frame, stamped when it was measured. A held detection frame
+    /// that this pose is not older than is decided on now.
+    pub fn on_pose(&mut self, stamp: Time, pose: &Pose, now: Instant) -> Vec<Output> {
         let p = pose.position;
         let q = pose.orientation;
         let values = [p.x, p.y, p.z, q.x, q.y, q.z, q.w];
@@ -137,8 +151,14 @@ impl NodeCore {
             let turned = previous.orientation.angle_to(&orientation);
             self.steps += moved / 0.3 + turned / 30f64.to_radians();
         }
-        self.pose = Some(PoseSample { position, orientation, received: now });
-        Vec::new()
+        self.pose = Some(PoseSample { stamp, position, orientation, received: now });
+        match self.held.take() {
+            Some((frame, _)) if !is_after(frame.header.stamp, stamp) => self.on_detections(&frame, now),
+            held => {
+                self.held = held;
+                Vec::new()
+            }
+        }
     }
 
     /// A frame of detections: moved to the map frame, checked, and decided on.
@@ -146,7 +166,6 @@ impl NodeCore {
         if self.navigator.is_none() {
             return Vec::new();
         }
-        let mut out = Vec::new();
         let frame = msg.header.frame_id.trim_start_matches('/');
         let in_robot_frame = frame == self.params.robot_frame;
         if !in_robot_frame && frame != self.params.map_frame && !frame.is_empty() {
@@ -157,11 +176,28 @@ impl NodeCore {
         if !fresh {
             return self.warn("stale", "dropped detections: no pose received recently (see pose_timeout)".into(), now);
         }
+        // the pose of the frame's time may still be on its way (another topic): wait for it
+        let pose_stamp = self.pose.as_ref().map(|p| p.stamp).unwrap_or_default();
+        if is_after(msg.header.stamp, pose_stamp) {
+            return match self.held.replace((msg.clone(), now)) {
+                // one frame is held at a time: the older one is decided on with the pose there is
+                Some((older, _)) if older.header.stamp != msg.header.stamp => self.decide_on(&older, now),
+                _ => Vec::new(),
+            };
+        }
+        self.decide_on(msg, now)
+    }
+
+    /// Decides on a frame whose pose is known.
+    fn decide_on(&mut self, msg: &DetectedObjectArray, now: Instant) -> Vec<Output> {
+        let mut out = Vec::new();
+        let frame = msg.header.frame_id.trim_start_matches('/');
+        let in_robot_frame = frame == self.params.robot_frame;
         let cap = self.params.max_detections_per_message as usize;
         if msg.objects.len() > cap {
             out.extend(self.warn("cap", format!("a detection message held {} objects; reading the first {cap} (max_detections_per_message)", msg.objects.len()), now));
         }
-        let pose = self.pose.as_ref().expect("checked fresh");
+        let Some(pose) = self.pose.as_ref() else { return out };
         let (orientation, origin) = (pose.orientation, Vector3::from(pose.position));
         let (mut detections, mut bad) = (Vec::new(), 0usize);
         for o in msg.objects.iter().take(cap) {
@@ -182,12 +218,20 @@ impl NodeCore {
         if bad > 0 {
             out.extend(self.warn("objects", format!("dropped {bad} detected objects with unknown labels or non-finite values"), now));
         }
-        out.extend(self.decide(&detections, now));
+        let stamp = if msg.header.stamp == Time::default() { Time::now() } else { msg.header.stamp };
+        out.extend(self.decide(&detections, stamp, now));
         out
     }
 
-    /// Re-publishes the current subgoal when it has not been sent for `keepalive_period`.
+    /// Re-publishes the current subgoal when it has not been sent for `keepalive_period`, and
+    /// decides on a held frame whose pose has not come within `pose_timeout`.
     pub fn on_tick(&mut self, now: Instant) -> Vec<Output> {
+        if let Some((_, since)) = &self.held {
+            if now.duration_since(*since).as_secs_f64() > self.params.pose_timeout {
+                let (frame, _) = self.held.take().expect("checked");
+                return self.decide_on(&frame, now);
+            }
+        }
         let due = self.last_sent.is_none_or(|t| now.duration_since(t).as_secs_f64() >= self.params.keepalive_period);
         match (&self.last, due) {
             (Some(last), true) => {
@@ -202,14 +246,23 @@ impl NodeCore {
         }
     }
 
-    fn decide(&mut self, detections: &[Detection], now: Instant) -> Vec<Output> {
+    /// Decides on the detections of the frame stamped `stamp`; the subgoal carries that stamp.
+    fn decide(&mut self, detections: &[Detection], stamp: Time, now: Instant) -> Vec<Output> {
         let (Some(navigator), Some(pose)) = (self.navigator.as_mut(), self.pose.as_ref()) else { return Vec::new() };
-        let decision = navigator.decide(&crate::navigator::Observation { position: pose.position, detections, steps: self.steps as u32 });
-        let subgoal = to_subgoal(&decision, navigator.target(), &self.params.map_frame, navigator);
+        let observation = crate::navigator::Observation { position: pose.position, detections, steps: self.steps as u32 };
+        let mut decision = navigator.decide(&observation);
+        if stalled(&mut self.progress, &decision, pose.position, self.params.stall_decisions) {
+            navigator.goal_unreachable();
+            decision = navigator.decide(&crate::navigator::Observation { detections: &[], ..observation });
+        }
+        let header = Header { stamp, frame_id: self.params.map_frame.clone() };
+        let subgoal = to_subgoal(&decision, navigator.target(), header, navigator);
         let changed = self.last.as_ref().is_none_or(|last| differs(last, &subgoal));
         let mut out = Vec::new();
-        if changed {
+        if changed || self.params.publish_every_decision {
             out.push(Output::Subgoal(subgoal.clone()));
+        }
+        if changed {
             if decision.goal.is_some() {
                 out.push(Output::Goal(subgoal.goal.clone()));
             }
@@ -228,7 +281,37 @@ impl NodeCore {
 
 fn differs(a: &RegionSubgoal, b: &RegionSubgoal) -> bool {
     let (p, q) = (a.goal.pose.position, b.goal.pose.position);
-    a.mode != b.mode || a.region != b.region || (p.x - q.x).hypot(p.y - q.y) > 0.25
+    a.mode != b.mode || a.region != b.region || a.look_around != b.look_around || (p.x - q.x).hypot(p.y - q.y) > 0.25
+}
+
+/// Whether `a` is a later time than `b`; an unset (zero) stamp is never later nor earlier.
+fn is_after(a: Time, b: Time) -> bool {
+    a != Time::default() && b != Time::default() && (a.sec, a.nanosec) > (b.sec, b.nanosec)
+}
+
+/// Counts the decisions in which the robot came no closer to the exploring goal; true when
+/// there were `limit` of them in a row. A goal that moved (its region seen better) starts over.
+fn stalled(progress: &mut Option<Progress>, decision: &Decision, robot: [f64; 3], limit: i64) -> bool {
+    let (Mode::Exploring, Some(goal)) = (decision.mode, decision.goal) else {
+        *progress = None;
+        return false;
+    };
+    let distance = crate::scene::planar_xy(&goal, &robot);
+    match progress {
+        Some(p) if crate::scene::planar_xy(&p.goal, &goal) <= 0.25 => {
+            if distance < p.closest - 0.05 {
+                (p.closest, p.stalled) = (distance, 0);
+            } else {
+                p.stalled += 1;
+            }
+            if p.stalled >= limit {
+                *progress = None;
+                return true;
+            }
+        }
+        _ => *progress = Some(Progress { goal, closest: distance, stalled: 0 }),
+    }
+    false
 }
 
 fn mode_of(mode: Mode) -> u8 {
@@ -252,8 +335,7 @@ pub fn mode_name(mode: u8) -> &'static str {
     }
 }
 
-fn to_subgoal(decision: &Decision, target: &str, map_frame: &str, navigator: &Navigator) -> RegionSubgoal {
-    let header = Header { stamp: Time::now(), frame_id: map_frame.to_string() };
+fn to_subgoal(decision: &Decision, target: &str, header: Header, navigator: &Navigator) -> RegionSubgoal {
     let goal = decision.goal.unwrap_or_default();
     let memory = navigator.memory().objects();
     RegionSubgoal {
@@ -273,6 +355,7 @@ fn to_subgoal(decision: &Decision, target: &str, map_frame: &str, navigator: &Na
             })
             .collect(),
         mode: mode_of(decision.mode),
+        look_around: decision.look_around,
         explanation: decision.explanation.clone(),
     }
 }

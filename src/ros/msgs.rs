@@ -141,6 +141,7 @@ pub struct RegionSubgoal {
     pub goal: PoseStamped,
     pub candidates: Vec<RegionEstimate>,
     pub mode: u8,
+    pub look_around: bool,
     pub explanation: String,
 }
 

@@ -44,6 +44,12 @@ pub struct NodeParams {
     pub pose_timeout: f64,
     /// The current subgoal is re-published at this period (s) even when unchanged.
     pub keepalive_period: f64,
+    /// An exploring goal the robot has come no closer to over this many decisions (detection
+    /// frames) counts as unreachable, and the next best region is chosen.
+    pub stall_decisions: i64,
+    /// Publish `~/subgoal` after every detection frame, stamped with the frame's stamp, not only
+    /// when it changes: for simulators stepping in lockstep with the node, and for logging.
+    pub publish_every_decision: bool,
     pub detections_topic: String,
     pub pose_topic: String,
     pub target_topic: String,
@@ -70,6 +76,8 @@ impl Default for NodeParams {
             pose_type: "pose_stamped".into(),
             pose_timeout: 1.0,
             keepalive_period: 2.0,
+            stall_decisions: 50,
+            publish_every_decision: false,
             detections_topic: "detections".into(),
             pose_topic: "pose".into(),
             target_topic: "target".into(),
@@ -96,7 +104,7 @@ impl NodeParams {
         ] {
             positive(name, v)?;
         }
-        for (name, v, min) in [("k", self.k, 0), ("max_steps", self.max_steps, 1), ("memory_capacity", self.memory_capacity, 1), ("max_detections_per_message", self.max_detections_per_message, 1)] {
+        for (name, v, min) in [("k", self.k, 0), ("max_steps", self.max_steps, 1), ("memory_capacity", self.memory_capacity, 1), ("max_detections_per_message", self.max_detections_per_message, 1), ("stall_decisions", self.stall_decisions, 1)] {
             if v < min {
                 return Err(format!("parameter `{name}` must be an integer >= {min}, got {v}"));
             }

@@ -127,11 +127,11 @@ async fn run(mut core: NodeCore, names: Names) -> Result<(), String> {
     let mut poses: LocalBoxStream<_> = if odometry {
         let t = topic(&mut node, &names.pose, "nav_msgs", "Odometry", &SENSOR_QOS)?;
         odometry_sub = node.create_subscription::<Odometry>(&t, Some(SENSOR_QOS)).map_err(dds("pose"))?;
-        odometry_sub.async_stream().map(|r| r.map(|(m, _)| m.pose.pose)).boxed_local()
+        odometry_sub.async_stream().map(|r| r.map(|(m, _)| (m.header.stamp, m.pose.pose))).boxed_local()
     } else {
         let t = topic(&mut node, &names.pose, "geometry_msgs", "PoseStamped", &SENSOR_QOS)?;
         pose_stamped_sub = node.create_subscription::<PoseStamped>(&t, Some(SENSOR_QOS)).map_err(dds("pose"))?;
-        pose_stamped_sub.async_stream().map(|r| r.map(|(m, _)| m.pose)).boxed_local()
+        pose_stamped_sub.async_stream().map(|r| r.map(|(m, _)| (m.header.stamp, m.pose))).boxed_local()
     };
     let mut detections = detections_sub.async_stream().boxed_local();
     let mut targets = target_sub.async_stream().boxed_local();
@@ -153,7 +153,7 @@ async fn run(mut core: NodeCore, names: Names) -> Result<(), String> {
                 Err(e) => vec![Output::Warn(format!("a detection message could not be read: {e:?}"))],
             },
             Some(result) = poses.next() => match result {
-                Ok(pose) => core.on_pose(&pose, Instant::now()),
+                Ok((stamp, pose)) => core.on_pose(stamp, &pose, Instant::now()),
                 Err(e) => vec![Output::Warn(format!("a pose message could not be read: {e:?}"))],
             },
             Some(result) = targets.next() => match result {
