@@ -178,3 +178,15 @@ fn arriving_at_an_explored_region_asks_for_a_look_around() {
     let out = core.on_detections(&frame("map", &[]), now);
     assert!(subgoal(&out).expect("a new decision on arrival").look_around);
 }
+
+#[test]
+fn a_message_of_nothing_but_bad_objects_is_not_a_frame_to_decide_on() {
+    let params = NodeParams { model_path: "unused.json".into(), publish_every_decision: true, ..NodeParams::default() };
+    let mut core = NodeCore::new(params, common::trained_model(1, 8, 30)).unwrap();
+    let now = Instant::now();
+    core.on_target("sink", now);
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now);
+    let out = core.on_detections(&frame("map", &[("spaceship", 1.0, 1.0), ("counter", f64::NAN, 0.0)]), now);
+    assert!(subgoal(&out).is_none(), "no decision on garbage");
+    assert!(subgoal(&core.on_detections(&frame("map", &[]), now)).is_some(), "an empty frame is a frame");
+}

@@ -4,6 +4,7 @@ mod data;
 mod decide;
 mod eval;
 mod train;
+mod world;
 
 use clap::{Parser, Subcommand};
 
@@ -34,6 +35,11 @@ enum Command {
     Estimate(decide::EstimateCmd),
     Rank(decide::RankCmd),
     Eval(eval::Eval),
+    ExportWorld(world::ExportWorld),
+    Episodes(world::Episodes),
+    RunEpisodes(world::RunEpisodes),
+    Summarize(world::Summarize),
+    PlotEpisode(world::PlotEpisode),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<()> {
@@ -49,5 +55,10 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Estimate(c) => c.run(),
         Command::Rank(c) => c.run(),
         Command::Eval(c) => c.run(),
+        Command::ExportWorld(c) => c.run(),
+        Command::Episodes(c) => c.run(),
+        Command::RunEpisodes(c) => c.run(),
+        Command::Summarize(c) => c.run(),
+        Command::PlotEpisode(c) => c.run(),
     }
 }

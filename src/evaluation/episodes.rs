@@ -66,19 +66,27 @@ pub fn make_episodes(world: &World, count: usize, seed: u64, targets: Option<&[S
     episodes
 }
 
-/// An episodes file that cannot be read.
+/// An episodes or results file that cannot be read.
 #[derive(Debug, thiserror::Error)]
-#[error("episodes {}: {place}: {problem}", path.display())]
-pub struct EpisodeFileError {
+#[error("{what} {}: {place}: {problem}", path.display())]
+pub struct RecordFileError {
+    /// `episodes` or `results`.
+    pub what: &'static str,
     pub path: PathBuf,
     pub place: String,
     pub problem: String,
+}
+
+impl RecordFileError {
+    pub(crate) fn reading<'p>(what: &'static str, path: &'p Path) -> impl FnOnce((String, String)) -> RecordFileError + 'p {
+        move |(place, problem)| RecordFileError { what, path: path.into(), place, problem }
+    }
 }
 
 pub fn write_episodes(path: &Path, episodes: &[Episode]) -> std::io::Result<()> {
     crate::jsonl::write(path, episodes)
 }
 
-pub fn read_episodes(path: &Path) -> Result<Vec<Episode>, EpisodeFileError> {
-    crate::jsonl::read(path, |_: &Episode| Ok(())).map_err(|(place, problem)| EpisodeFileError { path: path.into(), place, problem })
+pub fn read_episodes(path: &Path) -> Result<Vec<Episode>, RecordFileError> {
+    crate::jsonl::read(path, |_: &Episode| Ok(())).map_err(RecordFileError::reading("episodes", path))
 }

@@ -6,11 +6,13 @@ pub mod metrics;
 pub mod report;
 pub mod simulator;
 pub mod world;
+pub mod world_file;
 
-pub use episodes::{make_episodes, read_episodes, write_episodes, Episode, OBJECTNAV_CATEGORIES};
+pub use episodes::{make_episodes, read_episodes, write_episodes, Episode, RecordFileError, OBJECTNAV_CATEGORIES};
 pub use metrics::{EpisodeOutcome, Estimate, Summary};
 pub use simulator::{run_navigator, run_oracle, EpisodeRun, SimError, Trace};
 pub use world::{SimParams, World};
+pub use world_file::WorldFile;
 
 use crate::decision::{EstimatorParams, RcnLabeler, RegionEstimator};
 use crate::model::Model;
@@ -167,6 +169,12 @@ pub fn evaluate<'a>(knowledge: impl Into<Knowledge<'a>>, scenes: &[Scene], episo
 /// Writes per-episode results as JSON lines.
 pub fn write_results(path: &std::path::Path, results: &[EpisodeResult]) -> std::io::Result<()> {
     crate::jsonl::write(path, results)
+}
+
+/// Reads per-episode results (ours, or the mock world's over ROS, which adds fields).
+pub fn read_results(path: &std::path::Path) -> Result<Vec<EpisodeResult>, RecordFileError> {
+    crate::jsonl::read(path, |r: &EpisodeResult| if r.outcome.shortest > 0.0 { Ok(()) } else { Err("outcome.shortest must be > 0".into()) })
+        .map_err(RecordFileError::reading("results", path))
 }
 
 /// Runs one episode with its trace, for pictures.

@@ -14,7 +14,7 @@ use super::metrics::EpisodeOutcome;
 use super::world::World;
 use crate::decision::Detection;
 use crate::navigator::{Mode, Navigator, Observation};
-use crate::scene::{planar_distance, planar_xy as planar};
+use crate::scene::planar_xy as planar;
 use std::f64::consts::TAU;
 
 /// Where the robot went, for pictures.
@@ -285,22 +285,10 @@ pub fn run_navigator(world: &World, episode: &Episode, navigator: &mut Navigator
 /// Runs one episode along the shortest path to success: the oracle that defines SPL = 1.
 pub fn run_oracle(world: &World, episode: &Episode, trace: bool) -> Result<EpisodeRun, SimError> {
     let mut robot = Robot::new(world, episode, trace)?;
-    let scene = world.scene;
-    let waypoints = &scene.nav.waypoints;
     let paths = world.paths_from(robot.at);
     let reach = world.params.success_distance;
-    // the waypoint and object that give the shortest distance to success
-    let best = scene
-        .instances_of(&episode.target)
-        .flat_map(|o| {
-            let in_region: Vec<usize> = (0..waypoints.len()).filter(|&w| waypoints[w].region == o.region).collect();
-            let ends = if in_region.is_empty() { (0..waypoints.len()).collect() } else { in_region };
-            ends.into_iter().map(move |w| (paths.distance[w] + (planar_distance(&waypoints[w].position, &o.position) - reach).max(0.0), w, o))
-        })
-        .filter(|(d, _, _)| d.is_finite())
-        .min_by(|a, b| a.0.total_cmp(&b.0));
-    if let Some((_, end, object)) = best {
-        for hop in paths.walk_to(end).into_iter().skip(1) {
+    if let Some(best) = world.best_end(paths, &episode.target) {
+        for hop in paths.walk_to(best.waypoint).into_iter().skip(1) {
             if !robot.running() {
                 break;
             }
@@ -308,7 +296,7 @@ pub fn run_oracle(world: &World, episode: &Episode, trace: bool) -> Result<Episo
         }
         if robot.running() {
             robot.on_leg = true;
-            robot.forward_to(object.position.into(), reach);
+            robot.forward_to(best.object.position.into(), reach);
         }
     }
     let mut outcome = robot.outcome(&episode.target);

@@ -1,7 +1,7 @@
 //! What the simulator knows about a scene, precomputed once: graph neighbours, what can be
 //! seen from each waypoint, and distances to success.
 
-use crate::scene::{objects_in_sight, planar_distance, Geodesics, Scene, ShortestPaths};
+use crate::scene::{objects_in_sight, planar_distance, Geodesics, Object, Scene, ShortestPaths};
 use serde::{Deserialize, Serialize};
 use std::sync::OnceLock;
 
@@ -68,16 +68,37 @@ impl<'a> World<'a> {
     /// `category`: along the graph to a waypoint of the object's region, then straight, less
     /// the success distance. Infinite when unreachable or absent.
     pub fn distance_to_success(&self, paths: &ShortestPaths, category: &str) -> f64 {
-        let waypoints = &self.scene.nav.waypoints;
-        self.scene
-            .instances_of(category)
-            .flat_map(|o| {
-                let in_region: Vec<usize> = (0..waypoints.len()).filter(|&w| waypoints[w].region == o.region).collect();
+        self.best_end(paths, category).map_or(f64::INFINITY, |end| end.distance)
+    }
+
+    /// Where the shortest way to success ends: the waypoint (of the object's region, or any
+    /// when none lies in it) and the instance, with the distance from `paths`' start.
+    pub fn best_end(&self, paths: &ShortestPaths, category: &str) -> Option<SuccessEnd<'a>> {
+        let scene: &'a Scene = self.scene;
+        let waypoints = &scene.nav.waypoints;
+        let reach = self.params.success_distance;
+        scene
+            .objects
+            .iter()
+            .filter(|o| o.category == category)
+            .flat_map(|object| {
+                let in_region: Vec<usize> = (0..waypoints.len()).filter(|&w| waypoints[w].region == object.region).collect();
                 let ends = if in_region.is_empty() { (0..waypoints.len()).collect() } else { in_region };
-                ends.into_iter().map(move |w| {
-                    paths.distance[w] + (planar_distance(&waypoints[w].position, &o.position) - self.params.success_distance).max(0.0)
+                ends.into_iter().map(move |waypoint| SuccessEnd {
+                    distance: paths.distance[waypoint] + (planar_distance(&waypoints[waypoint].position, &object.position) - reach).max(0.0),
+                    waypoint,
+                    object,
                 })
             })
-            .fold(f64::INFINITY, f64::min)
+            .filter(|end| end.distance.is_finite())
+            .min_by(|a, b| a.distance.total_cmp(&b.distance))
     }
+}
+
+/// The end of a shortest way to success: see [`World::best_end`].
+#[derive(Clone, Copy, Debug)]
+pub struct SuccessEnd<'a> {
+    pub distance: f64,
+    pub waypoint: usize,
+    pub object: &'a Object,
 }

@@ -217,6 +217,9 @@ impl NodeCore {
         }
         if bad > 0 {
             out.extend(self.warn("objects", format!("dropped {bad} detected objects with unknown labels or non-finite values"), now));
+            if detections.is_empty() {
+                return out; // nothing but bad objects: a bad message, not a frame to decide on
+            }
         }
         let stamp = if msg.header.stamp == Time::default() { Time::now() } else { msg.header.stamp };
         out.extend(self.decide(&detections, stamp, now));
