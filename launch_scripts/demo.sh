@@ -1,29 +1,50 @@
 #!/usr/bin/env bash
-# The main job: from an empty checkout to a trained model on generated houses, then one
-# decision ("where is the sink?") on a frame of detections.
+# The main job: srgnav_node over ROS 2 with the mock world. Builds everything (the Rust tools,
+# the venv with ROS 2 Jazzy rclpy and srgnav_msgs), takes the shipped default model, generates
+# a house that model never saw, starts the node and the mock world, runs 10 episodes, prints
+# the metrics (over ROS and, for comparison, in process) and draws one episode.
+# Stops everything it started. RUNS (default runs/demo) is where its files go.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 RUNS=${RUNS:-runs/demo}
+export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-42}
 mkdir -p "$RUNS"
+echo "== building (the first build takes about 10 minutes on 2 cores)"
 cargo build --release --quiet
+bash launch_scripts/setup_ros_python.sh
+set +u
+# shellcheck disable=SC1090
+. "$(bash launch_scripts/setup_ros_python.sh --print-env)"
+set -u
 srgnav=target/release/srgnav
-$srgnav generate --seed 1 --count 40 --out-dir "$RUNS/houses"
-$srgnav trajectories --scenes "$RUNS/houses" -o "$RUNS/trajectories.jsonl"
-$srgnav srg --scenes "$RUNS/houses" --trajectories "$RUNS/trajectories.jsonl" -o "$RUNS/srg.json"
-$srgnav train --srg "$RUNS/srg.json" --trajectories "$RUNS/trajectories.jsonl" -o "$RUNS/model.json" \
-  --loss-csv "$RUNS/loss.csv" --loss-png "$RUNS/loss.png"
-cat > "$RUNS/frame.json" <<'JSON'
-{"detections": [
-  {"label": "bed", "position": [0.0, 0.0, 0.5]},
-  {"label": "cushion", "position": [0.6, 0.4, 0.6]},
-  {"label": "chest_of_drawers", "position": [1.5, -0.5, 0.5]},
-  {"label": "counter", "position": [14.0, 3.0, 0.9]},
-  {"label": "appliances", "position": [14.5, 3.5, 0.9]},
-  {"label": "cabinet", "position": [15.0, 2.5, 1.0]},
-  {"label": "sofa", "position": [-13.0, 4.0, 0.4]},
-  {"label": "tv_monitor", "position": [-13.5, 5.0, 0.7]},
-  {"label": "cushion", "position": [-12.5, 4.5, 0.6]}
-]}
-JSON
-$srgnav rank --model "$RUNS/model.json" --target sink --detections "$RUNS/frame.json" --summary
-echo "loss curve: $RUNS/loss.png"
+model=models/default_model.json
+
+echo "== a house and 10 episodes (model: $model)"
+$srgnav generate --seed 900 --count 1 --out-dir "$RUNS/houses"
+scene=$RUNS/houses/house_000900.json
+$srgnav export-world --scene "$scene" -o "$RUNS/world.json"
+$srgnav episodes --scenes "$scene" --model "$model" --count 10 --seed 3 -o "$RUNS/episodes.jsonl"
+
+echo "== srgnav_node and the mock world over ROS 2 (domain $ROS_DOMAIN_ID)"
+target/release/srgnav_node --ros-args --params-file config/srgnav.yaml -p "model_path:=$model" \
+  -p publish_every_decision:=true 2> "$RUNS/node.log" &
+node_pid=$!
+trap 'kill "$node_pid" 2>/dev/null; wait "$node_pid" 2>/dev/null || true' EXIT
+rm -rf "$RUNS/traces"
+(cd sim && "$SRGNAV_PYTHON" -m srgnav_sim --world "../$RUNS/world.json" --episodes "../$RUNS/episodes.jsonl" \
+  --results "../$RUNS/over_ros.jsonl" --trace-dir "../$RUNS/traces")
+
+echo "== metrics: over ROS, and the in-process evaluator on the same episodes"
+$srgnav run-episodes --model "$model" --scenes "$scene" --episodes "$RUNS/episodes.jsonl" -o "$RUNS/in_process.jsonl" > /dev/null
+$srgnav summarize "$RUNS/over_ros.jsonl" "$RUNS/in_process.jsonl"
+# the picture: the first episode found after more than one subgoal, else the first
+pick=$("$SRGNAV_PYTHON" - "$RUNS/traces" <<'PY'
+import json, pathlib, sys
+traces = sorted(pathlib.Path(sys.argv[1]).glob("episode_*.json"), key=lambda p: int(p.stem.split("_")[1]))
+loaded = [(p, json.loads(p.read_text())) for p in traces]
+good = [p for p, t in loaded if t["outcome"]["success"] and len(t["subgoals"]) > 1]
+print((good or [p for p, _ in loaded])[0])
+PY
+)
+$srgnav plot-episode --scene "$scene" --trace "$pick" -o "$RUNS/episode.png" > /dev/null
+echo "one episode drawn: $RUNS/episode.png (regions, path in blue, subgoals in orange, targets in red)"

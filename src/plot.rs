@@ -138,10 +138,14 @@ pub fn top_down(path: &Path, picture: &TopDown) -> Result<(), String> {
     }
     let draw = || -> Result<(), Box<dyn std::error::Error>> {
         let scale = (1100.0 / (hi[0] - lo[0])).min(800.0 / (hi[1] - lo[1]));
-        let size = (((hi[0] - lo[0]) * scale) as u32 + 60, ((hi[1] - lo[1]) * scale) as u32 + 90);
-        let root = BitMapBackend::new(path, size).into_drawing_area();
+        let plan = (((hi[0] - lo[0]) * scale) as u32 + 60, ((hi[1] - lo[1]) * scale) as u32 + 90);
+        // wide enough for the title too (about 10 px a character at 20 px), the plan centred
+        let width = plan.0.max(picture.title.chars().count() as u32 * 10 + 40);
+        let root = BitMapBackend::new(path, (width, plan.1)).into_drawing_area();
         root.fill(&WHITE)?;
-        let mut chart = ChartBuilder::on(&root).caption(&picture.title, ("sans-serif", 20)).margin(20).build_cartesian_2d(lo[0]..hi[0], lo[1]..hi[1])?;
+        let pad = (width - plan.0) / 2;
+        let body = root.titled(&picture.title, ("sans-serif", 20))?.margin(0, 0, pad, pad);
+        let mut chart = ChartBuilder::on(&body).margin(20).build_cartesian_2d(lo[0]..hi[0], lo[1]..hi[1])?;
         let xy = |p: &[f64; 3]| (p[0], p[1]);
         for (i, r) in scene.regions.iter().enumerate() {
             let fill = Palette99::pick(i).mix(0.12);
