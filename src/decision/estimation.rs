@@ -11,7 +11,7 @@
 use crate::srg::Srg;
 use super::neighbours::nearest_neighbours;
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 /// A detected object in the map frame.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -139,7 +139,7 @@ pub struct Estimate {
 #[derive(Clone, Debug)]
 pub struct RegionEstimator {
     region_labels: Vec<String>,
-    object_index: HashMap<String, usize>,
+    object_index: FxHashMap<String, usize>,
     /// log p(o | R), one row of `region_labels.len()` per object class.
     log_likelihood: Vec<f64>,
     params: EstimatorParams,
