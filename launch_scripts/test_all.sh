@@ -9,6 +9,8 @@ trap 'rm -f "$log"' EXIT
 status=0
 cargo test --release --all-targets --no-fail-fast 2>&1 | tee -a "$log" || status=1
 cargo test --release --doc 2>&1 | tee -a "$log" || status=1
+# the Python tests run the release binaries and the benchmark harness
+cargo build --release --quiet --bins --examples 2>&1 | tee -a "$log" || status=1
 if bash launch_scripts/setup_ros_python.sh; then
   # shellcheck disable=SC1090
   (set +u; . "$(bash launch_scripts/setup_ros_python.sh --print-env)" && "$SRGNAV_PYTHON" -m pytest sim/tests -q -p no:cacheprovider) 2>&1 | tee -a "$log" || status=1

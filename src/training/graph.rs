@@ -42,14 +42,11 @@ impl NodeSet {
     }
 }
 
-/// Kipf & Welling's propagation matrix D^-1/2 (A + I) D^-1/2, dense and row-major, over the SRG
-/// edges heavier than `prune_at` (the paper prunes weights <= 0.5), keeping their weights.
-pub fn normalized_adjacency(srg: &Srg, nodes: &NodeSet, prune_at: f64) -> Vec<f32> {
+/// The SRG edges heavier than `prune_at` (the paper prunes weights <= 0.5) as a dense,
+/// row-major, symmetric n x n matrix of their weights, without self loops.
+pub fn pruned_adjacency(srg: &Srg, nodes: &NodeSet, prune_at: f64) -> Vec<f64> {
     let n = nodes.len();
     let mut a = vec![0.0f64; n * n];
-    for i in 0..n {
-        a[i * n + i] = 1.0;
-    }
     for edge in srg.edges() {
         if edge.weight <= prune_at {
             continue;
@@ -63,6 +60,17 @@ pub fn normalized_adjacency(srg: &Srg, nodes: &NodeSet, prune_at: f64) -> Vec<f3
             a[i * n + j] = edge.weight;
             a[j * n + i] = edge.weight;
         }
+    }
+    a
+}
+
+/// Kipf & Welling's propagation matrix D^-1/2 (A + I) D^-1/2 over [`pruned_adjacency`], dense
+/// and row-major.
+pub fn normalized_adjacency(srg: &Srg, nodes: &NodeSet, prune_at: f64) -> Vec<f32> {
+    let n = nodes.len();
+    let mut a = pruned_adjacency(srg, nodes, prune_at);
+    for i in 0..n {
+        a[i * n + i] = 1.0;
     }
     let inv_sqrt_degree: Vec<f64> = (0..n).map(|i| a[i * n..(i + 1) * n].iter().sum::<f64>().powf(-0.5)).collect();
     (0..n * n).map(|k| (a[k] * inv_sqrt_degree[k / n] * inv_sqrt_degree[k % n]) as f32).collect()

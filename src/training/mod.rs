@@ -13,7 +13,7 @@ pub mod pairs;
 mod params;
 mod trajectories;
 
-pub use graph::{normalized_adjacency, NodeSet};
+pub use graph::{normalized_adjacency, pruned_adjacency, NodeSet};
 pub use params::{EpochRecord, GcnParams};
 pub use pairs::{pair_similarity, training_pairs, Pair, PairSet};
 pub(crate) use trajectories::fnv1a;
