@@ -107,13 +107,22 @@ class MockWorld(Node):
 
 
 def done_episodes(results: pathlib.Path) -> set[tuple[str, int]]:
+    """The episodes a results file holds. A last line cut short (the world was killed while
+    writing it) is dropped from the file, so that episode runs again."""
     if not results.exists():
         return set()
+    lines = results.read_text().splitlines(keepends=True)
     done = set()
-    for line in results.read_text().splitlines():
-        if line.strip():
+    for number, line in enumerate(lines, 1):
+        if not line.strip():
+            continue
+        try:
             r = json.loads(line)
             done.add((r["scene"], r["episode"]))
+        except (json.JSONDecodeError, KeyError, TypeError) as e:
+            if number < len(lines):
+                raise w.WorldFileError(f"results {results}: line {number}: {e}") from None
+            results.write_text("".join(lines[:-1]))
     return done
 
 

@@ -79,3 +79,15 @@ def test_a_navigator_that_stops_answering_ends_the_episode_unsuccessfully(test_h
     robot = w.Robot(load(test_house), first_episode(test_house))
     outcome = w.run_episode(robot, lambda robot, detections: None)
     assert not outcome["success"] and outcome["distance_to_success"] > 0
+
+
+def test_resuming_drops_a_results_line_cut_short_and_refuses_a_damaged_one(tmp_path):
+    from srgnav_sim.node import done_episodes
+
+    results = tmp_path / "results.jsonl"
+    results.write_text('{"scene": "h", "episode": 0}\n{"scene": "h", "episode": 1}\n{"scene": "h", "epi')
+    assert done_episodes(results) == {("h", 0), ("h", 1)}
+    assert results.read_text().count("\n") == 2 and "epi\"" not in results.read_text()
+    results.write_text('{"scene": "h", "episode": 0}\nnot json\n{"scene": "h", "episode": 2}\n')
+    with pytest.raises(w.WorldFileError, match="line 2"):
+        done_episodes(results)
