@@ -2,7 +2,8 @@
 run on the same inputs, and writes docs/benchmarks.md with its plots. Started by
 launch_scripts/bench_peers.sh, which builds srgnav, makes the environments and the data.
 
-Usage: report.py WORK_DIR ROS_PYTHON OUT_MD"""
+Usage: report.py WORK_DIR ROS_PYTHON OUT_MD
+       report.py WORK_DIR --from-figures OUT_MD   (the report again from WORK_DIR/figures.json)"""
 import json
 import os
 import pathlib
@@ -147,13 +148,16 @@ def plots(out_dir, memory, training_rows, ros):
     ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
     fig.savefig(out_dir / "training_vs_trajectories.png", dpi=100)
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, (ax, share) = plt.subplots(1, 2, figsize=(11, 4))
     for name, r in ros.items():
         runs = sorted(r["latency"] + r["ramp"], key=lambda x: x["rate"])
         ax.loglog([x["rate"] for x in runs], [x["p99_ms"] for x in runs], "o-", label=name)
-    ax.set(xlabel="messages per second (100 objects each)", ylabel="p99 latency (ms)", title="Detections to subgoal through ROS 2")
+        share.semilogx([x["rate"] for x in runs], [x["answered"] / x["sent"] for x in runs], "o-", label=name)
+    ax.set(xlabel="messages per second (100 objects each)", ylabel="p99 latency of the frames answered (ms)", title="Detections to subgoal through ROS 2")
+    share.set(xlabel="messages per second (100 objects each)", ylabel="share of frames answered", title="Frames answered (the rest were dropped)")
     ax.legend()
-    ax.grid(True, which="both", alpha=0.3)
+    for a in (ax, share):
+        a.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
     fig.savefig(out_dir / "ros_latency.png", dpi=100)
 
@@ -207,10 +211,13 @@ def write(out_md, m, decision, train, ros, memory, training_rows):
     lines += ["", verdict(d100["ratio"] >= 50, f"the aim is 50x faster than the straightforward numpy at 100 objects; this run: "
                           f"{d100['ratio']:.0f}x (and {d100['vectorised_ratio']:.0f}x faster than the vectorised one)."),
               "",
-              "Where srgnav's time goes: a good part is the search for each object's 4 nearest neighbours (the column above):",
-              "below 1,024 objects a sweep along x, which replaced a k-d tree (kiddo) there and nearly halved it; a plain scan of",
-              "all pairs was tried too and was no faster than the tree. The rest is mostly the 15 exponentials per object",
-              "of the normalised p(R | objects), which the navigator keeps.", ""]
+              "Why not: srgnav's 100-object decision is a few tens of microseconds, and a good part of it is the search for",
+              "each object's 4 nearest neighbours (the column above). Below 1,024 objects that search is a sweep along x,",
+              "which replaced a k-d tree (kiddo) there: when it was chosen, 15 µs against the tree's 25 at 100 objects, and 400",
+              "against 880 at 1,000; a plain scan of all pairs was tried too and was no faster than the tree. The rest is",
+              "mostly 15 exponentials per object for the normalised p(R | objects), which the navigator keeps. Against the",
+              "vectorised numpy, which is what a user who cares about speed would write, srgnav is about ten times faster at",
+              "100 objects and a hundred times at 1,000, where numpy's n x n matrices grow with the square of the frame.", ""]
     lines += [
         "## 2. GCN training",
         "",
@@ -249,8 +256,12 @@ def write(out_md, m, decision, train, ros, memory, training_rows):
     lines += ["| node | sustained (Hz) | rates tried: achieved Hz, answered |", "|---|---:|---|"]
     for name, r in ros.items():
         tried = "; ".join(f"{x['rate']:.0f}: {x['achieved_rate']:.0f}, {x['answered']}/{x['sent']}" for x in sorted(r["latency"] + r["ramp"], key=lambda x: x["rate"]))
-        lines.append(f"| {name} | {r['sustained'] or 'none'} | {tried} |")
+        best = f"{r['sustained']:.0f}" if r["sustained"] else "none"
+        if r["sustained"] and not r["ramp"]:
+            best = f"at least {best} (only 10 and 100 tried)"
+        lines.append(f"| {name} | {best} | {tried} |")
     echo100 = next(x for x in ros["rclpy echo, no decision"]["latency"] if x["rate"] == 100)
+    fresh100 = next(x for x in ros["srgnav_node, every object new"]["latency"] if x["rate"] == 100)
     lines += ["", verdict(rust100["p99_ms"] <= 0.5 * py100["p99_ms"],
                           f"the aim is a p99 at 100 Hz at most half the rclpy node's; this run: {rust100['p99_ms']:.2f} ms against {py100['p99_ms']:.2f} ms."),
               f"An rclpy node that only echoes each frame answers in {echo100['p50_ms']:.2f} ms at the median ({echo100['p99_ms']:.2f} ms p99): "
@@ -258,8 +269,8 @@ def write(out_md, m, decision, train, ros, memory, training_rows):
               "every object of the message into Python objects before any numpy runs. The load generator is rclpy too, so its",
               f"share is in every row. srgnav_node uses {rust100['rss_kb'] / py100['rss_kb']:.0%} of the rclpy node's memory and "
               f"{rust100['cpu_share'] / max(py100['cpu_share'], 1e-9):.0%} of its CPU at 100 Hz;",
-              "when every object is new its memory is re-estimated whole on every message and it costs about what the",
-              "rclpy node does.",
+              "when every object is new its memory (2,000 objects at capacity) is re-estimated whole on every message, and",
+              f"it costs as much as the rclpy node or more ({100 * fresh100['cpu_share']:.0f}% CPU, p99 {fresh100['p99_ms']:.2f} ms this run).",
               "", f"![p99 latency against rate]({pics.name}/ros_latency.png)", ""]
     lines += [
         "## 4. Scaling",
@@ -282,6 +293,11 @@ def write(out_md, m, decision, train, ros, memory, training_rows):
 
 def main():
     work, ros_python, out_md = pathlib.Path(sys.argv[1]), sys.argv[2], pathlib.Path(sys.argv[3])
+    if ros_python == "--from-figures":  # rewrite the report from the last run's figures, measuring nothing
+        f = json.loads((work / "figures.json").read_text())
+        plots(out_md.parent / "benchmarks", f["memory"], f["training"], f["ros"])
+        write(out_md, f["machine"], f["decision"], f["train"], f["ros"], f["memory"], f["training"])
+        return
     m = machine()
     decision = decision_step(work)
     train = training(work)
