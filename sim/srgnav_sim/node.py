@@ -38,6 +38,7 @@ class MockWorld(Node):
         self.create_subscription(RegionSubgoal, options.subgoal_topic, self._on_subgoal, RELIABLE)
         self.create_subscription(String, options.status_topic, lambda m: self.statuses.append(m.data), RELIABLE)
         self.last_stamp = 0
+        self.answered = False
 
     def _on_subgoal(self, msg: RegionSubgoal):
         self.subgoals[(msg.header.stamp.sec, msg.header.stamp.nanosec)] = msg
@@ -76,14 +77,20 @@ class MockWorld(Node):
     def decide(self, robot: w.Robot, detections) -> w.Subgoal | None:
         sec, nanosec = self._stamp()
         pose, frame = self._pose(robot, sec, nanosec), self._frame(robot, detections, sec, nanosec)
-        for _ in range(3):
+        # Until the node has answered once, its side of discovery may still be matching our
+        # best-effort writers (RustDDS learns of a new participant later than it learns of us):
+        # keep sending for up to the discovery timeout. After that, three tries.
+        patience = 3 * self.options.reply_timeout if self.answered else self.options.discovery_timeout
+        deadline = time.monotonic() + patience
+        while time.monotonic() < deadline:
             self.pose_pub.publish(pose)
             self.detections_pub.publish(frame)
             if self.spin_until(lambda: (sec, nanosec) in self.subgoals, self.options.reply_timeout):
+                self.answered = True
                 msg = self.subgoals.pop((sec, nanosec))
                 p = msg.goal.pose.position
                 return w.Subgoal(mode=msg.mode, goal=[p.x, p.y, p.z], look_around=msg.look_around)
-        raise NodeSilent("srgnav_node did not answer a frame three times (is it running with publish_every_decision:=true?)")
+        raise NodeSilent(f"srgnav_node did not answer a frame in {patience:.0f} s (is it running with publish_every_decision:=true?)")
 
     def _pose(self, robot, sec, nanosec) -> PoseStamped:
         pose = PoseStamped()

@@ -105,8 +105,8 @@ def test_noisy_detections_in_the_robot_frame(domain, lockstep_node, test_house, 
                        "--seed", 7, "--detections-frame", "base_link", "--quiet"))
     noisy = read_results(results)
     assert len(noisy) == 20 and lockstep_node.poll() is None
-    # noise-free, 17 of 20 are found; with this noise about 10 (seeds 7-9: 0.50, 0.50, 0.45), mostly
-    # lost to false detections of the target class, which the robot then approaches
+    # noise-free, 17 of 20 are found; with this noise about 10 (seeds 7-9: 0.50, 0.50, 0.45;
+    # docs/world-format.md)
     assert mean(noisy, "success") >= 0.3, [r["outcome"]["success"] for r in noisy]
 
 
