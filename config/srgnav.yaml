@@ -12,6 +12,7 @@ srgnav:
     min_confidence: 0.0
     # navigator
     success_distance: 1.0
+    reach_margin: 0.25                       # reached within success_distance - reach_margin of the estimate
     max_steps: 350
     cluster_distance: 3.0
     explored_radius: 2.0

@@ -46,8 +46,17 @@ fn approaches_the_target_once_seen_and_reports_reaching_it() {
     let d = nav.decide(&at([0.0; 3], &[seen("bed", 10.0, 0.0), seen("sink", 4.0, 0.0)], 0));
     assert_eq!(d.mode, Mode::Approaching);
     assert_eq!(d.goal, Some([4.0, 0.0, 0.0]));
-    let d = nav.decide(&at([3.2, 0.0, 0.0], &[], 10));
+    // within the success distance but not within its margin: still approaching
+    assert_eq!(nav.decide(&at([3.1, 0.0, 0.0], &[], 10)).mode, Mode::Approaching);
+    let d = nav.decide(&at([3.3, 0.0, 0.0], &[], 12));
     assert_eq!(d.mode, Mode::Reached, "{}", d.explanation);
+}
+
+#[test]
+fn a_reach_margin_as_large_as_the_success_distance_is_refused() {
+    let params = NavigatorParams { reach_margin: 1.0, ..Default::default() };
+    let error = Navigator::new("sink", Box::new(estimator()), Box::new(NearestChooser), params).err().expect("refused");
+    assert!(error.contains("reach_margin"), "{error}");
 }
 
 #[test]

@@ -15,7 +15,7 @@ fn its_tables_are_the_simulators_geodesics_sight_and_distances_to_success() {
     let scene = house();
     let file: serde_json::Value = serde_json::from_str(&WorldFile::new(&scene, SimParams::default()).to_json()).unwrap();
     let world = World::new(&scene, SimParams::default());
-    assert_eq!((file["format"].as_str(), file["version"].as_u64()), (Some("srgnav-world"), Some(1)));
+    assert_eq!((file["format"].as_str(), file["version"].as_u64()), (Some("srgnav-world"), Some(2)));
     let n = scene.nav.waypoints.len();
     let number = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::INFINITY);
     for a in 0..n {

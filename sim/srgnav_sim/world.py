@@ -12,7 +12,7 @@ import random
 from dataclasses import dataclass, field
 
 WORLD_FORMAT = "srgnav-world"
-WORLD_VERSION = 1
+WORLD_VERSION = 2
 TAU = 2.0 * math.pi
 
 
@@ -48,6 +48,10 @@ class World:
             self.to_success = data["to_success"]
         except KeyError as missing:
             raise WorldFileError(f"{source}: field {missing} is missing") from None
+        wanted = ("forward_step", "turn_step_deg", "sight_range", "field_of_view_deg", "success_distance", "approach_standoff", "max_steps")
+        missing = [k for k in wanted if k not in self.sim]
+        if missing:
+            raise WorldFileError(f"{source}: sim lacks {', '.join(missing)}")
         n = len(self.waypoints)
         if n == 0 or any(len(table) != n for table in (self.visible_from, self.distance, self.next_hop)):
             raise WorldFileError(f"{source}: the waypoint tables do not all have {n} rows")
@@ -327,7 +331,7 @@ def run_episode(robot: Robot, decide, patience: int = 200) -> dict:
             destination = robot.approach_waypoint(subgoal.goal, tolerance)
             if destination == robot.at:
                 robot.on_leg = True
-                robot.forward_to(subgoal.goal, robot.sim["success_distance"])
+                robot.forward_to(subgoal.goal, robot.sim["approach_standoff"])
                 if robot.success_step is None:
                     break  # the leg ended out of reach of success: nothing more to do
                 continue

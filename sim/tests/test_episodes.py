@@ -105,9 +105,8 @@ def test_noisy_detections_in_the_robot_frame(domain, lockstep_node, test_house, 
                        "--seed", 7, "--detections-frame", "base_link", "--quiet"))
     noisy = read_results(results)
     assert len(noisy) == 20 and lockstep_node.poll() is None
-    # noise-free, 17 of 20 are found; with this noise about 10 (seeds 7-9: 0.50, 0.50, 0.45;
-    # docs/world-format.md)
-    assert mean(noisy, "success") >= 0.3, [r["outcome"]["success"] for r in noisy]
+    # noise-free, 17 of 20 are found; with this noise 17, 14 and 13 (seeds 7-9; docs/world-format.md)
+    assert mean(noisy, "success") >= 0.5, [r["outcome"]["success"] for r in noisy]
 
 
 def test_a_few_episodes_on_matterport3d_17DRP5sb8fy(domain, lockstep_node, mp3d_house, tmp_path):

@@ -237,7 +237,7 @@ pub fn run_navigator(world: &World, episode: &Episode, navigator: &mut Navigator
                 let dest = approach_waypoint(world, robot.at, &goal);
                 if dest == robot.at {
                     robot.on_leg = true;
-                    robot.forward_to(goal, world.params.success_distance);
+                    robot.forward_to(goal, world.params.approach_standoff);
                     if robot.success_step.is_none() {
                         break; // the leg ended out of reach of success: nothing more to do
                     }

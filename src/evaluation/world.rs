@@ -18,13 +18,21 @@ pub struct SimParams {
     pub field_of_view_deg: f64,
     /// Success within this distance of a target instance, metres (the paper: 1.0).
     pub success_distance: f64,
+    /// The straight leg to a seen target stops this far from where it was seen, metres, as a
+    /// local planner stops short of an obstacle; success ends it sooner.
+    #[serde(default = "default_standoff")]
+    pub approach_standoff: f64,
     /// Episode length limit (the paper: 350).
     pub max_steps: u32,
 }
 
+fn default_standoff() -> f64 {
+    0.5
+}
+
 impl Default for SimParams {
     fn default() -> Self {
-        SimParams { forward_step: 0.3, turn_step_deg: 30.0, sight_range: 6.0, field_of_view_deg: 90.0, success_distance: 1.0, max_steps: 350 }
+        SimParams { forward_step: 0.3, turn_step_deg: 30.0, sight_range: 6.0, field_of_view_deg: 90.0, success_distance: 1.0, approach_standoff: default_standoff(), max_steps: 350 }
     }
 }
 

@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 /// Value of the file's `format` field.
 pub const WORLD_FORMAT: &str = "srgnav-world";
 /// The version this build writes.
-pub const WORLD_FORMAT_VERSION: u32 = 1;
+pub const WORLD_FORMAT_VERSION: u32 = 2;
 
 #[derive(Serialize)]
 pub struct WorldFile {

@@ -24,6 +24,10 @@ use serde::{Deserialize, Serialize};
 pub struct NavigatorParams {
     /// The target counts as reached within this distance, metres (the paper: 1.0).
     pub success_distance: f64,
+    /// Reached is declared only within `success_distance - reach_margin` of the target's
+    /// estimated position, so that an estimate off by up to the margin still ends in success.
+    #[serde(default = "default_reach_margin")]
+    pub reach_margin: f64,
     /// Steps after which the navigator gives up (the paper: 350).
     pub max_steps: u32,
     /// Objects of one region class closer than this are one candidate region, metres.
@@ -50,10 +54,15 @@ pub enum EstimationScope {
     Memory,
 }
 
+fn default_reach_margin() -> f64 {
+    0.25
+}
+
 impl Default for NavigatorParams {
     fn default() -> Self {
         NavigatorParams {
             success_distance: 1.0,
+            reach_margin: default_reach_margin(),
             max_steps: 350,
             cluster_distance: 3.0,
             explored_radius: 2.0,
@@ -79,6 +88,9 @@ impl NavigatorParams {
         }
         if self.memory_capacity == 0 {
             return Err("memory_capacity must be at least 1".into());
+        }
+        if !(self.reach_margin >= 0.0 && self.reach_margin < self.success_distance) {
+            return Err(format!("reach_margin must be >= 0 and below success_distance ({}), got {}", self.success_distance, self.reach_margin));
         }
         Ok(())
     }
@@ -257,7 +269,7 @@ impl Navigator {
             .min_by(|a, b| a.0.total_cmp(&b.0))?;
         let (distance, position) = nearest;
         let region = Some(self.target.clone());
-        Some(if distance <= self.params.success_distance {
+        Some(if distance <= self.params.success_distance - self.params.reach_margin {
             self.decision(Mode::Reached, None, region, Vec::new(), format!("reached: a {} is {distance:.2} m away", self.target))
         } else {
             self.decision(Mode::Approaching, Some(position), region, Vec::new(), format!("approaching the {} seen {distance:.1} m away", self.target))

@@ -81,6 +81,7 @@ impl NodeCore {
     fn navigator_params(&self) -> NavigatorParams {
         NavigatorParams {
             success_distance: self.params.success_distance,
+            reach_margin: self.params.reach_margin,
             max_steps: self.params.max_steps as u32,
             cluster_distance: self.params.cluster_distance,
             explored_radius: self.params.explored_radius,

@@ -24,6 +24,9 @@ pub struct NodeParams {
     pub min_confidence: f64,
     /// Target reached within this distance (m).
     pub success_distance: f64,
+    /// Reached is declared within success_distance minus this of the target's estimated
+    /// position, to allow for error in the estimate (m).
+    pub reach_margin: f64,
     /// Budget in the paper's steps (0.3 m forward or 30 degrees turned each), from the pose track.
     pub max_steps: i64,
     /// Objects of one region class closer than this form one candidate region (m).
@@ -66,6 +69,7 @@ impl Default for NodeParams {
             confidence_weighting: false,
             min_confidence: 0.0,
             success_distance: 1.0,
+            reach_margin: 0.25,
             max_steps: 350,
             cluster_distance: 3.0,
             explored_radius: 2.0,
@@ -108,6 +112,9 @@ impl NodeParams {
             if v < min {
                 return Err(format!("parameter `{name}` must be an integer >= {min}, got {v}"));
             }
+        }
+        if !(self.reach_margin >= 0.0 && self.reach_margin < self.success_distance) {
+            return Err(format!("parameter `reach_margin` must be >= 0 and below success_distance ({}), got {}", self.success_distance, self.reach_margin));
         }
         if !self.min_confidence.is_finite() {
             return Err("parameter `min_confidence` must be a finite number".into());
