@@ -17,8 +17,7 @@ use srgnav::model::Model;
 use srgnav::navigator::{EmbeddingChooser, Navigator, NavigatorParams, Observation};
 use srgnav::scene::generator::{generate_corpus, HousePriors};
 use srgnav::srg::Srg;
-use srgnav::training::frames::held_out_scenes;
-use srgnav::training::{gcn, normalized_adjacency, pruned_adjacency, read_jsonl, training_pairs, GcnParams, NodeSet, Pair, Trajectory};
+use srgnav::training::{gcn, held_out_split, normalized_adjacency, pruned_adjacency, read_jsonl, training_pairs, GcnParams, NodeSet, Pair, Trajectory};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -165,12 +164,6 @@ fn observe(detections: &[Detection]) -> Observation<'_> {
     Observation { position: [0.0, 0.0, 0.0], detections, steps: 0 }
 }
 
-/// Trajectories of the last fifth of the scenes are held out (as `srgnav train` does).
-fn split(trajectories: &[Trajectory]) -> (Vec<&Trajectory>, Vec<&Trajectory>) {
-    let held = held_out_scenes(trajectories.iter().map(|t| t.scene.as_str()), 0.2);
-    trajectories.iter().partition(|t| !held.contains(t.scene.as_str()))
-}
-
 fn pairs_json(pairs: &[Pair]) -> serde_json::Value {
     pairs.iter().map(|p| json!([p.a, p.b, p.target(), p.weight()])).collect()
 }
@@ -178,7 +171,8 @@ fn pairs_json(pairs: &[Pair]) -> serde_json::Value {
 fn train(srg: &Srg, trajectories: &[Trajectory], epochs: usize, inputs_out: &std::path::Path) -> anyhow::Result<serde_json::Value> {
     let params = GcnParams { epochs, ..GcnParams::default() };
     let nodes = NodeSet::from_srg(srg);
-    let (train, held) = split(trajectories);
+    // the last fifth of the scenes held out, as `srgnav train` does
+    let (train, held) = held_out_split(trajectories, 0.2);
     let train_pairs = training_pairs(&nodes, train.iter().copied(), params.seed).pairs;
     let held_pairs = training_pairs(&nodes, held.iter().copied(), params.seed ^ 0x5eed).pairs;
     let adjacency = normalized_adjacency(srg, &nodes, params.prune_at);

@@ -12,8 +12,8 @@ bench_venv=${SRGNAV_BENCH_VENV:-.venv-bench}
 mkdir -p "$work"
 cargo build --release --quiet --bins --example peer_bench
 bash launch_scripts/setup_ros_python.sh > /dev/null
-ros_python=$(set +u; . "$(bash launch_scripts/setup_ros_python.sh --print-env)"; echo "$SRGNAV_PYTHON")
 ros_env=$(bash launch_scripts/setup_ros_python.sh --print-env)
+ros_python=$(set +u; . "$ros_env"; echo "$SRGNAV_PYTHON")
 if [ ! -x "$bench_venv/bin/python" ]; then
   echo "making $bench_venv (numpy, torch, torch_geometric, matplotlib)"
   python3.11 -m venv "$bench_venv"

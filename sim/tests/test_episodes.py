@@ -5,9 +5,7 @@ Agreement with the in-process evaluator: the mock world moves and senses as it d
 node decides on the same frames in lockstep, so the only differences come from message
 timing (a frame sent again after a lost answer). Stated tolerance: mean Success and SPL within
 0.05 of the in-process values, and at least 90% of episodes with the same success."""
-import json
 import math
-import os
 import signal
 import time
 
@@ -17,6 +15,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from conftest import read_results, start_world
 from test_interop import spin_until
 from srgnav_msgs.msg import DetectedObject, DetectedObjectArray
+from srgnav_sim.world import metrics
 
 TOLERANCE = 0.05
 
@@ -32,12 +31,8 @@ def finish(process, timeout=600):
 
 
 def mean(results, metric):
-    return sum(r["metrics"][metric] if "metrics" in r else metric_of(r, metric) for r in results) / len(results)
-
-
-def metric_of(result, metric):
-    from srgnav_sim.world import metrics
-    return metrics(result["outcome"])[metric]
+    """Over ROS or in process alike, from each episode's outcome."""
+    return sum(metrics(r["outcome"])[metric] for r in results) / len(results)
 
 
 def assert_agrees(over_ros, in_process):

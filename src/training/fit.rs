@@ -30,7 +30,7 @@ pub fn fit(srg: &Srg, trajectories: &[Trajectory], options: &FitOptions, on_epoc
         return Err(TrainError::Parameter("held_out_fraction must be within 0..1".into()));
     }
     let nodes = NodeSet::from_srg(srg);
-    let (train, held_out) = split(trajectories, options.held_out_fraction);
+    let (train, held_out) = held_out_split(trajectories, options.held_out_fraction);
     let params = &options.params;
     let train_pairs = training_pairs(&nodes, train.iter().copied(), params.seed);
     let held_out_pairs = training_pairs(&nodes, held_out.iter().copied(), params.seed ^ 0x5eed);
@@ -61,8 +61,9 @@ pub fn fit(srg: &Srg, trajectories: &[Trajectory], options: &FitOptions, on_epoc
     Ok(Fitted { model, history })
 }
 
-/// Holds out the last scenes by name; with one scene, every n-th trajectory.
-fn split(trajectories: &[Trajectory], fraction: f64) -> (Vec<&Trajectory>, Vec<&Trajectory>) {
+/// Splits trajectories into (train, held out): the last scenes by name are held out; with
+/// one scene, every n-th trajectory.
+pub fn held_out_split(trajectories: &[Trajectory], fraction: f64) -> (Vec<&Trajectory>, Vec<&Trajectory>) {
     if fraction <= 0.0 {
         return (trajectories.iter().collect(), Vec::new());
     }

@@ -47,7 +47,7 @@ pub fn accuracy<'a>(frames: impl IntoIterator<Item = &'a Frame>, labels: &[Strin
 
 /// The scene names held out for measuring: the last `fraction` of them by name (at least one
 /// stays for training). Empty when there are fewer than two scenes or no fraction.
-pub fn held_out_scenes<'a>(names: impl IntoIterator<Item = &'a str>, fraction: f64) -> BTreeSet<&'a str> {
+pub(crate) fn held_out_scenes<'a>(names: impl IntoIterator<Item = &'a str>, fraction: f64) -> BTreeSet<&'a str> {
     let names: BTreeSet<&str> = names.into_iter().collect();
     if fraction <= 0.0 || names.len() < 2 {
         return BTreeSet::new();

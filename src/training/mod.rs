@@ -19,4 +19,4 @@ pub use pairs::{pair_similarity, training_pairs, Pair, PairSet};
 pub(crate) use trajectories::fnv1a;
 pub use trajectories::{read_jsonl, valid_trajectories, write_jsonl, Trajectory, TrajectoryFileError, TrajectoryOptions};
 #[cfg(feature = "train")]
-pub use fit::{fit, FitOptions, Fitted};
+pub use fit::{fit, held_out_split, FitOptions, Fitted};
