@@ -24,10 +24,19 @@ srgnav:
     pose_type: pose_stamped                  # or odometry (nav_msgs/Odometry)
     pose_timeout: 1.0
     keepalive_period: 2.0
-    stall_decisions: 50                      # no progress to an exploring goal over this many frames: choose another
+    stall_decisions: 50                      # no progress to a region or frontier goal over this many frames: choose another
+    # exploring the map (nav_msgs/OccupancyGrid) when no unexplored region is in view
+    use_map: true                            # false: no map; the node answers SEARCHING and leaves exploring to its caller
+    wait_for_map: false                      # true: a frame waits for a map as new as it (lockstep simulators)
+    min_frontier_size: 0.75                  # metres (explore_lite's min_frontier_size)
+    potential_scale: 3.0                     # frontier cost = resolution * (potential_scale * distance - gain_scale * cells)
+    gain_scale: 1.0
+    free_threshold: 25                       # map values <= this are free (map_server's free_thresh, in percent)
+    occupied_threshold: 65                   # map values >= this are occupied
     publish_every_decision: false            # true: ~/subgoal after every frame (lockstep simulators, logging)
     # topics (relative names resolve in the node's namespace; remap with -r)
     detections_topic: detections
     pose_topic: pose
     target_topic: target
     goal_topic: goal_pose
+    map_topic: map

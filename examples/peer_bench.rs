@@ -161,7 +161,7 @@ fn memory(model: &Model, sizes: &[usize]) -> serde_json::Value {
 }
 
 fn observe(detections: &[Detection]) -> Observation<'_> {
-    Observation { position: [0.0, 0.0, 0.0], detections, steps: 0 }
+    Observation { position: [0.0, 0.0, 0.0], detections, steps: 0, map: None }
 }
 
 fn pairs_json(pairs: &[Pair]) -> serde_json::Value {

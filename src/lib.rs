@@ -12,6 +12,7 @@
 
 pub mod decision;
 pub mod evaluation;
+pub mod exploration;
 mod jsonl;
 pub mod model;
 pub mod navigator;

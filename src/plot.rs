@@ -115,14 +115,37 @@ pub struct TopDown<'a> {
     pub title: String,
     /// The robot's path.
     pub path: &'a [[f64; 3]],
-    /// Subgoals in the order set.
-    pub subgoals: &'a [[f64; 3]],
+    /// Subgoals in the order set, with the mode that set them.
+    pub subgoals: &'a [([f64; 3], crate::navigator::Mode)],
     /// Instances of the target.
     pub targets: &'a [[f64; 3]],
+    /// The grid as the robot knew it, drawn under everything else.
+    pub map: Option<&'a crate::exploration::OccupancyGrid>,
 }
 
-/// A top-down picture: regions with their labels, walls, navigation edges, the path, the
-/// subgoals (numbered) and the target instances.
+/// Unknown cells light grey, free cells white, occupied cells dark grey.
+fn draw_grid<DB: DrawingBackend>(chart: &mut ChartContext<DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>, grid: &crate::exploration::OccupancyGrid) -> Result<(), Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let thresholds = crate::exploration::GridThresholds::default();
+    let r = grid.resolution();
+    let cells = (0..grid.height).flat_map(|row| (0..grid.width).map(move |col| (col, row)));
+    chart.draw_series(cells.map(|cell| {
+        let [x, y] = grid.center(cell);
+        let colour = match grid.state(cell, &thresholds) {
+            crate::exploration::CellState::Unknown => RGBColor(205, 205, 205),
+            crate::exploration::CellState::Free => RGBColor(255, 255, 255),
+            crate::exploration::CellState::Occupied => RGBColor(70, 70, 70),
+        };
+        Rectangle::new([(x - r / 2.0, y - r / 2.0), (x + r / 2.0, y + r / 2.0)], colour.filled())
+    }))?;
+    Ok(())
+}
+
+/// A top-down picture: the robot's grid (when given), regions with their labels, walls,
+/// navigation edges, the path, the subgoals (numbered; orange for regions and targets, purple
+/// for frontiers) and the target instances.
 pub fn top_down(path: &Path, picture: &TopDown) -> Result<(), String> {
     register_font();
     let scene = picture.scene;
@@ -147,6 +170,9 @@ pub fn top_down(path: &Path, picture: &TopDown) -> Result<(), String> {
         let body = root.titled(&picture.title, ("sans-serif", 20))?.margin(0, 0, pad, pad);
         let mut chart = ChartBuilder::on(&body).margin(20).build_cartesian_2d(lo[0]..hi[0], lo[1]..hi[1])?;
         let xy = |p: &[f64; 3]| (p[0], p[1]);
+        if let Some(grid) = picture.map {
+            draw_grid(&mut chart, grid)?;
+        }
         for (i, r) in scene.regions.iter().enumerate() {
             let fill = Palette99::pick(i).mix(0.12);
             chart.draw_series(std::iter::once(Rectangle::new([(r.bbox.min.x, r.bbox.min.y), (r.bbox.max.x, r.bbox.max.y)], fill.filled())))?;
@@ -164,9 +190,10 @@ pub fn top_down(path: &Path, picture: &TopDown) -> Result<(), String> {
         if let Some(start) = picture.path.first() {
             chart.draw_series(std::iter::once(Circle::new(xy(start), 7, BLUE.filled())))?;
         }
-        for (i, g) in picture.subgoals.iter().enumerate() {
-            chart.draw_series(std::iter::once(Circle::new(xy(g), 6, RGBColor(230, 120, 0).stroke_width(2))))?;
-            chart.draw_series(std::iter::once(Text::new(format!("{}", i + 1), (g[0] + 0.15, g[1] + 0.15), ("sans-serif", 14).into_font().color(&RGBColor(230, 120, 0)))))?;
+        for (i, (g, mode)) in picture.subgoals.iter().enumerate() {
+            let colour = if *mode == crate::navigator::Mode::Frontier { RGBColor(140, 40, 200) } else { RGBColor(230, 120, 0) };
+            chart.draw_series(std::iter::once(Circle::new(xy(g), 6, colour.stroke_width(2))))?;
+            chart.draw_series(std::iter::once(Text::new(format!("{}", i + 1), (g[0] + 0.15, g[1] + 0.15), ("sans-serif", 14).into_font().color(&colour))))?;
         }
         for t in picture.targets {
             chart.draw_series(std::iter::once(Cross::new(xy(t), 8, RED.stroke_width(3))))?;

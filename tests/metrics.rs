@@ -3,7 +3,7 @@
 use srgnav::evaluation::metrics::{dts, soft_spl, spl, success, success_within, EpisodeOutcome, Estimate, Summary};
 
 fn outcome(success: bool, shortest: f64, travelled: f64, distance_to_success: f64, success_step: Option<u32>) -> EpisodeOutcome {
-    EpisodeOutcome { success, shortest, travelled, distance_to_success, steps: 100, success_step }
+    EpisodeOutcome { success, shortest, travelled, distance_to_success, steps: 100, success_step, ..Default::default() }
 }
 
 #[test]

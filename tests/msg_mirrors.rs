@@ -90,6 +90,8 @@ fn mode_constants_match_the_msg_file() {
         ("REACHED", RegionSubgoal::REACHED),
         ("GAVE_UP", RegionSubgoal::GAVE_UP),
         ("IDLE", RegionSubgoal::IDLE),
+        ("FRONTIER", RegionSubgoal::FRONTIER),
+        ("EXHAUSTED", RegionSubgoal::EXHAUSTED),
     ];
     assert_eq!(constants, mirror.map(|(n, v)| (n.to_string(), v)).to_vec());
 }

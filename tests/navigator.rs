@@ -19,7 +19,7 @@ fn seen(label: &str, x: f64, y: f64) -> Detection {
 }
 
 fn at(position: [f64; 3], detections: &[Detection], steps: u32) -> Observation<'_> {
-    Observation { position, detections, steps }
+    Observation { position, detections, steps, map: None }
 }
 
 #[test]

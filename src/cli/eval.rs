@@ -272,7 +272,6 @@ impl Eval {
             let scene = run.scenes.iter().find(|s| s.name == episode.scene).expect("episode of a known scene");
             let traced = trace_episode(knowledge, scene, episode, Policy::Srgnav, config)?;
             let trace = traced.trace.unwrap_or_default();
-            let subgoals: Vec<[f64; 3]> = trace.subgoals.iter().map(|(g, _)| *g).collect();
             let targets: Vec<[f64; 3]> = scene.instances_of(&episode.target).map(|o| o.position.into()).collect();
             let path = self.figures.join(format!("episode_{tag}.png"));
             let title = format!(
@@ -284,8 +283,8 @@ impl Eval {
                 traced.outcome.steps,
                 spl(&traced.outcome)
             );
-            top_down(&path, &TopDown { scene, title: title.clone(), path: &trace.path, subgoals: &subgoals, targets: &targets }).map_err(anyhow::Error::msg)?;
-            writeln!(report, "**{title}.** Blue: path from the start (dot); orange: subgoals in order; red: target instances.\n\n![{tag}]({})\n", rel(&path))?;
+            top_down(&path, &TopDown { scene, title: title.clone(), path: &trace.path, subgoals: &trace.subgoals, targets: &targets, map: trace.map.as_ref() }).map_err(anyhow::Error::msg)?;
+            writeln!(report, "**{title}.** Blue: path from the start (dot); orange: region and target subgoals in order, purple: frontier subgoals; red: target instances; under them the grid as the robot knew it at the end (white free, dark occupied, grey unknown).\n\n![{tag}]({})\n", rel(&path))?;
         }
         Ok(())
     }

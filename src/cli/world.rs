@@ -3,47 +3,139 @@
 
 use anyhow::{bail, Context};
 use clap::Args;
-use srgnav::evaluation::metrics::spl;
+use srgnav::evaluation::metrics::{self, spl};
 use srgnav::evaluation::report::{metrics_table, Row};
-use srgnav::evaluation::{evaluate, make_episodes, read_episodes, read_results, write_episodes, write_results, EpisodeOutcome, EvalConfig, Policy, SimParams, Summary, World, WorldFile};
+use srgnav::evaluation::{evaluate, make_episodes, read_episodes, read_results, write_episodes, write_results, Command, DetectorNoise, Episode, EpisodeOutcome, EpisodeSim, EvalConfig, Policy, SimParams, Summary, Trace, World};
+use srgnav::exploration::OccupancyGrid;
 use srgnav::model::Model;
 use srgnav::plot::{top_down, TopDown};
 use srgnav::scene::{load_scenes, Scene};
 use serde::Deserialize;
+use serde_json::json;
+use std::io::{BufRead, Write};
 use std::path::PathBuf;
 
-/// Write the world file of a scene: what a simulator outside srgnav needs to move a robot and
-/// detect objects as `srgnav eval` does (docs/world-format.md).
-#[derive(Args, Debug)]
-pub struct ExportWorld {
-    /// Scene file.
-    #[arg(long)]
-    scene: PathBuf,
-    /// Objects farther than this are not detected, metres.
-    #[arg(long, default_value_t = SimParams::default().sight_range)]
-    sight_range: f64,
-    /// Horizontal field of view of the detector, degrees.
-    #[arg(long, default_value_t = SimParams::default().field_of_view_deg)]
-    field_of_view: f64,
+/// The simulator's settings shared by every command that runs episodes.
+#[derive(Args, Debug, Clone)]
+pub struct SimArgs {
     /// Episode length limit in steps.
     #[arg(long, default_value_t = SimParams::default().max_steps)]
     max_steps: u32,
-    #[arg(short, long)]
-    output: PathBuf,
+    /// Standard deviation of each detection's x and y, metres (seeded noise).
+    #[arg(long, default_value_t = 0.0)]
+    position_noise: f64,
+    /// Chance that an object in view is not detected.
+    #[arg(long, default_value_t = 0.0)]
+    miss_rate: f64,
+    /// Mean number of false detections per frame.
+    #[arg(long, default_value_t = 0.0)]
+    false_positives: f64,
+    /// Seed of the detector noise (each episode mixes in its id).
+    #[arg(long, default_value_t = 0)]
+    noise_seed: u64,
 }
 
-impl ExportWorld {
-    pub fn run(self) -> anyhow::Result<()> {
-        let scene = Scene::load(&self.scene)?;
-        if !(self.sight_range > 0.0 && self.field_of_view > 0.0 && self.field_of_view <= 360.0) {
-            bail!("--sight-range must be > 0 and --field-of-view in (0, 360]");
-        }
-        let params = SimParams { sight_range: self.sight_range, field_of_view_deg: self.field_of_view, max_steps: self.max_steps, ..SimParams::default() };
-        let world = WorldFile::new(&scene, params);
-        std::fs::write(&self.output, world.to_json()).with_context(|| format!("writing {}", self.output.display()))?;
-        println!("{}: {} waypoints, {} objects -> {}", scene.name, world.waypoints.len(), world.objects.len(), self.output.display());
-        Ok(())
+impl SimArgs {
+    fn params(&self) -> anyhow::Result<SimParams> {
+        let noise = DetectorNoise { position: self.position_noise, miss_rate: self.miss_rate, false_positives: self.false_positives, seed: self.noise_seed };
+        let params = SimParams { max_steps: self.max_steps, noise, ..SimParams::default() };
+        params.validate().map_err(anyhow::Error::msg)?;
+        Ok(params)
     }
+}
+
+/// Serve the simulator over standard input and output, one JSON object a line, for the rclpy
+/// mock world (docs/world-format.md): `{"start": EPISODE}` puts the robot at an episode's
+/// start, `{"command": {"mode", "goal", "look_around"}}` carries out one decision; each is
+/// answered by `{"frame": ...}` while the episode runs and `{"end": ...}` when it is over.
+#[derive(Args, Debug)]
+pub struct SimServe {
+    /// Scene files or folders.
+    #[arg(long, required = true, num_args = 1..)]
+    scenes: Vec<PathBuf>,
+    #[command(flatten)]
+    sim: SimArgs,
+}
+
+impl SimServe {
+    pub fn run(self) -> anyhow::Result<()> {
+        let scenes = load_scenes(&self.scenes)?;
+        let params = self.sim.params()?;
+        let worlds: Vec<World> = scenes.iter().map(|s| World::new(s, params.clone())).collect();
+        let stdin = std::io::stdin();
+        let stdout = std::io::stdout();
+        serve(&worlds, stdin.lock(), stdout.lock())
+    }
+}
+
+/// A request line of `srgnav sim-serve`.
+#[derive(Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+enum Request {
+    Start(Episode),
+    Command(Command),
+}
+
+/// Answers requests until the input ends. A bad line is answered with `{"error": ...}` naming
+/// it, and the session goes on.
+fn serve(worlds: &[World], input: impl BufRead, mut output: impl Write) -> anyhow::Result<()> {
+    let mut episode: Option<EpisodeSim> = None;
+    let mut last_map: Option<OccupancyGrid> = None;
+    for (number, line) in input.lines().enumerate() {
+        let line = line.context("reading standard input")?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let reply = match serde_json::from_str::<Request>(&line) {
+            Err(e) => json!({ "error": format!("line {}: {e}", number + 1) }),
+            Ok(Request::Start(e)) => match worlds.iter().find(|w| w.scene.name == e.scene) {
+                None => json!({ "error": format!("line {}: episode {} names scene `{}`, which is not served", number + 1, e.id, e.scene) }),
+                Some(world) => match EpisodeSim::start(world, &e, true) {
+                    Err(err) => json!({ "error": format!("line {}: {err}", number + 1) }),
+                    Ok(sim) => {
+                        last_map = None;
+                        let reply = frame_reply(&sim, &mut last_map);
+                        episode = Some(sim);
+                        reply
+                    }
+                },
+            },
+            Ok(Request::Command(command)) => match episode.as_mut() {
+                None => json!({ "error": format!("line {}: a command with no episode started", number + 1) }),
+                Some(sim) => {
+                    sim.apply(&command);
+                    if sim.running() {
+                        frame_reply(sim, &mut last_map)
+                    } else {
+                        let run = episode.take().expect("checked").finish();
+                        let o = &run.outcome;
+                        let scores = json!({ "success": metrics::success(o), "spl": metrics::spl(o), "soft_spl": metrics::soft_spl(o), "dts": metrics::dts(o) });
+                        json!({ "end": { "outcome": o, "metrics": scores, "trace": run.trace } })
+                    }
+                }
+            },
+        };
+        serde_json::to_writer(&mut output, &reply)?;
+        output.write_all(b"\n")?;
+        output.flush()?;
+    }
+    Ok(())
+}
+
+/// A frame, with the map only when it changed since the last one sent.
+fn frame_reply(sim: &EpisodeSim, last_map: &mut Option<OccupancyGrid>) -> serde_json::Value {
+    let frame = sim.frame();
+    let changed = last_map.as_ref() != Some(frame.map);
+    if changed {
+        *last_map = Some(frame.map.clone());
+    }
+    json!({ "frame": {
+        "position": frame.position,
+        "heading": frame.heading,
+        "steps": frame.steps,
+        "detections": frame.detections,
+        "map": if changed { serde_json::to_value(frame.map).unwrap_or_default() } else { serde_json::Value::Null },
+    } })
 }
 
 /// Draw seeded ObjectNav episodes in scenes, for targets present there that the model knows.
@@ -93,9 +185,11 @@ pub struct RunEpisodes {
     scenes: Vec<PathBuf>,
     #[arg(long)]
     episodes: PathBuf,
-    /// srgnav, ground-truth-regions, nearest, random or oracle.
+    /// One of the policies of `srgnav eval` (srgnav, frontier, nearest, oracle, ...).
     #[arg(long, default_value = "srgnav", value_parser = parse_policy)]
     policy: Policy,
+    #[command(flatten)]
+    sim: SimArgs,
     #[arg(short, long)]
     output: PathBuf,
 }
@@ -112,7 +206,8 @@ impl RunEpisodes {
         let model = Model::load(&self.model)?;
         let scenes = load_scenes(&self.scenes)?;
         let episodes = read_episodes(&self.episodes)?;
-        let results = evaluate(&model, &scenes, &episodes, self.policy, &EvalConfig::default())?;
+        let config = EvalConfig { sim: self.sim.params()?, ..EvalConfig::default() };
+        let results = evaluate(&model, &scenes, &episodes, self.policy, &config)?;
         write_results(&self.output, &results).with_context(|| format!("writing {}", self.output.display()))?;
         let summary = Summary::of(results.iter().map(|r| &r.outcome));
         print!("{}", metrics_table(&[Row { policy: self.policy.name().into(), model: file_stem(&self.model), summary }], None));
@@ -141,8 +236,8 @@ impl Summarize {
     }
 }
 
-/// Draw one episode of the mock world (its trace file) over its scene: regions, path,
-/// subgoals and target instances.
+/// Draw one episode of the mock world (its trace file) over its scene: the grid as the robot
+/// knew it at the end, regions, path, subgoals and target instances.
 #[derive(Args, Debug)]
 pub struct PlotEpisode {
     /// Scene file of the episode.
@@ -155,15 +250,15 @@ pub struct PlotEpisode {
     output: PathBuf,
 }
 
-/// What the mock world writes per episode with `--trace-dir` (sim/srgnav_sim/world.py).
+/// What the mock world writes per episode with `--trace-dir` (sim/srgnav_sim/node.py): the
+/// episode and what `sim-serve` ended it with.
 #[derive(Deserialize)]
 struct TraceFile {
     scene: String,
     episode: usize,
     target: String,
-    path: Vec<[f64; 3]>,
-    subgoals: Vec<[f64; 3]>,
     outcome: EpisodeOutcome,
+    trace: Trace,
 }
 
 impl PlotEpisode {
@@ -177,7 +272,7 @@ impl PlotEpisode {
         let targets: Vec<[f64; 3]> = scene.instances_of(&trace.target).map(|o| o.position.into()).collect();
         let verdict = if trace.outcome.success { "success" } else { "failure" };
         let title = format!("{} episode {}: find a {} ({verdict}, {} steps, SPL {:.2})", scene.name, trace.episode, trace.target, trace.outcome.steps, spl(&trace.outcome));
-        let picture = TopDown { scene: &scene, title, path: &trace.path, subgoals: &trace.subgoals, targets: &targets };
+        let picture = TopDown { scene: &scene, title, path: &trace.trace.path, subgoals: &trace.trace.subgoals, targets: &targets, map: trace.trace.map.as_ref() };
         top_down(&self.output, &picture).map_err(anyhow::Error::msg)?;
         println!("{}", self.output.display());
         Ok(())

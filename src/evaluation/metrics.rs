@@ -13,7 +13,7 @@
 use serde::{Deserialize, Serialize};
 
 /// What one episode produced, the input of every metric.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct EpisodeOutcome {
     pub success: bool,
     /// l: shortest path length from the start to success, metres (> 0).
@@ -25,6 +25,57 @@ pub struct EpisodeOutcome {
     pub steps: u32,
     /// Step at which success came, if it did.
     pub success_step: Option<u32>,
+    /// Why the episode ended (absent in results written before it was recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ended: Option<EndReason>,
+    /// The goals the policy set, by kind.
+    #[serde(default)]
+    pub goals: GoalCounts,
+}
+
+/// Why an episode ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EndReason {
+    /// Within the success distance of the target.
+    Success,
+    /// The step budget was spent.
+    Budget,
+    /// The policy had nowhere left to go: no region, no reachable frontier.
+    NothingLeft,
+    /// The policy declared the target reached, out of the success distance.
+    FalseReach,
+    /// The straight leg to a seen target ended out of the success distance.
+    ApproachFailed,
+    /// The policy gave up (its own step count said the budget was spent).
+    GaveUp,
+    /// The robot stood still for too many decisions in a row.
+    Stuck,
+}
+
+impl EndReason {
+    pub const ALL: [EndReason; 7] = [EndReason::Success, EndReason::Budget, EndReason::NothingLeft, EndReason::FalseReach, EndReason::ApproachFailed, EndReason::GaveUp, EndReason::Stuck];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            EndReason::Success => "success",
+            EndReason::Budget => "budget spent",
+            EndReason::NothingLeft => "nothing left to explore",
+            EndReason::FalseReach => "reached declared too far",
+            EndReason::ApproachFailed => "approach fell short",
+            EndReason::GaveUp => "gave up",
+            EndReason::Stuck => "stuck",
+        }
+    }
+}
+
+/// How many distinct goals of each kind a policy set in an episode.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct GoalCounts {
+    pub regions: u32,
+    pub frontiers: u32,
+    pub targets: u32,
 }
 
 pub fn success(o: &EpisodeOutcome) -> f64 {

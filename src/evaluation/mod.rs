@@ -2,21 +2,22 @@
 //! metrics, and the policies compared (docs/evaluation.md).
 
 pub mod episodes;
+mod ground_truth;
+pub mod mapping;
 pub mod metrics;
 pub mod report;
 pub mod simulator;
 pub mod world;
-pub mod world_file;
 
 pub use episodes::{make_episodes, read_episodes, write_episodes, Episode, RecordFileError, OBJECTNAV_CATEGORIES};
-pub use metrics::{EpisodeOutcome, Estimate, Summary};
-pub use simulator::{run_navigator, run_oracle, EpisodeRun, SimError, Trace};
-pub use world::{SimParams, World};
-pub use world_file::WorldFile;
+pub use ground_truth::GroundTruthLabeler;
+pub use metrics::{EndReason, EpisodeOutcome, Estimate, GoalCounts, Summary};
+pub use simulator::{run_navigator, run_oracle, run_random_actions, Command, EpisodeRun, EpisodeSim, Frame, SimError, Trace};
+pub use world::{DetectorNoise, SimParams, World};
 
 use crate::decision::{EstimatorParams, RcnLabeler, RegionEstimator};
 use crate::model::Model;
-use crate::navigator::{EmbeddingChooser, GroundTruthLabeler, Navigator, NavigatorParams, NearestChooser, RandomChooser, RegionChooser, RegionLabeler};
+use crate::navigator::{EmbeddingChooser, FrontierOnlyChooser, Navigator, NavigatorParams, NearestChooser, RandomChooser, RegionChooser, RegionLabeler};
 use crate::scene::Scene;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -38,12 +39,17 @@ pub enum Policy {
     /// The paper's RCN region estimation (a GCN over the objects' nearest-neighbour graph) with
     /// the same embedding ranking.
     Rcn,
+    /// Frontier exploration blind to semantics, as explore_lite: the cheapest frontier by
+    /// distance and size; approaches the target once seen.
+    Frontier,
+    /// The paper's Random: uniformly random actions, stop included.
+    RandomActions,
     /// The shortest path: defines SPL = 1.
     Oracle,
 }
 
 impl Policy {
-    pub const ALL: [Policy; 6] = [Policy::Srgnav, Policy::Rcn, Policy::GroundTruthRegions, Policy::Nearest, Policy::Random, Policy::Oracle];
+    pub const ALL: [Policy; 8] = [Policy::Srgnav, Policy::Rcn, Policy::GroundTruthRegions, Policy::Nearest, Policy::Random, Policy::Frontier, Policy::RandomActions, Policy::Oracle];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -52,6 +58,8 @@ impl Policy {
             Policy::Nearest => "nearest",
             Policy::Random => "random",
             Policy::Rcn => "rcn",
+            Policy::Frontier => "frontier",
+            Policy::RandomActions => "random-actions",
             Policy::Oracle => "oracle",
         }
     }
@@ -122,7 +130,8 @@ fn navigator(policy: Policy, knowledge: Knowledge, estimator: &Arc<RegionEstimat
         }
         Policy::Nearest => (Box::new(estimator.clone()), Box::new(NearestChooser)),
         Policy::Random => (Box::new(estimator.clone()), Box::new(RandomChooser::new(config.seed ^ (episode.id as u64).wrapping_mul(0x9e37_79b9)))),
-        Policy::Oracle => unreachable!("the oracle needs no navigator"),
+        Policy::Frontier => (Box::new(estimator.clone()), Box::new(FrontierOnlyChooser)),
+        Policy::Oracle | Policy::RandomActions => unreachable!("{} needs no navigator", policy.name()),
     };
     let mut params = config.navigator.clone();
     params.success_distance = config.sim.success_distance;
@@ -137,6 +146,7 @@ pub fn evaluate<'a>(knowledge: impl Into<Knowledge<'a>>, scenes: &[Scene], episo
     if policy == Policy::Rcn && knowledge.rcn.is_none() {
         return Err(EvalError::NoRcn);
     }
+    config.sim.validate().map_err(EvalError::Parameters)?;
     let estimator = Arc::new(model.estimator(config.estimator.clone()).map_err(EvalError::Parameters)?);
     let by_name: HashMap<&str, &Scene> = scenes.iter().map(|s| (s.name.as_str(), s)).collect();
     for e in episodes {
@@ -157,10 +167,7 @@ pub fn evaluate<'a>(knowledge: impl Into<Knowledge<'a>>, scenes: &[Scene], episo
         .par_iter()
         .map(|e| {
             let (world, truth) = &worlds[e.scene.as_str()];
-            let run = match policy {
-                Policy::Oracle => run_oracle(world, e, false)?,
-                _ => run_navigator(world, e, &mut navigator(policy, knowledge, &estimator, truth, e, config)?, false)?,
-            };
+            let run = run_policy(policy, knowledge, world, &estimator, truth, e, config, false)?;
             Ok(EpisodeResult { scene: e.scene.clone(), episode: e.id, target: e.target.clone(), policy, outcome: run.outcome })
         })
         .collect()
@@ -184,8 +191,15 @@ pub fn trace_episode<'a>(knowledge: impl Into<Knowledge<'a>>, scene: &Scene, epi
     let estimator = Arc::new(model.estimator(config.estimator.clone()).map_err(EvalError::Parameters)?);
     let truth = Arc::new(GroundTruthLabeler::new(scene, estimator.region_labels()));
     let world = World::new(scene, config.sim.clone());
+    run_policy(policy, knowledge, &world, &estimator, &truth, episode, config, true)
+}
+
+/// One episode under one policy.
+#[allow(clippy::too_many_arguments)]
+fn run_policy(policy: Policy, knowledge: Knowledge, world: &World, estimator: &Arc<RegionEstimator>, truth: &Arc<GroundTruthLabeler>, episode: &Episode, config: &EvalConfig, trace: bool) -> Result<EpisodeRun, EvalError> {
     Ok(match policy {
-        Policy::Oracle => run_oracle(&world, episode, true)?,
-        _ => run_navigator(&world, episode, &mut navigator(policy, knowledge, &estimator, &truth, episode, config)?, true)?,
+        Policy::Oracle => run_oracle(world, episode, trace)?,
+        Policy::RandomActions => run_random_actions(world, episode, config.seed, trace)?,
+        _ => run_navigator(world, episode, &mut navigator(policy, knowledge, estimator, truth, episode, config)?, trace)?,
     })
 }

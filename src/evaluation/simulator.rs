@@ -1,29 +1,43 @@
-//! The in-process simulator: a robot on the navigation graph that moves in 0.3 m steps and
-//! 30-degree turns, each one step, and detects the objects in its field of view.
+//! The simulator: a robot on the navigation graph that moves in 0.3 m steps and 30-degree
+//! turns, each one step, maps what its range sensor sees, and detects the objects in its field
+//! of view. It is the only one: in process the navigator drives it directly
+//! ([`run_navigator`]); over ROS the mock world relays the same [`EpisodeSim`] between
+//! `srgnav sim-serve` and srgnav_node, so both score the same episodes the same way.
 //!
 //! Modelling choices (docs/evaluation.md): the robot stands on waypoints and walks the straight
 //! edges between them; the only move off the graph is the final straight leg towards a seen
-//! target. It detects, with no noise, the objects in sight of its waypoint (range, line of
-//! sight) within its field of view; a look-around (12 turns) sees all round. It starts with a
-//! look-around. Success comes, and the episode ends, as soon as it is within the success
-//! distance of any instance of the target; it ends unsuccessfully when the step budget is spent,
-//! or when the policy gives up or has nowhere left to go.
+//! target. It starts knowing nothing of the map and with a look-around (12 turns). At each
+//! waypoint it reaches, it sees (cells and objects) within its field of view; a look-around
+//! sees all round. Success comes, and the episode ends, as soon as it is within the success
+//! distance of any instance of the target; it ends unsuccessfully when the step budget is
+//! spent, or when the policy gives up or has nowhere left to go.
 
 use super::episodes::Episode;
-use super::metrics::EpisodeOutcome;
-use super::world::World;
+use super::mapping::SeenCell;
+use super::metrics::{EndReason, EpisodeOutcome, GoalCounts};
+use super::world::{DetectorNoise, World};
 use crate::decision::Detection;
-use crate::navigator::{Mode, Navigator, Observation};
+use crate::exploration::OccupancyGrid;
+use crate::navigator::{Decision, Mode, Navigator, Observation};
 use crate::scene::planar_xy as planar;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
+/// Decisions in a row that neither move the robot nor spend a step before the episode is
+/// ended as stuck: a guard against a policy that keeps a goal it cannot reach.
+const PATIENCE: u32 = 500;
+
 /// Where the robot went, for pictures.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Trace {
     /// Positions after every move.
     pub path: Vec<[f64; 3]>,
     /// Each new goal the policy set, with its mode.
     pub subgoals: Vec<([f64; 3], Mode)>,
+    /// The grid as the robot knew it at the end.
+    pub map: Option<OccupancyGrid>,
 }
 
 /// An episode's outcome and, when asked for, its trace.
@@ -41,6 +55,38 @@ pub enum SimError {
     TargetAbsent { episode: usize, scene: String, target: String },
 }
 
+/// What the policy asks of the robot: the part of a [`Decision`] the simulator acts on.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Command {
+    pub mode: Mode,
+    pub goal: Option<[f64; 3]>,
+    #[serde(default)]
+    pub look_around: bool,
+}
+
+impl From<&Decision> for Command {
+    fn from(d: &Decision) -> Self {
+        Command { mode: d.mode, goal: d.goal, look_around: d.look_around }
+    }
+}
+
+/// What the robot senses after a move: the input of the next decision.
+#[derive(Clone, Debug, Serialize)]
+pub struct Frame<'s> {
+    pub position: [f64; 3],
+    /// Radians, counter-clockwise from +x.
+    pub heading: f64,
+    pub steps: u32,
+    pub detections: &'s [Detection],
+    pub map: &'s OccupancyGrid,
+}
+
+impl Frame<'_> {
+    pub fn observation(&self) -> Observation<'_> {
+        Observation { position: self.position, detections: self.detections, steps: self.steps, map: Some(self.map) }
+    }
+}
+
 struct Robot<'w, 'a> {
     world: &'w World<'a>,
     /// Last waypoint reached.
@@ -55,7 +101,8 @@ struct Robot<'w, 'a> {
     targets: Vec<[f64; 3]>,
     success_step: Option<u32>,
     looked: Vec<bool>,
-    visited: Vec<bool>,
+    map: OccupancyGrid,
+    noise: Option<(DetectorNoise, ChaCha8Rng)>,
     trace: Option<Trace>,
 }
 
@@ -71,7 +118,8 @@ impl<'w, 'a> Robot<'w, 'a> {
         if targets.is_empty() {
             return Err(SimError::TargetAbsent { episode: episode.id, scene: scene.name.clone(), target: episode.target.clone() });
         }
-        let n = scene.nav.waypoints.len();
+        let noise = &world.params.noise;
+        let noise = (!noise.is_off()).then(|| (noise.clone(), ChaCha8Rng::seed_from_u64(noise.seed ^ (episode.id as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15))));
         let mut robot = Robot {
             world,
             at: start,
@@ -82,11 +130,11 @@ impl<'w, 'a> Robot<'w, 'a> {
             on_leg: false,
             targets,
             success_step: None,
-            looked: vec![false; n],
-            visited: vec![false; n],
+            looked: vec![false; scene.nav.waypoints.len()],
+            map: world.truth.blank(),
+            noise,
             trace: trace.then(Trace::default),
         };
-        robot.visited[start] = true;
         robot.record();
         robot.check_success();
         Ok(robot)
@@ -149,13 +197,14 @@ impl<'w, 'a> Robot<'w, 'a> {
         }
     }
 
-    fn walk_edge(&mut self, to: usize) {
+    fn walk_edge(&mut self, to: usize) -> bool {
         let point = self.world.scene.nav.waypoints[to].position.into();
-        if self.forward_to(point, 0.0) {
+        let arrived = self.forward_to(point, 0.0);
+        if arrived {
             self.at = to;
             self.position = point;
-            self.visited[to] = true;
         }
+        arrived
     }
 
     /// Twelve turns on the spot: everything in sight all round.
@@ -163,33 +212,67 @@ impl<'w, 'a> Robot<'w, 'a> {
         let turns = (360.0 / self.params().turn_step_deg).round() as u32;
         self.steps = (self.steps + turns).min(self.params().max_steps);
         self.looked[self.at] = true;
-        self.detect(|_| true)
+        self.sense(|_| true)
     }
 
-    /// What the detector sees from here now, within the field of view.
-    fn view(&self) -> Vec<Detection> {
+    /// What the sensors take in from here now, within the field of view.
+    fn view(&mut self) -> Vec<Detection> {
         let half = self.params().field_of_view_deg.to_radians() / 2.0;
         let (x, y, heading) = (self.position[0], self.position[1], self.heading);
-        self.detect(|p| {
+        self.sense(move |p| {
             let bearing = (p[1] - y).atan2(p[0] - x);
             ((bearing - heading + TAU / 2.0).rem_euclid(TAU) - TAU / 2.0).abs() <= half
         })
     }
 
-    fn detect(&self, in_view: impl Fn(&[f64; 3]) -> bool) -> Vec<Detection> {
+    /// Maps the cells in view and detects the objects in view.
+    fn sense(&mut self, in_view: impl Fn(&[f64; 2]) -> bool) -> Vec<Detection> {
         if self.on_leg {
             return Vec::new();
         }
-        let objects = &self.world.scene.objects;
-        self.world.visible_from[self.at]
+        let world = self.world;
+        let (x, y) = (self.position[0], self.position[1]);
+        for &SeenCell { index, occupied, bearing, close } in world.seen_from(self.at) {
+            let (dx, dy) = (f64::from(bearing).cos(), f64::from(bearing).sin());
+            if close || in_view(&[x + dx, y + dy]) {
+                self.map.data[index as usize] = if occupied { 100 } else { 0 };
+            }
+        }
+        let objects = &world.scene.objects;
+        let seen: Vec<Detection> = world.visible_from[self.at]
             .iter()
             .map(|&i| &objects[i])
-            .filter(|o| in_view(&o.position.into()))
+            .filter(|o| in_view(&[o.position.x, o.position.y]))
             .map(|o| Detection { label: o.category.clone(), position: o.position.into(), confidence: None })
-            .collect()
+            .collect();
+        self.corrupt(seen)
     }
 
-    fn outcome(&self, target: &str) -> EpisodeOutcome {
+    /// The detector's mistakes, when noise is on.
+    fn corrupt(&mut self, seen: Vec<Detection>) -> Vec<Detection> {
+        let Some((noise, rng)) = &mut self.noise else { return seen };
+        let mut out = Vec::with_capacity(seen.len());
+        for mut d in seen {
+            if noise.miss_rate > 0.0 && rng.random::<f64>() < noise.miss_rate {
+                continue;
+            }
+            if noise.position > 0.0 {
+                d.position[0] += noise.position * gaussian(rng);
+                d.position[1] += noise.position * gaussian(rng);
+            }
+            out.push(d);
+        }
+        let categories: Vec<&str> = self.world.scene.object_categories().into_iter().collect();
+        for _ in 0..poisson(rng, noise.false_positives) {
+            let r = self.world.params.sight_range * rng.random::<f64>().sqrt();
+            let a = rng.random::<f64>() * TAU;
+            let label = categories[rng.random_range(0..categories.len())].to_string();
+            out.push(Detection { label, position: [self.position[0] + r * a.cos(), self.position[1] + r * a.sin(), 0.5], confidence: None });
+        }
+        out
+    }
+
+    fn outcome(&self, target: &str, ended: EndReason, goals: GoalCounts) -> EpisodeOutcome {
         let world = self.world;
         let shortest_from = |w: usize| world.distance_to_success(world.paths_from(w), target);
         let distance_to_success = if self.success_step.is_some() {
@@ -201,6 +284,13 @@ impl<'w, 'a> Robot<'w, 'a> {
             let direct = self.targets.iter().map(|t| (planar(t, &self.position) - reach).max(0.0)).fold(f64::INFINITY, f64::min);
             if self.on_leg { via_graph.min(direct) } else { via_graph }
         };
+        let ended = if self.success_step.is_some() {
+            EndReason::Success
+        } else if self.steps >= self.params().max_steps {
+            EndReason::Budget
+        } else {
+            ended
+        };
         EpisodeOutcome {
             success: self.success_step.is_some(),
             shortest: 0.0,
@@ -208,78 +298,170 @@ impl<'w, 'a> Robot<'w, 'a> {
             distance_to_success,
             steps: self.steps,
             success_step: self.success_step,
+            ended: Some(ended),
+            goals,
         }
     }
 }
 
+/// A standard normal draw (Box-Muller).
+fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
+    let u: f64 = 1.0 - rng.random::<f64>();
+    let v: f64 = rng.random();
+    (-2.0 * u.ln()).sqrt() * (TAU * v).cos()
+}
 
-/// Runs one episode with the navigator choosing subgoals.
-pub fn run_navigator(world: &World, episode: &Episode, navigator: &mut Navigator, trace: bool) -> Result<EpisodeRun, SimError> {
-    let mut robot = Robot::new(world, episode, trace)?;
-    let mut detections = robot.look_around();
-    let mut last_goal: Option<[f64; 3]> = None;
-    while robot.running() {
-        let decision = navigator.decide(&Observation { position: robot.position, detections: &detections, steps: robot.steps });
-        detections.clear();
-        if let (Some(goal), Some(t)) = (decision.goal, robot.trace.as_mut()) {
-            if last_goal != Some(goal) {
-                t.subgoals.push((goal, decision.mode));
-            }
+/// A Poisson draw (Knuth), for small means.
+fn poisson(rng: &mut ChaCha8Rng, mean: f64) -> usize {
+    if mean <= 0.0 {
+        return 0;
+    }
+    let (limit, mut p, mut k) = ((-mean).exp(), rng.random::<f64>(), 0);
+    while p > limit && k < 1000 {
+        k += 1;
+        p *= rng.random::<f64>();
+    }
+    k
+}
+
+/// One episode in the simulator, stepped by a policy: read [`EpisodeSim::frame`], decide,
+/// [`EpisodeSim::apply`] the command, until it is no longer running.
+pub struct EpisodeSim<'w, 'a> {
+    robot: Robot<'w, 'a>,
+    episode: Episode,
+    detections: Vec<Detection>,
+    ended: Option<EndReason>,
+    last_goal: Option<([f64; 3], Mode)>,
+    goals: GoalCounts,
+    /// Decisions in a row that changed nothing.
+    idle: u32,
+}
+
+impl<'w, 'a> EpisodeSim<'w, 'a> {
+    /// Puts the robot at the episode's start and looks around once.
+    pub fn start(world: &'w World<'a>, episode: &Episode, trace: bool) -> Result<Self, SimError> {
+        let mut robot = Robot::new(world, episode, trace)?;
+        let detections = robot.look_around();
+        Ok(EpisodeSim { robot, episode: episode.clone(), detections, ended: None, last_goal: None, goals: GoalCounts::default(), idle: 0 })
+    }
+
+    pub fn running(&self) -> bool {
+        self.ended.is_none() && self.robot.running()
+    }
+
+    /// What the robot senses now.
+    pub fn frame(&self) -> Frame<'_> {
+        let r = &self.robot;
+        Frame { position: r.position, heading: r.heading, steps: r.steps, detections: &self.detections, map: &r.map }
+    }
+
+    /// Carries out one decision: look around, walk one edge towards the goal, take the final
+    /// leg to a seen target, or end the episode.
+    pub fn apply(&mut self, command: &Command) {
+        if !self.running() {
+            return;
         }
-        last_goal = decision.goal;
-        if decision.look_around && !robot.looked[robot.at] {
-            detections = robot.look_around();
-            continue;
+        self.count_goal(command);
+        let before = (self.robot.at, self.robot.steps, self.robot.on_leg);
+        self.detections = Vec::new();
+        if let Some(reason) = self.act(command) {
+            self.ended = Some(reason);
         }
-        let destination = match (decision.mode, decision.goal) {
-            (Mode::Reached | Mode::GaveUp, _) => break,
+        let after = (self.robot.at, self.robot.steps, self.robot.on_leg);
+        self.idle = if after == before { self.idle + 1 } else { 0 };
+        if self.idle >= PATIENCE && self.ended.is_none() {
+            self.ended = Some(EndReason::Stuck);
+        }
+    }
+
+    fn count_goal(&mut self, command: &Command) {
+        let Some(goal) = command.goal else { return };
+        if self.last_goal.is_some_and(|(g, m)| g == goal && m == command.mode) {
+            return;
+        }
+        match command.mode {
+            Mode::Exploring => self.goals.regions += 1,
+            Mode::Frontier => self.goals.frontiers += 1,
+            Mode::Approaching => self.goals.targets += 1,
+            _ => return,
+        }
+        self.last_goal = Some((goal, command.mode));
+        if let Some(t) = self.robot.trace.as_mut() {
+            t.subgoals.push((goal, command.mode));
+        }
+    }
+
+    /// Moves or senses as the command asks; the reason when it ends the episode.
+    fn act(&mut self, command: &Command) -> Option<EndReason> {
+        let robot = &mut self.robot;
+        let world = robot.world;
+        if command.look_around && !robot.looked[robot.at] {
+            self.detections = robot.look_around();
+            return None;
+        }
+        let destination = match (command.mode, command.goal) {
+            (Mode::Reached, _) => return Some(EndReason::FalseReach),
+            (Mode::GaveUp, _) => return Some(EndReason::GaveUp),
             (Mode::Approaching, Some(goal)) => {
-                let dest = approach_waypoint(world, robot.at, &goal);
+                let tolerance = (3.0 * world.params.noise.position).max(1e-6);
+                let dest = approach_waypoint(world, robot.at, &goal, tolerance);
                 if dest == robot.at {
                     robot.on_leg = true;
                     robot.forward_to(goal, world.params.approach_standoff);
-                    if robot.success_step.is_none() {
-                        break; // the leg ended out of reach of success: nothing more to do
-                    }
-                    continue;
+                    // a leg that ended out of reach of success leaves nothing more to do
+                    return robot.success_step.is_none().then_some(EndReason::ApproachFailed);
                 }
                 dest
             }
-            (Mode::Exploring, Some(goal)) => {
+            (Mode::Exploring | Mode::Frontier, Some(goal)) => {
                 let dest = nearest_waypoint(world, robot.at, &goal);
                 if dest == robot.at {
                     // as close as the graph allows: look, then let the navigator choose again
+                    // (it gives the goal up when it comes no closer)
                     if !robot.looked[robot.at] {
-                        detections = robot.look_around();
+                        self.detections = robot.look_around();
                     }
-                    navigator.goal_unreachable();
-                    continue;
+                    return None;
                 }
                 dest
             }
             _ => {
-                if !robot.looked[robot.at] {
-                    detections = robot.look_around();
-                    continue;
+                // no goal: look around once here, then there is nothing left to do
+                if robot.looked[robot.at] {
+                    return Some(EndReason::NothingLeft);
                 }
-                match nearest_unvisited(world, robot.at, &robot.visited) {
-                    Some(dest) => dest,
-                    None => break,
-                }
+                self.detections = robot.look_around();
+                return None;
             }
         };
-        let Some(next) = world.next_hop(robot.at, destination) else {
-            navigator.goal_unreachable();
-            continue;
-        };
-        robot.walk_edge(next);
-        if robot.at == next {
-            detections = robot.view();
+        if let Some(next) = world.next_hop(robot.at, destination) {
+            if robot.walk_edge(next) {
+                self.detections = robot.view();
+            }
         }
+        None
     }
-    let mut outcome = robot.outcome(&episode.target);
-    outcome.shortest = episode.shortest_distance;
-    Ok(EpisodeRun { outcome, trace: robot.trace })
+
+    /// The outcome, and the trace when it was asked for.
+    pub fn finish(self) -> EpisodeRun {
+        let mut robot = self.robot;
+        let mut outcome = robot.outcome(&self.episode.target, self.ended.unwrap_or(EndReason::Budget), self.goals);
+        outcome.shortest = self.episode.shortest_distance;
+        if let Some(t) = robot.trace.as_mut() {
+            t.map = Some(robot.map.clone());
+        }
+        EpisodeRun { outcome, trace: robot.trace }
+    }
+}
+
+/// Runs one episode with the navigator choosing subgoals.
+pub fn run_navigator(world: &World, episode: &Episode, navigator: &mut Navigator, trace: bool) -> Result<EpisodeRun, SimError> {
+    let mut sim = EpisodeSim::start(world, episode, trace)?;
+    while sim.running() {
+        let decision = navigator.decide(&sim.frame().observation());
+        sim.apply(&Command::from(&decision));
+    }
+    Ok(sim.finish())
 }
 
 /// Runs one episode along the shortest path to success: the oracle that defines SPL = 1.
@@ -299,17 +481,61 @@ pub fn run_oracle(world: &World, episode: &Episode, trace: bool) -> Result<Episo
             robot.forward_to(best.object.position.into(), reach);
         }
     }
-    let mut outcome = robot.outcome(&episode.target);
+    let mut outcome = robot.outcome(&episode.target, EndReason::NothingLeft, GoalCounts::default());
     outcome.shortest = episode.shortest_distance;
     Ok(EpisodeRun { outcome, trace: robot.trace })
 }
 
-/// The waypoint to approach a seen object from: one that sees it, nearest along the graph plus
-/// the straight leg; the nearest waypoint to it when none sees it.
-fn approach_waypoint(world: &World, from: usize, goal: &[f64; 3]) -> usize {
+/// Runs one episode of the paper's Random baseline: each step an action drawn uniformly from
+/// Habitat's four (stop, forward 0.3 m, turn left, turn right), moving freely over the true
+/// free space (a forward step into an occupied cell is a bump: spent, not moved). Success
+/// needs the stop action within the success distance, as in Habitat's ObjectNav.
+pub fn run_random_actions(world: &World, episode: &Episode, seed: u64, trace: bool) -> Result<EpisodeRun, SimError> {
+    let mut robot = Robot::new(world, episode, trace)?;
+    robot.success_step = None; // success comes only with the stop action
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ (episode.id as u64).wrapping_mul(0x9e37_79b9));
+    let turn = world.params.turn_step_deg.to_radians();
+    let reach = world.params.success_distance + 1e-6;
+    let mut ended = EndReason::Budget;
+    let mut stopped_in_reach = false;
+    while robot.steps < world.params.max_steps {
+        robot.steps += 1;
+        match rng.random_range(0..4u8) {
+            0 => {
+                stopped_in_reach = robot.targets.iter().any(|t| planar(t, &robot.position) <= reach);
+                ended = EndReason::FalseReach;
+                break;
+            }
+            1 => {
+                let step = world.params.forward_step;
+                let next = [robot.position[0] + step * robot.heading.cos(), robot.position[1] + step * robot.heading.sin(), robot.position[2]];
+                if world.truth.free_at(next[0], next[1]) {
+                    robot.position = next;
+                    robot.travelled += step;
+                    robot.record();
+                }
+            }
+            2 => robot.heading += turn,
+            _ => robot.heading -= turn,
+        }
+    }
+    if stopped_in_reach {
+        robot.success_step = Some(robot.steps);
+    }
+    // the distance to success is measured from the waypoint nearest where it stopped
+    robot.at = nearest_waypoint(world, robot.at, &robot.position);
+    let mut outcome = robot.outcome(&episode.target, ended, GoalCounts::default());
+    outcome.shortest = episode.shortest_distance;
+    Ok(EpisodeRun { outcome, trace: robot.trace })
+}
+
+/// The waypoint to approach a seen object from: one that sees an object within `tolerance` of
+/// `goal`, nearest along the graph plus the straight leg; the nearest waypoint to it when none
+/// sees it.
+fn approach_waypoint(world: &World, from: usize, goal: &[f64; 3], tolerance: f64) -> usize {
     let paths = world.paths_from(from);
     let waypoints = &world.scene.nav.waypoints;
-    let sees = |w: usize| world.visible_from[w].iter().any(|&o| planar(&world.scene.objects[o].position.into(), goal) < 1e-6);
+    let sees = |w: usize| world.visible_from[w].iter().any(|&o| planar(&world.scene.objects[o].position.into(), goal) < tolerance);
     (0..waypoints.len())
         .filter(|&w| paths.distance[w].is_finite() && sees(w))
         .min_by(|&a, &b| {
@@ -330,10 +556,4 @@ fn nearest_waypoint(world: &World, from: usize, goal: &[f64; 3]) -> usize {
             d(a).total_cmp(&d(b)).then(paths.distance[a].total_cmp(&paths.distance[b]))
         })
         .unwrap_or(from)
-}
-
-/// The nearest reachable waypoint not yet visited: the fallback exploration when nothing is in view.
-fn nearest_unvisited(world: &World, from: usize, visited: &[bool]) -> Option<usize> {
-    let paths = world.paths_from(from);
-    (0..visited.len()).filter(|&w| !visited[w] && paths.distance[w].is_finite()).min_by(|&a, &b| paths.distance[a].total_cmp(&paths.distance[b]))
 }

@@ -1,6 +1,7 @@
 //! What the simulator knows about a scene, precomputed once: graph neighbours, what can be
 //! seen from each waypoint, and distances to success.
 
+use super::mapping::{SeenCell, TruthMap};
 use crate::scene::{objects_in_sight, planar_distance, Geodesics, Object, Scene, ShortestPaths};
 use serde::{Deserialize, Serialize};
 use std::sync::OnceLock;
@@ -24,15 +25,78 @@ pub struct SimParams {
     pub approach_standoff: f64,
     /// Episode length limit (the paper: 350).
     pub max_steps: u32,
+    /// Cell size of the grid the robot maps into, metres; `f32` as in `nav_msgs/OccupancyGrid`.
+    #[serde(default = "default_map_resolution")]
+    pub map_resolution: f32,
+    /// What the detector gets wrong (nothing by default).
+    #[serde(default)]
+    pub noise: DetectorNoise,
+}
+
+/// Seeded detector noise: Gaussian position noise (per horizontal axis), a chance of missing
+/// each object in view, and a mean number of false detections per frame (random classes of
+/// the scene, at random places in sight range). Each episode draws from its own seed.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DetectorNoise {
+    /// Standard deviation of each detection's x and y, metres.
+    pub position: f64,
+    /// Chance that an object in view is not detected.
+    pub miss_rate: f64,
+    /// Mean number of false detections per frame.
+    pub false_positives: f64,
+    pub seed: u64,
+}
+
+impl DetectorNoise {
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.position >= 0.0 && self.position.is_finite() && (0.0..=1.0).contains(&self.miss_rate) && self.false_positives >= 0.0 && self.false_positives.is_finite()) {
+            return Err(format!("detector noise: position and false_positives must be finite and >= 0, miss_rate in [0, 1]; got {self:?}"));
+        }
+        Ok(())
+    }
+
+    pub fn is_off(&self) -> bool {
+        self.position == 0.0 && self.miss_rate == 0.0 && self.false_positives == 0.0
+    }
 }
 
 fn default_standoff() -> f64 {
     0.5
 }
 
+fn default_map_resolution() -> f32 {
+    0.25
+}
+
 impl Default for SimParams {
     fn default() -> Self {
-        SimParams { forward_step: 0.3, turn_step_deg: 30.0, sight_range: 6.0, field_of_view_deg: 90.0, success_distance: 1.0, approach_standoff: default_standoff(), max_steps: 350 }
+        SimParams {
+            forward_step: 0.3,
+            turn_step_deg: 30.0,
+            sight_range: 6.0,
+            field_of_view_deg: 90.0,
+            success_distance: 1.0,
+            approach_standoff: default_standoff(),
+            max_steps: 350,
+            map_resolution: default_map_resolution(),
+            noise: DetectorNoise::default(),
+        }
+    }
+}
+
+impl SimParams {
+    /// Checks ranges, naming the parameter at fault.
+    pub fn validate(&self) -> Result<(), String> {
+        for (name, value) in [("forward_step", self.forward_step), ("turn_step_deg", self.turn_step_deg), ("sight_range", self.sight_range), ("field_of_view_deg", self.field_of_view_deg), ("success_distance", self.success_distance), ("map_resolution", f64::from(self.map_resolution))] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(format!("sim.{name} must be a finite number > 0, got {value}"));
+            }
+        }
+        if !(self.approach_standoff.is_finite() && self.approach_standoff >= 0.0) || self.field_of_view_deg > 360.0 {
+            return Err("sim.approach_standoff must be >= 0 and sim.field_of_view_deg at most 360".into());
+        }
+        self.noise.validate()
     }
 }
 
@@ -44,8 +108,12 @@ pub struct World<'a> {
     pub neighbours: Vec<Vec<usize>>,
     /// Objects in sight (range and line of sight, any direction) from each waypoint.
     pub visible_from: Vec<Vec<usize>>,
+    /// The true occupancy, on the grid the robot maps into.
+    pub truth: TruthMap,
     /// Shortest paths from each waypoint, computed on first use and shared by all episodes.
     paths: Vec<OnceLock<ShortestPaths>>,
+    /// Cells the range sensor sees all round from each waypoint, computed on first use.
+    seen: Vec<OnceLock<Vec<SeenCell>>>,
 }
 
 impl<'a> World<'a> {
@@ -59,7 +127,17 @@ impl<'a> World<'a> {
         }
         let visible_from = objects_in_sight(scene, params.sight_range);
         let paths = (0..n).map(|_| OnceLock::new()).collect();
-        World { scene, params, geodesics: Geodesics::new(scene), neighbours, visible_from, paths }
+        let seen = (0..n).map(|_| OnceLock::new()).collect();
+        let truth = TruthMap::new(scene, params.map_resolution);
+        World { scene, params, geodesics: Geodesics::new(scene), neighbours, visible_from, truth, paths, seen }
+    }
+
+    /// The cells the range sensor sees all round from waypoint `at` (cached).
+    pub fn seen_from(&self, at: usize) -> &[SeenCell] {
+        self.seen[at].get_or_init(|| {
+            let p = &self.scene.nav.waypoints[at].position;
+            self.truth.seen_from(p.x, p.y, self.params.sight_range)
+        })
     }
 
     /// Shortest paths from waypoint `from` (cached).

@@ -1,7 +1,6 @@
 //! How candidate regions get their labels and scores: the pluggable halves of a policy.
 
 use crate::decision::{Detection, Ranker, RcnLabeler, RegionEstimator};
-use crate::scene::Scene;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -48,54 +47,6 @@ impl RegionLabeler for RcnLabeler {
     }
 }
 
-/// The true region of each object, looked up in the scene: the upper bound for estimation.
-pub struct GroundTruthLabeler {
-    labels: Vec<String>,
-    /// (category, position, region class index) of every scene object
-    objects: Vec<(String, [f64; 3], usize)>,
-}
-
-impl GroundTruthLabeler {
-    /// `labels` are the region classes to report in (the model's, so a ranker can score them);
-    /// objects in regions of other classes get `None`.
-    pub fn new(scene: &Scene, labels: &[String]) -> Self {
-        let objects = scene
-            .objects
-            .iter()
-            .filter_map(|o| {
-                let class = labels.iter().position(|l| *l == scene.regions[o.region].label)?;
-                Some((o.category.clone(), o.position.into(), class))
-            })
-            .collect();
-        GroundTruthLabeler { labels: labels.to_vec(), objects }
-    }
-}
-
-impl RegionLabeler for GroundTruthLabeler {
-    fn region_labels(&self) -> &[String] {
-        &self.labels
-    }
-
-    /// Each object is matched to the nearest scene object of its category; certain of its class.
-    fn distributions(&self, objects: &[Detection]) -> Vec<Option<Vec<f64>>> {
-        objects
-            .iter()
-            .map(|d| {
-                self.objects
-                    .iter()
-                    .filter(|(category, _, _)| *category == d.label)
-                    .map(|(_, p, class)| (super::memory::distance(p, &d.position), *class))
-                    .min_by(|a, b| a.0.total_cmp(&b.0))
-                    .map(|(_, class)| {
-                        let mut one_hot = vec![0.0; self.labels.len()];
-                        one_hot[class] = 1.0;
-                        one_hot
-                    })
-            })
-            .collect()
-    }
-}
-
 /// A candidate region as the chooser sees it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Candidate {
@@ -113,6 +64,11 @@ pub trait RegionChooser: Send {
     fn score(&mut self, candidates: &[Candidate], robot: [f64; 3]) -> Vec<f64>;
     /// Short name for explanations and reports.
     fn name(&self) -> &'static str;
+    /// Whether candidate regions are goals at all; a chooser that says no leaves every choice
+    /// to frontier exploration.
+    fn explores_regions(&self) -> bool {
+        true
+    }
 }
 
 /// srgnav's choice (method step 5): cosine of the region class embedding with the target's.
@@ -165,5 +121,21 @@ impl RegionChooser for NearestChooser {
     }
     fn name(&self) -> &'static str {
         "nearest"
+    }
+}
+
+/// No regions: every goal is a frontier, as explore_lite chooses them. The semantics-blind
+/// baseline srgnav must beat.
+pub struct FrontierOnlyChooser;
+
+impl RegionChooser for FrontierOnlyChooser {
+    fn score(&mut self, candidates: &[Candidate], _robot: [f64; 3]) -> Vec<f64> {
+        vec![f64::NEG_INFINITY; candidates.len()]
+    }
+    fn name(&self) -> &'static str {
+        "frontier"
+    }
+    fn explores_regions(&self) -> bool {
+        false
     }
 }

@@ -123,8 +123,6 @@ impl ObjectMemory {
     }
 }
 
-pub(crate) fn distance(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt()
-}
+pub(crate) use crate::scene::distance_xyz as distance;
 
 pub(crate) use crate::scene::planar_xy as planar;

@@ -7,15 +7,21 @@
 //! distance); otherwise label the remembered objects with region classes, split each class
 //! into spatial clusters (the candidate regions), drop those already explored, and go to the
 //! best-scored one. A chosen region stays the goal until the robot gets there (it is then
-//! explored) or the caller reports it unreachable, so the robot does not oscillate.
+//! explored) or the caller reports it unreachable, so the robot does not oscillate. When no
+//! unexplored candidate is left and the caller gives an occupancy grid, it goes to the
+//! cheapest reachable frontier (explore_lite's rule, [`crate::exploration`]); it says
+//! "nothing left to explore" only when no reachable frontier remains. A goal the robot comes
+//! no closer to in `stall_decisions` decisions is given up: a region counts explored, a
+//! frontier is blacklisted.
 
 mod choosing;
 mod memory;
 
-pub use choosing::{Candidate, EmbeddingChooser, GroundTruthLabeler, NearestChooser, RandomChooser, RegionChooser, RegionLabeler};
+pub use choosing::{Candidate, EmbeddingChooser, FrontierOnlyChooser, NearestChooser, RandomChooser, RegionChooser, RegionLabeler};
 pub use memory::{ObjectMemory, Remembered};
 
 use crate::decision::Detection;
+use crate::exploration::{find_frontiers, Frontier, FrontierParams, GridThresholds, OccupancyGrid};
 use memory::planar;
 use serde::{Deserialize, Serialize};
 
@@ -40,6 +46,16 @@ pub struct NavigatorParams {
     pub memory_capacity: usize,
     /// What Algorithm 1 runs on.
     pub estimation_scope: EstimationScope,
+    /// Decisions in a row in which the robot comes no closer to its goal before the goal is
+    /// given up (a region counts explored, a frontier is blacklisted).
+    #[serde(default = "default_stall_decisions")]
+    pub stall_decisions: u32,
+    /// How frontiers are found and ranked when the caller gives a grid.
+    #[serde(default)]
+    pub frontier: FrontierParams,
+    /// Which grid values are free and which occupied.
+    #[serde(default)]
+    pub grid: GridThresholds,
 }
 
 /// What Algorithm 1 runs on at each decision. `Memory` is the default: on held-out generated
@@ -58,6 +74,10 @@ fn default_reach_margin() -> f64 {
     0.25
 }
 
+fn default_stall_decisions() -> u32 {
+    50
+}
+
 impl Default for NavigatorParams {
     fn default() -> Self {
         NavigatorParams {
@@ -69,6 +89,9 @@ impl Default for NavigatorParams {
             merge_distance: 0.5,
             memory_capacity: 2000,
             estimation_scope: EstimationScope::Memory,
+            stall_decisions: default_stall_decisions(),
+            frontier: FrontierParams::default(),
+            grid: GridThresholds::default(),
         }
     }
 }
@@ -92,7 +115,11 @@ impl NavigatorParams {
         if !(self.reach_margin >= 0.0 && self.reach_margin < self.success_distance) {
             return Err(format!("reach_margin must be >= 0 and below success_distance ({}), got {}", self.success_distance, self.reach_margin));
         }
-        Ok(())
+        if self.stall_decisions == 0 {
+            return Err("stall_decisions must be at least 1".into());
+        }
+        self.frontier.validate()?;
+        self.grid.validate().map_err(|e| format!("grid: {e}"))
     }
 }
 
@@ -105,6 +132,8 @@ pub struct Observation<'a> {
     pub detections: &'a [Detection],
     /// Steps (or their equivalent) used so far in the episode.
     pub steps: u32,
+    /// The latest occupancy grid (map frame), if the caller has one: frontiers come from it.
+    pub map: Option<&'a OccupancyGrid>,
 }
 
 /// What the navigator is doing.
@@ -113,8 +142,13 @@ pub struct Observation<'a> {
 pub enum Mode {
     /// Going to the chosen region.
     Exploring,
-    /// No unexplored candidate region: the caller should look around or explore on its own.
+    /// No unexplored candidate region and no grid: the caller should look around or explore
+    /// on its own.
     Searching,
+    /// No unexplored candidate region: going to the cheapest reachable frontier of the grid.
+    Frontier,
+    /// No unexplored candidate region and no reachable frontier: nothing left to explore.
+    Exhausted,
     /// The target is seen: going to its nearest instance.
     Approaching,
     /// Within the success distance of the target.
@@ -145,6 +179,9 @@ pub struct Decision {
     pub region: Option<String>,
     /// Unexplored candidates, best first.
     pub candidates: Vec<ScoredCandidate>,
+    /// Reachable frontiers not given up on, cheapest first (empty without a grid, or when a
+    /// region was chosen).
+    pub frontiers: Vec<Frontier>,
     /// The robot has just reached the region it was heading for: scan all round before moving
     /// on (the evaluator turns on the spot; a ROS stack may spin).
     pub look_around: bool,
@@ -159,12 +196,40 @@ pub struct Navigator {
     memory: ObjectMemory,
     labeler: Box<dyn RegionLabeler>,
     chooser: Box<dyn RegionChooser>,
-    /// Goals reached or given up on.
+    /// Region goals reached or given up on.
     explored: Vec<[f64; 3]>,
-    goal: Option<([f64; 3], usize)>,
+    /// Frontier goals given up on.
+    blacklist: Vec<[f64; 2]>,
+    goal: Option<Goal>,
+    progress: Option<Progress>,
     /// Memory size when it was last estimated as a whole ([`EstimationScope::Memory`]).
     estimated_len: usize,
 }
+
+/// The goal being headed for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Goal {
+    /// A candidate region: its centre and class index.
+    Region([f64; 3], usize),
+    Frontier([f64; 3]),
+}
+
+/// How close the robot has come to the current goal, to notice one it cannot reach.
+#[derive(Clone, Copy, Debug)]
+struct Progress {
+    goal: [f64; 3],
+    closest: f64,
+    stalled: u32,
+}
+
+/// Progress within this much of the closest distance so far is no progress, metres.
+const PROGRESS_EPSILON: f64 = 0.05;
+/// A goal that moved less than this is the same goal, metres.
+const SAME_GOAL: f64 = 0.25;
+/// A frontier goal is kept while a frontier centroid stays within this of it, metres.
+const FRONTIER_KEEP: f64 = 1.0;
+/// Frontiers listed in a decision, at most.
+const FRONTIERS_LISTED: usize = 20;
 
 impl Navigator {
     pub fn new(target: &str, labeler: Box<dyn RegionLabeler>, chooser: Box<dyn RegionChooser>, params: NavigatorParams) -> Result<Self, String> {
@@ -179,7 +244,9 @@ impl Navigator {
             labeler,
             chooser,
             explored: Vec::new(),
+            blacklist: Vec::new(),
             goal: None,
+            progress: None,
             estimated_len: 0,
         })
     }
@@ -196,15 +263,24 @@ impl Navigator {
         &self.memory
     }
 
-    /// Points explored so far.
+    /// Region goals explored so far.
     pub fn explored(&self) -> &[[f64; 3]] {
         &self.explored
     }
 
-    /// The caller could not reach the current goal: count it explored and choose again.
+    /// Frontier goals given up on so far.
+    pub fn blacklist(&self) -> &[[f64; 2]] {
+        &self.blacklist
+    }
+
+    /// The caller could not reach the current goal: a region counts explored, a frontier is
+    /// blacklisted; the next decision chooses again.
     pub fn goal_unreachable(&mut self) {
-        if let Some((goal, _)) = self.goal.take() {
-            self.explored.push(goal);
+        self.progress = None;
+        match self.goal.take() {
+            Some(Goal::Region(point, _)) => self.explored.push(point),
+            Some(Goal::Frontier(point)) => self.blacklist.push([point[0], point[1]]),
+            None => {}
         }
     }
 
@@ -216,9 +292,44 @@ impl Navigator {
             return self.decision(Mode::GaveUp, None, None, Vec::new(), format!("gave up: {} steps used", observation.steps));
         }
         if let Some(decision) = self.approach(robot) {
+            self.progress = None;
             return decision;
         }
-        self.explore(robot)
+        let decision = self.explore(robot, observation.map);
+        if !self.stalled(&decision, robot) {
+            return decision;
+        }
+        let given_up = decision.explanation;
+        self.goal_unreachable();
+        let mut decision = self.explore(robot, observation.map);
+        decision.explanation = format!("{} (gave up on the last goal after {} decisions without getting closer: {given_up})", decision.explanation, self.params.stall_decisions);
+        decision
+    }
+
+    /// Counts the decisions in which the robot came no closer to the goal; true when there
+    /// were `stall_decisions` of them in a row. A goal that moved more than a little (its
+    /// region seen better, its frontier grown) starts the count again.
+    fn stalled(&mut self, decision: &Decision, robot: [f64; 3]) -> bool {
+        let (Mode::Exploring | Mode::Frontier, Some(goal)) = (decision.mode, decision.goal) else {
+            self.progress = None;
+            return false;
+        };
+        let distance = planar(&goal, &robot);
+        match &mut self.progress {
+            Some(p) if planar(&p.goal, &goal) <= SAME_GOAL => {
+                p.goal = goal;
+                if distance < p.closest - PROGRESS_EPSILON {
+                    (p.closest, p.stalled) = (distance, 0);
+                } else {
+                    p.stalled += 1;
+                }
+                p.stalled >= self.params.stall_decisions
+            }
+            _ => {
+                self.progress = Some(Progress { goal, closest: distance, stalled: 0 });
+                false
+            }
+        }
     }
 
     /// Fuses the detections into memory and updates what each object says about its region.
@@ -276,21 +387,61 @@ impl Navigator {
         })
     }
 
-    fn explore(&mut self, robot: [f64; 3]) -> Decision {
+    fn explore(&mut self, robot: [f64; 3], map: Option<&OccupancyGrid>) -> Decision {
         let mut arrived = false;
-        if let Some((goal, _)) = self.goal {
+        if let Some(Goal::Region(goal, _)) = self.goal {
             if planar(&goal, &robot) <= self.params.explored_radius {
                 self.explored.push(goal);
                 self.goal = None;
                 arrived = true;
             }
         }
-        let mut decision = self.choose(robot);
+        let mut decision = self.choose_region(robot);
+        if decision.mode == Mode::Searching {
+            if let Some(map) = map {
+                decision = self.choose_frontier(robot, map, decision.candidates);
+            }
+        }
         decision.look_around = arrived;
         decision
     }
 
-    fn choose(&mut self, robot: [f64; 3]) -> Decision {
+    /// The cheapest reachable frontier not given up on; the current frontier goal while a
+    /// frontier is still there.
+    fn choose_frontier(&mut self, robot: [f64; 3], map: &OccupancyGrid, candidates: Vec<ScoredCandidate>) -> Decision {
+        let tolerance = self.params.frontier.blacklist_cells * map.resolution();
+        let blacklist = &self.blacklist;
+        let mut frontiers: Vec<Frontier> = find_frontiers(map, &self.params.grid, &self.params.frontier, [robot[0], robot[1]])
+            .into_iter()
+            .filter(|f| !blacklist.iter().any(|b| (b[0] - f.centroid[0]).hypot(b[1] - f.centroid[1]) <= tolerance))
+            .collect();
+        let at = |f: &Frontier| [f.centroid[0], f.centroid[1], robot[2]];
+        let kept = match self.goal {
+            Some(Goal::Frontier(goal)) => frontiers.iter().filter(|f| planar(&at(f), &goal) <= FRONTIER_KEEP).min_by(|a, b| planar(&at(a), &goal).total_cmp(&planar(&at(b), &goal))).cloned(),
+            _ => None,
+        };
+        frontiers.truncate(FRONTIERS_LISTED);
+        let (chosen, why) = match (kept, frontiers.first()) {
+            (Some(f), _) => (f.clone(), format!("still heading for the frontier of {} cells {:.1} m away", f.size, f.distance)),
+            (None, Some(f)) => (f.clone(), format!("no unexplored region in view: going to the cheapest of {} frontiers ({} cells, {:.1} m away)", frontiers.len(), f.size, f.distance)),
+            (None, None) => {
+                self.goal = None;
+                let mut decision = self.decision(Mode::Exhausted, None, None, candidates, "nothing left to explore: no unexplored region in view and no reachable frontier".into());
+                decision.frontiers = frontiers;
+                return decision;
+            }
+        };
+        let goal = at(&chosen);
+        self.goal = Some(Goal::Frontier(goal));
+        let mut decision = self.decision(Mode::Frontier, Some(goal), None, candidates, why);
+        decision.frontiers = frontiers;
+        decision
+    }
+
+    fn choose_region(&mut self, robot: [f64; 3]) -> Decision {
+        if !self.chooser.explores_regions() {
+            return self.decision(Mode::Searching, None, None, Vec::new(), format!("searching: {} does not choose regions", self.chooser.name()));
+        }
         let candidates = self.unexplored_candidates();
         let scores = self.chooser.score(&candidates, robot);
         let distances: Vec<f64> = candidates.iter().map(|c| planar(&c.centroid, &robot)).collect();
@@ -309,13 +460,13 @@ impl Navigator {
             .collect();
         // keep the current goal while a candidate of its class is still there (its centre may
         // drift as more of the region is seen)
-        if let Some((goal, region)) = self.goal {
+        if let Some(Goal::Region(goal, region)) = self.goal {
             let kept = candidates
                 .iter()
                 .filter(|c| c.region == region && planar(&c.centroid, &goal) <= self.params.explored_radius)
                 .min_by(|a, b| planar(&a.centroid, &goal).total_cmp(&planar(&b.centroid, &goal)));
             if let Some(c) = kept {
-                self.goal = Some((c.centroid, region));
+                self.goal = Some(Goal::Region(c.centroid, region));
                 let why = format!("still heading for the {} ({})", labels[region], self.chooser.name());
                 return self.decision(Mode::Exploring, Some(c.centroid), Some(labels[region].clone()), scored, why);
             }
@@ -325,7 +476,7 @@ impl Navigator {
             return self.decision(Mode::Searching, None, None, scored, "searching: no unexplored region in view".into());
         };
         let chosen = &candidates[best];
-        self.goal = Some((chosen.centroid, chosen.region));
+        self.goal = Some(Goal::Region(chosen.centroid, chosen.region));
         let why = format!(
             "going to the {} (score {:+.3} by {}, {} objects), best of {}",
             labels[chosen.region],
@@ -369,7 +520,7 @@ impl Navigator {
     }
 
     fn decision(&self, mode: Mode, goal: Option<[f64; 3]>, region: Option<String>, candidates: Vec<ScoredCandidate>, explanation: String) -> Decision {
-        Decision { mode, goal, region, candidates, look_around: false, explanation }
+        Decision { mode, goal, region, candidates, frontiers: Vec::new(), look_around: false, explanation }
     }
 }
 

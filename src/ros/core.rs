@@ -2,10 +2,11 @@
 //! message gives a list of outputs to publish or log. Every malformed input is dropped with a
 //! (throttled) warning; nothing here panics on a message.
 
-use super::msgs::{ColorRgba, DetectedObjectArray, Header, Marker, MarkerArray, Point, Pose, PoseStamped, Quaternion, RegionEstimate, RegionSubgoal, Time, Vector3 as Scale};
+use super::msgs::{ColorRgba, DetectedObjectArray, Header, Marker, MarkerArray, OccupancyGridMsg, Point, Pose, PoseStamped, Quaternion, RegionEstimate, RegionSubgoal, Time, Vector3 as Scale};
 use super::params::NodeParams;
 use crate::decision::{Detection, EstimatorParams, RegionEstimator, Smoothing};
 use crate::model::Model;
+use crate::exploration::{Frontier, FrontierParams, GridThresholds, OccupancyGrid};
 use crate::navigator::{Decision, EmbeddingChooser, Mode, Navigator, NavigatorParams};
 use nalgebra::{Quaternion as Quat, UnitQuaternion, Vector3};
 use std::collections::HashMap;
@@ -23,6 +24,8 @@ pub enum Output {
     Status(String),
     /// Publish on `~/regions` (RViz).
     Regions(MarkerArray),
+    /// Publish on `~/frontiers` (RViz).
+    Frontiers(MarkerArray),
     Warn(String),
     Info(String),
 }
@@ -32,13 +35,6 @@ struct PoseSample {
     position: [f64; 3],
     orientation: UnitQuaternion<f64>,
     received: Instant,
-}
-
-/// Progress towards the current exploring goal, to notice a goal the robot cannot reach.
-struct Progress {
-    goal: [f64; 3],
-    closest: f64,
-    stalled: i64,
 }
 
 /// The node's state: parameters, model, current episode.
@@ -53,9 +49,12 @@ pub struct NodeCore {
     steps: f64,
     last: Option<RegionSubgoal>,
     last_sent: Option<Instant>,
-    /// A detection frame stamped after the latest pose, held until that pose arrives.
+    /// A detection frame stamped after the latest pose (or map), held until that arrives.
     held: Option<(DetectedObjectArray, Instant)>,
-    progress: Option<Progress>,
+    /// The latest map, with its stamp.
+    map: Option<(Time, OccupancyGrid)>,
+    /// The frontiers last drawn, to redraw only on change.
+    drawn_frontiers: Vec<[f64; 2]>,
     warned: HashMap<&'static str, Instant>,
 }
 
@@ -71,7 +70,21 @@ impl NodeCore {
             confidence_weighting: params.confidence_weighting,
         };
         let estimator = Arc::new(model.estimator(estimator_params)?);
-        Ok(NodeCore { params, model, estimator, navigator: None, target: None, pose: None, steps: 0.0, last: None, last_sent: None, held: None, progress: None, warned: HashMap::new() })
+        Ok(NodeCore {
+            params,
+            model,
+            estimator,
+            navigator: None,
+            target: None,
+            pose: None,
+            steps: 0.0,
+            last: None,
+            last_sent: None,
+            held: None,
+            map: None,
+            drawn_frontiers: Vec::new(),
+            warned: HashMap::new(),
+        })
     }
 
     pub fn params(&self) -> &NodeParams {
@@ -86,7 +99,54 @@ impl NodeCore {
             cluster_distance: self.params.cluster_distance,
             explored_radius: self.params.explored_radius,
             memory_capacity: self.params.memory_capacity as usize,
+            stall_decisions: self.params.stall_decisions as u32,
+            frontier: FrontierParams { min_size: self.params.min_frontier_size, potential_scale: self.params.potential_scale, gain_scale: self.params.gain_scale, ..FrontierParams::default() },
+            grid: GridThresholds { free_max: self.params.free_threshold as i8, occupied_min: self.params.occupied_threshold as i8 },
             ..NavigatorParams::default()
+        }
+    }
+
+    /// Whether a frame stamped `stamp` has what it needs: the pose of its time and, with
+    /// `wait_for_map`, a map at least as new.
+    fn inputs_ready(&self, stamp: Time) -> bool {
+        let pose = self.pose.as_ref().map(|p| p.stamp).unwrap_or_default();
+        let map = self.map.as_ref().map(|(t, _)| *t).unwrap_or_default();
+        !is_after(stamp, pose) && !(self.params.use_map && self.params.wait_for_map && (map == Time::default() || is_after(stamp, map)))
+    }
+
+    /// A map (nav_msgs/OccupancyGrid): checked and kept for the next decision. A held frame
+    /// that it was waiting for is decided on now.
+    pub fn on_map(&mut self, msg: &OccupancyGridMsg, now: Instant) -> Vec<Output> {
+        if !self.params.use_map {
+            return Vec::new();
+        }
+        let frame = msg.header.frame_id.trim_start_matches('/');
+        if !frame.is_empty() && frame != self.params.map_frame {
+            let expected = self.params.map_frame.clone();
+            return self.warn("map_frame", format!("dropped a map in frame `{frame}`: expected `{expected}`"), now);
+        }
+        let o = &msg.info.origin;
+        let q = o.orientation;
+        if (q.z.abs() > 1e-6 || q.x.abs() > 1e-6 || q.y.abs() > 1e-6) && q.w.abs() < 1.0 - 1e-6 {
+            return self.warn("map_rotated", "dropped a map whose origin is rotated: srgnav reads axis-aligned maps, as SLAM and map_server publish them".into(), now);
+        }
+        let grid = OccupancyGrid { resolution: msg.info.resolution, origin: [o.position.x, o.position.y], width: msg.info.width, height: msg.info.height, data: msg.data.clone() };
+        if let Err(e) = grid.validate() {
+            return self.warn("map", format!("dropped a map: {e}"), now);
+        }
+        let stamp = if msg.header.stamp == Time::default() { Time::now() } else { msg.header.stamp };
+        self.map = Some((stamp, grid));
+        self.release_held(now)
+    }
+
+    /// Decides on the held frame once its inputs are there.
+    fn release_held(&mut self, now: Instant) -> Vec<Output> {
+        match self.held.take() {
+            Some((frame, _)) if self.inputs_ready(frame.header.stamp) => self.on_detections(&frame, now),
+            held => {
+                self.held = held;
+                Vec::new()
+            }
         }
     }
 
@@ -110,7 +170,6 @@ impl NodeCore {
         self.steps = 0.0;
         self.last = None;
         self.held = None;
-        self.progress = None;
         if target.is_empty() {
             self.navigator = None;
             self.target = None;
@@ -153,13 +212,7 @@ impl NodeCore {
             self.steps += moved / 0.3 + turned / 30f64.to_radians();
         }
         self.pose = Some(PoseSample { stamp, position, orientation, received: now });
-        match self.held.take() {
-            Some((frame, _)) if !is_after(frame.header.stamp, stamp) => self.on_detections(&frame, now),
-            held => {
-                self.held = held;
-                Vec::new()
-            }
-        }
+        self.release_held(now)
     }
 
     /// A frame of detections: moved to the map frame, checked, and decided on.
@@ -177,9 +230,8 @@ impl NodeCore {
         if !fresh {
             return self.warn("stale", "dropped detections: no pose received recently (see pose_timeout)".into(), now);
         }
-        // the pose of the frame's time may still be on its way (another topic): wait for it
-        let pose_stamp = self.pose.as_ref().map(|p| p.stamp).unwrap_or_default();
-        if is_after(msg.header.stamp, pose_stamp) {
+        // the pose (and map) of the frame's time may still be on its way (other topics): wait
+        if !self.inputs_ready(msg.header.stamp) {
             return match self.held.replace((msg.clone(), now)) {
                 // one frame is held at a time: the older one is decided on with the pose there is
                 Some((older, _)) if older.header.stamp != msg.header.stamp => self.decide_on(&older, now),
@@ -241,7 +293,7 @@ impl NodeCore {
             (Some(last), true) => {
                 self.last_sent = Some(now);
                 let mut out = vec![Output::Subgoal(stamped(last.clone()))];
-                if last.mode == RegionSubgoal::EXPLORING || last.mode == RegionSubgoal::APPROACHING {
+                if [RegionSubgoal::EXPLORING, RegionSubgoal::FRONTIER, RegionSubgoal::APPROACHING].contains(&last.mode) {
                     out.push(Output::Goal(stamped_goal(&last.goal)));
                 }
                 out
@@ -253,12 +305,9 @@ impl NodeCore {
     /// Decides on the detections of the frame stamped `stamp`; the subgoal carries that stamp.
     fn decide(&mut self, detections: &[Detection], stamp: Time, now: Instant) -> Vec<Output> {
         let (Some(navigator), Some(pose)) = (self.navigator.as_mut(), self.pose.as_ref()) else { return Vec::new() };
-        let observation = crate::navigator::Observation { position: pose.position, detections, steps: self.steps as u32 };
-        let mut decision = navigator.decide(&observation);
-        if stalled(&mut self.progress, &decision, pose.position, self.params.stall_decisions) {
-            navigator.goal_unreachable();
-            decision = navigator.decide(&crate::navigator::Observation { detections: &[], ..observation });
-        }
+        let map = if self.params.use_map { self.map.as_ref().map(|(_, grid)| grid) } else { None };
+        let observation = crate::navigator::Observation { position: pose.position, detections, steps: self.steps as u32, map };
+        let decision = navigator.decide(&observation);
         let header = Header { stamp, frame_id: self.params.map_frame.clone() };
         let subgoal = to_subgoal(&decision, navigator.target(), header, navigator);
         let changed = self.last.as_ref().is_none_or(|last| differs(last, &subgoal));
@@ -273,6 +322,11 @@ impl NodeCore {
             out.push(Output::Status(format!("{}: {}", mode_name(subgoal.mode), subgoal.explanation)));
             out.push(Output::Regions(region_markers(&subgoal)));
             self.last_sent = Some(now);
+        }
+        let drawn: Vec<[f64; 2]> = decision.frontiers.iter().map(|f| f.centroid).collect();
+        if drawn != self.drawn_frontiers {
+            out.push(Output::Frontiers(frontier_markers(&decision.frontiers, &subgoal.header, decision.mode == Mode::Frontier)));
+            self.drawn_frontiers = drawn;
         }
         if matches!(decision.mode, Mode::Reached | Mode::GaveUp) {
             out.push(Output::Info(format!("episode over: {}", decision.explanation)));
@@ -293,31 +347,6 @@ fn is_after(a: Time, b: Time) -> bool {
     a != Time::default() && b != Time::default() && (a.sec, a.nanosec) > (b.sec, b.nanosec)
 }
 
-/// Counts the decisions in which the robot came no closer to the exploring goal; true when
-/// there were `limit` of them in a row. A goal that moved (its region seen better) starts over.
-fn stalled(progress: &mut Option<Progress>, decision: &Decision, robot: [f64; 3], limit: i64) -> bool {
-    let (Mode::Exploring, Some(goal)) = (decision.mode, decision.goal) else {
-        *progress = None;
-        return false;
-    };
-    let distance = crate::scene::planar_xy(&goal, &robot);
-    match progress {
-        Some(p) if crate::scene::planar_xy(&p.goal, &goal) <= 0.25 => {
-            if distance < p.closest - 0.05 {
-                (p.closest, p.stalled) = (distance, 0);
-            } else {
-                p.stalled += 1;
-            }
-            if p.stalled >= limit {
-                *progress = None;
-                return true;
-            }
-        }
-        _ => *progress = Some(Progress { goal, closest: distance, stalled: 0 }),
-    }
-    false
-}
-
 fn mode_of(mode: Mode) -> u8 {
     match mode {
         Mode::Exploring => RegionSubgoal::EXPLORING,
@@ -325,6 +354,8 @@ fn mode_of(mode: Mode) -> u8 {
         Mode::Approaching => RegionSubgoal::APPROACHING,
         Mode::Reached => RegionSubgoal::REACHED,
         Mode::GaveUp => RegionSubgoal::GAVE_UP,
+        Mode::Frontier => RegionSubgoal::FRONTIER,
+        Mode::Exhausted => RegionSubgoal::EXHAUSTED,
     }
 }
 
@@ -335,6 +366,8 @@ pub fn mode_name(mode: u8) -> &'static str {
         RegionSubgoal::APPROACHING => "approaching",
         RegionSubgoal::REACHED => "reached",
         RegionSubgoal::GAVE_UP => "gave_up",
+        RegionSubgoal::FRONTIER => "frontier",
+        RegionSubgoal::EXHAUSTED => "exhausted",
         _ => "idle",
     }
 }
@@ -390,6 +423,28 @@ pub fn region_markers(subgoal: &RegionSubgoal) -> MarkerArray {
             color: ColorRgba { r: 1.0, g: 1.0, b: 1.0, a: 1.0 },
             text: format!("{} {:+.2}", c.label, c.score),
             ..base
+        });
+    }
+    MarkerArray { markers }
+}
+
+/// One flat cylinder per frontier, wider for a longer one; the one headed for is purple, the
+/// others grey. The first marker clears the previous set.
+pub fn frontier_markers(frontiers: &[Frontier], header: &Header, heading_for_first: bool) -> MarkerArray {
+    let mut markers = vec![Marker { header: header.clone(), ns: "srgnav_frontiers".into(), action: Marker::DELETEALL, ..Marker::default() }];
+    for (i, f) in frontiers.iter().enumerate() {
+        let chosen = i == 0 && heading_for_first;
+        let width = (0.2 + 0.05 * f.size as f64).min(2.0);
+        markers.push(Marker {
+            header: header.clone(),
+            ns: "srgnav_frontiers".into(),
+            id: i as i32,
+            kind: Marker::CYLINDER,
+            action: Marker::ADD,
+            pose: Pose { position: Point { x: f.centroid[0], y: f.centroid[1], z: 0.05 }, orientation: Quaternion::default() },
+            scale: Scale { x: width, y: width, z: 0.1 },
+            color: if chosen { ColorRgba { r: 0.55, g: 0.15, b: 0.8, a: 0.9 } } else { ColorRgba { r: 0.6, g: 0.6, b: 0.6, a: 0.6 } },
+            ..Marker::default()
         });
     }
     MarkerArray { markers }

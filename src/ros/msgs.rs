@@ -100,6 +100,24 @@ pub struct Odometry {
     pub twist: TwistWithCovariance,
 }
 
+/// `nav_msgs/MapMetaData`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MapMetaData {
+    pub map_load_time: Time,
+    pub resolution: f32,
+    pub width: u32,
+    pub height: u32,
+    pub origin: Pose,
+}
+
+/// `nav_msgs/OccupancyGrid`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct OccupancyGridMsg {
+    pub header: Header,
+    pub info: MapMetaData,
+    pub data: Vec<i8>,
+}
+
 /// `std_msgs/String`
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct StringMsg {
@@ -152,6 +170,8 @@ impl RegionSubgoal {
     pub const REACHED: u8 = 3;
     pub const GAVE_UP: u8 = 4;
     pub const IDLE: u8 = 5;
+    pub const FRONTIER: u8 = 6;
+    pub const EXHAUSTED: u8 = 7;
 }
 
 /// Our package name, for DDS type names (`srgnav_msgs::msg::dds_::RegionSubgoal_`).
@@ -221,6 +241,7 @@ pub struct Marker {
 }
 
 impl Marker {
+    pub const CYLINDER: i32 = 3;
     pub const SPHERE: i32 = 2;
     pub const TEXT_VIEW_FACING: i32 = 9;
     pub const ADD: i32 = 0;

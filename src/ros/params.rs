@@ -47,9 +47,25 @@ pub struct NodeParams {
     pub pose_timeout: f64,
     /// The current subgoal is re-published at this period (s) even when unchanged.
     pub keepalive_period: f64,
-    /// An exploring goal the robot has come no closer to over this many decisions (detection
-    /// frames) counts as unreachable, and the next best region is chosen.
+    /// A goal (region or frontier) the robot has come no closer to over this many decisions
+    /// (detection frames) counts as unreachable: the region is explored, the frontier blacklisted.
     pub stall_decisions: i64,
+    /// Explore frontiers of the `map` topic when no unexplored region is in view. False runs
+    /// without a map: the node then answers SEARCHING and leaves exploring to its caller.
+    pub use_map: bool,
+    /// A detection frame waits (up to pose_timeout) for a map stamped no earlier than it, as it
+    /// waits for its pose: for simulators stepping in lockstep, which publish a map per frame.
+    pub wait_for_map: bool,
+    /// Frontiers shorter than this are ignored (m; explore_lite's min_frontier_size).
+    pub min_frontier_size: f64,
+    /// Weights of a frontier's distance and size in its cost (explore_lite's potential_scale
+    /// and gain_scale): cost = resolution * (potential_scale * distance - gain_scale * cells).
+    pub potential_scale: f64,
+    pub gain_scale: f64,
+    /// Map values at or below this (percent) are free, at or above `occupied_threshold`
+    /// occupied, as map_server's free_thresh and occupied_thresh.
+    pub free_threshold: i64,
+    pub occupied_threshold: i64,
     /// Publish `~/subgoal` after every detection frame, stamped with the frame's stamp, not only
     /// when it changes: for simulators stepping in lockstep with the node, and for logging.
     pub publish_every_decision: bool,
@@ -57,6 +73,7 @@ pub struct NodeParams {
     pub pose_topic: String,
     pub target_topic: String,
     pub goal_topic: String,
+    pub map_topic: String,
 }
 
 impl Default for NodeParams {
@@ -81,11 +98,19 @@ impl Default for NodeParams {
             pose_timeout: 1.0,
             keepalive_period: 2.0,
             stall_decisions: 50,
+            use_map: true,
+            wait_for_map: false,
+            min_frontier_size: 0.75,
+            potential_scale: 3.0,
+            gain_scale: 1.0,
+            free_threshold: 25,
+            occupied_threshold: 65,
             publish_every_decision: false,
             detections_topic: "detections".into(),
             pose_topic: "pose".into(),
             target_topic: "target".into(),
             goal_topic: "goal_pose".into(),
+            map_topic: "map".into(),
         }
     }
 }
@@ -108,7 +133,7 @@ impl NodeParams {
         ] {
             positive(name, v)?;
         }
-        for (name, v, min) in [("k", self.k, 0), ("max_steps", self.max_steps, 1), ("memory_capacity", self.memory_capacity, 1), ("max_detections_per_message", self.max_detections_per_message, 1), ("stall_decisions", self.stall_decisions, 1)] {
+        for (name, v, min) in [("k", self.k, 0), ("max_steps", self.max_steps, 1), ("memory_capacity", self.memory_capacity, 1), ("max_detections_per_message", self.max_detections_per_message, 1), ("stall_decisions", self.stall_decisions, 1), ("free_threshold", self.free_threshold, 0), ("occupied_threshold", self.occupied_threshold, 0)] {
             if v < min {
                 return Err(format!("parameter `{name}` must be an integer >= {min}, got {v}"));
             }
@@ -116,13 +141,21 @@ impl NodeParams {
         if !(self.reach_margin >= 0.0 && self.reach_margin < self.success_distance) {
             return Err(format!("parameter `reach_margin` must be >= 0 and below success_distance ({}), got {}", self.success_distance, self.reach_margin));
         }
+        if self.free_threshold >= self.occupied_threshold || self.occupied_threshold > 100 {
+            return Err(format!("parameters `free_threshold` ({}) and `occupied_threshold` ({}) must satisfy free < occupied <= 100", self.free_threshold, self.occupied_threshold));
+        }
+        for (name, v) in [("min_frontier_size", self.min_frontier_size), ("potential_scale", self.potential_scale), ("gain_scale", self.gain_scale)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("parameter `{name}` must be a number >= 0, got {v}"));
+            }
+        }
         if !self.min_confidence.is_finite() {
             return Err("parameter `min_confidence` must be a finite number".into());
         }
         if self.pose_type != "pose_stamped" && self.pose_type != "odometry" {
             return Err(format!("parameter `pose_type` must be `pose_stamped` or `odometry`, got `{}`", self.pose_type));
         }
-        for (name, topic) in [("detections_topic", &self.detections_topic), ("pose_topic", &self.pose_topic), ("target_topic", &self.target_topic), ("goal_topic", &self.goal_topic)] {
+        for (name, topic) in [("detections_topic", &self.detections_topic), ("pose_topic", &self.pose_topic), ("target_topic", &self.target_topic), ("goal_topic", &self.goal_topic), ("map_topic", &self.map_topic)] {
             if topic.trim().is_empty() {
                 return Err(format!("parameter `{name}` is empty"));
             }

@@ -3,7 +3,7 @@
 //! loop until SIGINT or SIGTERM, so DDS can announce the exit.
 
 use super::core::{NodeCore, Output};
-use super::msgs::{DetectedObjectArray, MarkerArray, Odometry, PoseStamped, RegionSubgoal, StringMsg, PACKAGE};
+use super::msgs::{DetectedObjectArray, MarkerArray, OccupancyGridMsg, Odometry, PoseStamped, RegionSubgoal, StringMsg, PACKAGE};
 use super::params::{parse_ros_args, resolve_params, resolve_topic, NodeParams};
 use crate::model::Model;
 use futures::stream::{LocalBoxStream, StreamExt};
@@ -20,6 +20,11 @@ const SENSOR_QOS: QosProfile = QosProfile::subscription_default().reliability_be
 /// Commands (target): reliable, so a target is never lost; volatile, so it matches every publisher.
 const COMMAND_QOS: QosProfile =
     QosProfile::subscription_default().reliability_reliable(WhenFull::DEFAULT).durability(Durability::Volatile).history(History::KeepLast { depth: 10 });
+
+/// The map: reliable and transient local with depth 1, as slam_toolbox and map_server publish
+/// it, so the node gets the current map at once however late it starts.
+const MAP_QOS: QosProfile =
+    QosProfile::subscription_default().reliability_reliable(WhenFull::DEFAULT).durability(Durability::TransientLocal).history(History::KeepLast { depth: 1 });
 
 /// Outputs (goal_pose, ~/subgoal, ~/status, ~/regions): reliable and transient-local with depth 1, so a
 /// late subscriber (Nav2 starting after us, RViz) gets the current goal at once; such a
@@ -61,6 +66,8 @@ struct Names {
     subgoal: String,
     status: String,
     regions: String,
+    frontiers: String,
+    map: String,
 }
 
 fn setup(args: &[String]) -> Result<(NodeCore, Names), (u8, String)> {
@@ -79,6 +86,8 @@ fn setup(args: &[String]) -> Result<(NodeCore, Names), (u8, String)> {
         subgoal: topic("~/subgoal"),
         status: topic("~/status"),
         regions: topic("~/regions"),
+        frontiers: topic("~/frontiers"),
+        map: topic(&params.map_topic),
         namespace,
         node,
     };
@@ -114,6 +123,8 @@ async fn run(mut core: NodeCore, names: Names) -> Result<(), String> {
     let subgoal_topic = topic(&mut node, &names.subgoal, PACKAGE, "RegionSubgoal", &LATCHED_QOS)?;
     let status_topic = topic(&mut node, &names.status, "std_msgs", "String", &LATCHED_QOS)?;
     let regions_topic = topic(&mut node, &names.regions, "visualization_msgs", "MarkerArray", &LATCHED_QOS)?;
+    let frontiers_topic = topic(&mut node, &names.frontiers, "visualization_msgs", "MarkerArray", &LATCHED_QOS)?;
+    let map_topic = topic(&mut node, &names.map, "nav_msgs", "OccupancyGrid", &MAP_QOS)?;
 
     let detections_sub = node.create_subscription::<DetectedObjectArray>(&detections_topic, Some(SENSOR_QOS)).map_err(dds("detections"))?;
     let target_sub = node.create_subscription::<StringMsg>(&target_topic, Some(COMMAND_QOS)).map_err(dds("target"))?;
@@ -121,6 +132,9 @@ async fn run(mut core: NodeCore, names: Names) -> Result<(), String> {
     let subgoal_pub = node.create_publisher::<RegionSubgoal>(&subgoal_topic, Some(LATCHED_QOS)).map_err(dds("subgoal"))?;
     let status_pub = node.create_publisher::<StringMsg>(&status_topic, Some(LATCHED_QOS)).map_err(dds("status"))?;
     let regions_pub = node.create_publisher::<MarkerArray>(&regions_topic, Some(LATCHED_QOS)).map_err(dds("regions"))?;
+    let frontiers_pub = node.create_publisher::<MarkerArray>(&frontiers_topic, Some(LATCHED_QOS)).map_err(dds("frontiers"))?;
+    // without a map the node neither subscribes to one nor waits for it
+    let map_sub = if core.params().use_map { Some(node.create_subscription::<OccupancyGridMsg>(&map_topic, Some(MAP_QOS)).map_err(dds("map"))?) } else { None };
 
     let odometry = core.params().pose_type == "odometry";
     let (pose_stamped_sub, odometry_sub);
@@ -135,6 +149,10 @@ async fn run(mut core: NodeCore, names: Names) -> Result<(), String> {
     };
     let mut detections = detections_sub.async_stream().boxed_local();
     let mut targets = target_sub.async_stream().boxed_local();
+    let mut maps: LocalBoxStream<_> = match &map_sub {
+        Some(sub) => sub.async_stream().boxed_local(),
+        None => futures::stream::pending().boxed_local(),
+    };
 
     let log = |level: LogLevel, text: &str| {
         eprintln!("[srgnav] {}: {text}", if level == LogLevel::Warn { "warn" } else { "info" });
@@ -142,7 +160,16 @@ async fn run(mut core: NodeCore, names: Names) -> Result<(), String> {
     };
     log(
         LogLevel::Info,
-        &format!("ready: detections {}, pose {}, target {} -> {}, {}, {}", names.detections, names.pose, names.target, names.goal, names.subgoal, names.status),
+        &format!(
+            "ready: detections {}, pose {}, target {}, map {} -> {}, {}, {}",
+            names.detections,
+            names.pose,
+            names.target,
+            if core.params().use_map { names.map.as_str() } else { "(none: use_map is false)" },
+            names.goal,
+            names.subgoal,
+            names.status
+        ),
     );
     let mut tick = tokio::time::interval(Duration::from_millis(200));
     let mut terminate = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).map_err(|e| format!("SIGTERM handler: {e}"))?;
@@ -155,6 +182,10 @@ async fn run(mut core: NodeCore, names: Names) -> Result<(), String> {
             Some(result) = poses.next() => match result {
                 Ok((stamp, pose)) => core.on_pose(stamp, &pose, Instant::now()),
                 Err(e) => vec![Output::Warn(format!("a pose message could not be read: {e:?}"))],
+            },
+            Some(result) = maps.next() => match result {
+                Ok((msg, _)) => core.on_map(&msg, Instant::now()),
+                Err(e) => vec![Output::Warn(format!("a map message could not be read: {e:?}"))],
             },
             Some(result) = targets.next() => match result {
                 Ok((msg, _)) => core.on_target(&msg.data, Instant::now()),
@@ -170,6 +201,7 @@ async fn run(mut core: NodeCore, names: Names) -> Result<(), String> {
                 Output::Subgoal(subgoal) => subgoal_pub.publish(subgoal).map_err(|e| format!("{e:?}")),
                 Output::Status(text) => status_pub.publish(StringMsg { data: text }).map_err(|e| format!("{e:?}")),
                 Output::Regions(markers) => regions_pub.publish(markers).map_err(|e| format!("{e:?}")),
+                Output::Frontiers(markers) => frontiers_pub.publish(markers).map_err(|e| format!("{e:?}")),
                 Output::Warn(text) => Ok(log(LogLevel::Warn, &text)),
                 Output::Info(text) => Ok(log(LogLevel::Info, &text)),
             };

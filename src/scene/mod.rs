@@ -220,3 +220,8 @@ pub fn planar_distance(a: &Point, b: &Point) -> f64 {
 pub fn planar_xy(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
+
+/// Straight-line (3D) distance between `[x, y, z]` arrays.
+pub fn distance_xyz(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt()
+}

@@ -1,0 +1,55 @@
+//! The true region of each object, for the `ground-truth-regions` policy: what perfect region
+//! estimation would give. Evaluation only: it reads the scene, which a robot never has.
+
+use crate::decision::Detection;
+use crate::navigator::RegionLabeler;
+use crate::scene::{distance_xyz as distance, Scene};
+
+/// The true region of each object, looked up in the scene: the upper bound for estimation.
+pub struct GroundTruthLabeler {
+    labels: Vec<String>,
+    /// (category, position, region class index) of every scene object
+    objects: Vec<(String, [f64; 3], usize)>,
+}
+
+impl GroundTruthLabeler {
+    /// `labels` are the region classes to report in (the model's, so a ranker can score them);
+    /// objects in regions of other classes get `None`.
+    pub fn new(scene: &Scene, labels: &[String]) -> Self {
+        let objects = scene
+            .objects
+            .iter()
+            .filter_map(|o| {
+                let class = labels.iter().position(|l| *l == scene.regions[o.region].label)?;
+                Some((o.category.clone(), o.position.into(), class))
+            })
+            .collect();
+        GroundTruthLabeler { labels: labels.to_vec(), objects }
+    }
+}
+
+impl RegionLabeler for GroundTruthLabeler {
+    fn region_labels(&self) -> &[String] {
+        &self.labels
+    }
+
+    /// Each object is matched to the nearest scene object of its category; certain of its class.
+    fn distributions(&self, objects: &[Detection]) -> Vec<Option<Vec<f64>>> {
+        objects
+            .iter()
+            .map(|d| {
+                self.objects
+                    .iter()
+                    .filter(|(category, _, _)| *category == d.label)
+                    .map(|(_, p, class)| (distance(p, &d.position), *class))
+                    .min_by(|a, b| a.0.total_cmp(&b.0))
+                    .map(|(_, class)| {
+                        let mut one_hot = vec![0.0; self.labels.len()];
+                        one_hot[class] = 1.0;
+                        one_hot
+                    })
+            })
+            .collect()
+    }
+}
+

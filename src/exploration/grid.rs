@@ -1,0 +1,204 @@
+//! The occupancy grid, laid out as `nav_msgs/OccupancyGrid`: row-major from the cell at
+//! `origin` (its lower-left corner), x along rows; each cell -1 (unknown) or 0..=100 (the
+//! probability, in percent, that it is occupied).
+
+use serde::{Deserialize, Serialize};
+
+/// A cell index `(column, row)`.
+pub type Cell = (u32, u32);
+
+/// What a cell is, after the thresholds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CellState {
+    Unknown,
+    Free,
+    Occupied,
+}
+
+/// Where occupancy values turn into free and occupied, as map_server's `free_thresh` and
+/// `occupied_thresh` (in percent here, the grid's own unit). Values between are unknown.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GridThresholds {
+    /// A cell with a value at or below this is free (map_server: 0.25).
+    pub free_max: i8,
+    /// A cell with a value at or above this is occupied (map_server: 0.65).
+    pub occupied_min: i8,
+}
+
+impl Default for GridThresholds {
+    fn default() -> Self {
+        GridThresholds { free_max: 25, occupied_min: 65 }
+    }
+}
+
+impl GridThresholds {
+    pub fn validate(&self) -> Result<(), GridError> {
+        if !(0..=100).contains(&self.free_max) || !(0..=100).contains(&self.occupied_min) || self.free_max >= self.occupied_min {
+            return Err(GridError::Thresholds { free_max: self.free_max, occupied_min: self.occupied_min });
+        }
+        Ok(())
+    }
+
+    pub fn state(&self, value: i8) -> CellState {
+        if value < 0 {
+            CellState::Unknown
+        } else if value <= self.free_max {
+            CellState::Free
+        } else if value >= self.occupied_min {
+            CellState::Occupied
+        } else {
+            CellState::Unknown
+        }
+    }
+}
+
+/// A grid that cannot be used, and why.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum GridError {
+    #[error("resolution must be a finite number > 0, got {0}")]
+    Resolution(f32),
+    #[error("origin must be finite, got {0:?}")]
+    Origin([f64; 2]),
+    #[error("{width} x {height} cells need {expected} values, the data has {actual}")]
+    Size { width: u32, height: u32, expected: u64, actual: usize },
+    #[error("cell value {value} at index {index} is outside -1..=100")]
+    Value { index: usize, value: i8 },
+    #[error("thresholds must satisfy 0 <= free_max < occupied_min <= 100, got {free_max} and {occupied_min}")]
+    Thresholds { free_max: i8, occupied_min: i8 },
+}
+
+/// An occupancy grid in the map frame. The origin's orientation is taken as the identity, as
+/// SLAM and map_server publish it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OccupancyGrid {
+    /// Metres per cell; `f32` as in the message, so a grid sent over ROS decides the same.
+    pub resolution: f32,
+    /// Map-frame position of the lower-left corner of cell (0, 0), metres.
+    pub origin: [f64; 2],
+    pub width: u32,
+    pub height: u32,
+    /// Row-major values, -1 unknown or 0..=100.
+    pub data: Vec<i8>,
+}
+
+impl OccupancyGrid {
+    /// A grid of unknown cells.
+    pub fn unknown(resolution: f32, origin: [f64; 2], width: u32, height: u32) -> Self {
+        OccupancyGrid { resolution, origin, width, height, data: vec![-1; width as usize * height as usize] }
+    }
+
+    /// Checks the shape and the values, so later code can index without checks.
+    pub fn validate(&self) -> Result<(), GridError> {
+        if !(self.resolution.is_finite() && self.resolution > 0.0) {
+            return Err(GridError::Resolution(self.resolution));
+        }
+        if !self.origin.iter().all(|c| c.is_finite()) {
+            return Err(GridError::Origin(self.origin));
+        }
+        let expected = u64::from(self.width) * u64::from(self.height);
+        if expected != self.data.len() as u64 {
+            return Err(GridError::Size { width: self.width, height: self.height, expected, actual: self.data.len() });
+        }
+        if let Some((index, &value)) = self.data.iter().enumerate().find(|(_, v)| **v < -1 || **v > 100) {
+            return Err(GridError::Value { index, value });
+        }
+        Ok(())
+    }
+
+    pub fn resolution(&self) -> f64 {
+        f64::from(self.resolution)
+    }
+
+    /// The cell holding map point `(x, y)`, if it is on the grid.
+    pub fn cell_at(&self, x: f64, y: f64) -> Option<Cell> {
+        let r = self.resolution();
+        let (col, row) = (((x - self.origin[0]) / r).floor(), ((y - self.origin[1]) / r).floor());
+        (col >= 0.0 && row >= 0.0 && col < f64::from(self.width) && row < f64::from(self.height)).then_some((col as u32, row as u32))
+    }
+
+    /// The map point at the centre of a cell.
+    pub fn center(&self, (col, row): Cell) -> [f64; 2] {
+        let r = self.resolution();
+        [self.origin[0] + (f64::from(col) + 0.5) * r, self.origin[1] + (f64::from(row) + 0.5) * r]
+    }
+
+    pub fn index(&self, (col, row): Cell) -> usize {
+        row as usize * self.width as usize + col as usize
+    }
+
+    pub fn value(&self, cell: Cell) -> i8 {
+        self.data[self.index(cell)]
+    }
+
+    pub fn set(&mut self, cell: Cell, value: i8) {
+        let i = self.index(cell);
+        self.data[i] = value;
+    }
+
+    pub fn state(&self, cell: Cell, thresholds: &GridThresholds) -> CellState {
+        thresholds.state(self.value(cell))
+    }
+
+    /// The 4 or 8 neighbours of a cell that lie on the grid.
+    pub fn neighbours(&self, (col, row): Cell, eight: bool) -> impl Iterator<Item = Cell> + '_ {
+        const STEPS: [(i64, i64); 8] = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)];
+        let count = if eight { 8 } else { 4 };
+        STEPS[..count].iter().filter_map(move |&(dc, dr)| {
+            let (c, r) = (i64::from(col) + dc, i64::from(row) + dr);
+            (c >= 0 && r >= 0 && c < i64::from(self.width) && r < i64::from(self.height)).then_some((c as u32, r as u32))
+        })
+    }
+
+    /// Counts of unknown, free and occupied cells.
+    pub fn census(&self, thresholds: &GridThresholds) -> [usize; 3] {
+        let mut counts = [0; 3];
+        for &v in &self.data {
+            counts[thresholds.state(v) as usize] += 1;
+        }
+        counts
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cells_and_centres_follow_the_message_layout() {
+        let grid = OccupancyGrid::unknown(0.5, [-1.0, 2.0], 4, 3);
+        assert_eq!(grid.cell_at(-1.0, 2.0), Some((0, 0)));
+        assert_eq!(grid.cell_at(0.74, 2.6), Some((3, 1)));
+        assert_eq!(grid.cell_at(1.0, 2.0), None, "x = origin + width * resolution is off the grid");
+        assert_eq!(grid.cell_at(-1.01, 2.0), None);
+        assert_eq!(grid.center((3, 1)), [0.75, 2.75]);
+        assert_eq!(grid.index((3, 1)), 7);
+    }
+
+    #[test]
+    fn thresholds_split_values_as_map_server_does() {
+        let t = GridThresholds::default();
+        assert_eq!([-1, 0, 25, 26, 64, 65, 100].map(|v| t.state(v)), [
+            CellState::Unknown,
+            CellState::Free,
+            CellState::Free,
+            CellState::Unknown,
+            CellState::Unknown,
+            CellState::Occupied,
+            CellState::Occupied
+        ]);
+        assert!(GridThresholds { free_max: 70, occupied_min: 65 }.validate().is_err());
+    }
+
+    #[test]
+    fn bad_grids_are_named() {
+        let mut grid = OccupancyGrid::unknown(0.25, [0.0, 0.0], 3, 2);
+        assert!(grid.validate().is_ok());
+        grid.data.pop();
+        assert_eq!(grid.validate(), Err(GridError::Size { width: 3, height: 2, expected: 6, actual: 5 }));
+        grid.data.push(101);
+        assert_eq!(grid.validate(), Err(GridError::Value { index: 5, value: 101 }));
+        grid.data[5] = 0;
+        grid.resolution = f32::NAN;
+        assert!(matches!(grid.validate(), Err(GridError::Resolution(_))));
+    }
+}

@@ -1,0 +1,10 @@
+//! Exploration without semantics: an occupancy grid with `nav_msgs/OccupancyGrid`'s meaning,
+//! and frontier search as explore_lite does it (the explorer ROS users run). Pure logic: the
+//! navigator takes the latest grid with each observation and falls back on a frontier when no
+//! unexplored candidate region is left.
+
+mod frontier;
+mod grid;
+
+pub use frontier::{find_frontiers, Frontier, FrontierCost, FrontierParams};
+pub use grid::{Cell, CellState, GridError, GridThresholds, OccupancyGrid};
