@@ -104,3 +104,88 @@ fn bad_parameters_and_targets_are_refused() {
     assert!(error.contains("explored_radius"), "{error}");
     assert!(Navigator::new(" ", Box::new(estimator()), Box::new(NearestChooser), NavigatorParams::default()).is_err());
 }
+
+/// A 1 m grid from text rows, top row first: `#` occupied, `.` free, `?` unknown.
+fn grid(rows: &[&str]) -> srgnav::exploration::OccupancyGrid {
+    let (height, width) = (rows.len() as u32, rows[0].len() as u32);
+    let mut g = srgnav::exploration::OccupancyGrid::unknown(1.0, [0.0, 0.0], width, height);
+    for (k, line) in rows.iter().enumerate() {
+        for (col, ch) in line.chars().enumerate() {
+            g.set((col as u32, height - 1 - k as u32), if ch == '#' { 100 } else if ch == '.' { 0 } else { -1 });
+        }
+    }
+    g
+}
+
+fn frontier_navigator() -> Navigator {
+    let params = NavigatorParams { stall_decisions: 3, frontier: srgnav::exploration::FrontierParams { min_size: 1.0, ..Default::default() }, ..Default::default() };
+    Navigator::new("sink", Box::new(estimator()), Box::new(NearestChooser), params).unwrap()
+}
+
+/// A corridor from x = 1 to 7 at y = 1, open to unknown space at both ends: the west end is
+/// 1.5 m from the robot at x = 2.5, the east end 5.5 m.
+fn corridor() -> srgnav::exploration::OccupancyGrid {
+    grid(&["#########", "?.......?", "#########"])
+}
+
+#[test]
+fn with_no_region_in_view_it_goes_to_the_cheapest_frontier() {
+    let map = corridor();
+    let mut nav = frontier_navigator();
+    let d = nav.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &[], steps: 0, map: Some(&map) });
+    assert_eq!(d.mode, Mode::Frontier, "{}", d.explanation);
+    // the unknown cell at column 0 (centre x 0.5), 2 m from the robot; the east one is 6 m away
+    assert_eq!(d.goal, Some([0.5, 1.5, 0.0]));
+    assert_eq!(d.frontiers.len(), 2);
+    assert_eq!(d.region, None);
+    // the same grid without frontiers on the map's edge: nothing left to explore
+    let closed = grid(&["#########", "#.......#", "#########"]);
+    let d = nav.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &[], steps: 1, map: Some(&closed) });
+    assert_eq!(d.mode, Mode::Exhausted, "{}", d.explanation);
+}
+
+#[test]
+fn a_blacklisted_frontier_is_not_picked_again() {
+    let map = corridor();
+    let mut nav = frontier_navigator();
+    let here = |steps| Observation { position: [2.5, 1.5, 0.0], detections: &[], steps, map: Some(&map) };
+    assert_eq!(nav.decide(&here(0)).goal, Some([0.5, 1.5, 0.0]));
+    nav.goal_unreachable();
+    assert_eq!(nav.blacklist(), &[[0.5, 1.5]]);
+    // fewer decisions than stall_decisions, so the east frontier is not given up in turn
+    for steps in 1..=2 {
+        let d = nav.decide(&here(steps));
+        assert_eq!(d.goal, Some([8.5, 1.5, 0.0]), "decision {steps}: {}", d.explanation);
+        assert!(d.frontiers.iter().all(|f| f.centroid != [0.5, 1.5]));
+    }
+}
+
+#[test]
+fn a_frontier_it_comes_no_closer_to_is_given_up_after_stall_decisions() {
+    let map = corridor();
+    let mut nav = frontier_navigator();
+    let here = |steps| Observation { position: [2.5, 1.5, 0.0], detections: &[], steps, map: Some(&map) };
+    // the first decision sets the goal; three more without getting closer give it up
+    for steps in 0..3 {
+        assert_eq!(nav.decide(&here(steps)).goal, Some([0.5, 1.5, 0.0]));
+    }
+    let d = nav.decide(&here(3));
+    assert_eq!(d.goal, Some([8.5, 1.5, 0.0]), "{}", d.explanation);
+    assert!(d.explanation.contains("gave up on the last goal"), "{}", d.explanation);
+    // getting closer keeps a goal however long it takes
+    let mut nav = frontier_navigator();
+    for (steps, x) in [2.5, 2.4, 2.3, 2.2, 2.1, 2.0, 1.9].into_iter().enumerate() {
+        let d = nav.decide(&Observation { position: [x, 1.5, 0.0], detections: &[], steps: steps as u32, map: Some(&map) });
+        assert_eq!(d.goal, Some([0.5, 1.5, 0.0]), "at x = {x}");
+    }
+}
+
+#[test]
+fn a_visible_region_comes_before_any_frontier() {
+    let map = corridor();
+    let mut nav = frontier_navigator();
+    let frame = [seen("bed", 5.0, 1.5), seen("chair", 5.5, 1.5)];
+    let d = nav.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, map: Some(&map) });
+    assert_eq!(d.mode, Mode::Exploring);
+    assert!(d.frontiers.is_empty());
+}
