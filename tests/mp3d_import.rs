@@ -72,3 +72,75 @@ fn broken_files_are_reported_with_file_and_line() {
     let error = import(&dir.path().join("missing.house"), None, &ImportOptions::default()).unwrap_err().to_string();
     assert!(error.contains("missing.house"), "{error}");
 }
+
+/// Even-odd rule: whether `p` lies inside the polygon.
+fn inside(polygon: &[[f64; 2]], p: [f64; 2]) -> bool {
+    let mut inside = false;
+    for i in 0..polygon.len() {
+        let (a, b) = (polygon[i], polygon[(i + 1) % polygon.len()]);
+        if (a[1] > p[1]) != (b[1] > p[1]) && p[0] < a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]) {
+            inside = !inside;
+        }
+    }
+    inside
+}
+
+#[test]
+fn derived_walls_keep_navigation_edges_clear_and_limit_sight() {
+    use srgnav::scene::{objects_in_sight, WallMap};
+    let Some(dir) = common::mp3d_dir() else { return };
+    let house = dir.join("17DRP5sb8fy.house");
+    let import = import(&house, Some(&dir.join("17DRP5sb8fy_connectivity.json")), &ImportOptions::default()).unwrap();
+    let scene = &import.scene;
+    assert!(!scene.walls.is_empty(), "walls are derived from the floor outlines");
+    scene.validate().unwrap();
+
+    let map = WallMap::new(&scene.walls);
+    let xy = |i: usize| {
+        let p = scene.nav.waypoints[i].position;
+        [p.x, p.y]
+    };
+    let in_own_region = |i: usize| {
+        let w = &scene.nav.waypoints[i];
+        scene.regions[w.region].floor_polygon.as_ref().is_some_and(|polygon| inside(polygon, xy(i)))
+    };
+    let checked: Vec<[usize; 2]> =
+        scene.nav.edges.iter().copied().filter(|&[a, b]| in_own_region(a) && in_own_region(b)).collect();
+    let blocked: Vec<[usize; 2]> = checked.iter().copied().filter(|&[a, b]| !map.clear(xy(a), xy(b))).collect();
+    println!(
+        "17DRP5sb8fy: {} walls; {} of {} navigation edges have both waypoints inside their region's polygon, {} of those are blocked: {blocked:?}",
+        scene.walls.len(),
+        checked.len(),
+        scene.nav.edges.len(),
+        blocked.len()
+    );
+    // Measured: 67 of the 83 edges have both waypoints inside their region's polygon (3 of the 44
+    // waypoints lie outside theirs) and none of the 67 is blocked; the other 16 are clear too.
+    // Doors are cut at every crossing, so a blocked edge would be a bug, not bad luck.
+    assert_eq!(checked.len(), 67);
+    assert!(blocked.is_empty(), "navigation edges blocked by derived walls: {blocked:?}");
+    let all_blocked = scene.nav.edges.iter().filter(|&&[a, b]| !map.clear(xy(a), xy(b))).count();
+    assert_eq!(all_blocked, 0, "every navigation edge passes through a door");
+
+    let total = |sight: &[Vec<usize>]| sight.iter().map(Vec::len).sum::<usize>();
+    let seen_somewhere = |sight: &[Vec<usize>]| sight.iter().flatten().collect::<std::collections::BTreeSet<_>>().len();
+    let mut without_walls = scene.clone();
+    without_walls.walls.clear();
+    let before = objects_in_sight(&without_walls, 6.0);
+    let after = objects_in_sight(scene, 6.0);
+    println!(
+        "objects in sight within 6 m, summed over {} waypoints: {} by the region rule, {} with derived walls; objects seen from some waypoint: {} / {} before, {} after",
+        scene.nav.waypoints.len(),
+        total(&before),
+        total(&after),
+        seen_somewhere(&before),
+        scene.objects.len(),
+        seen_somewhere(&after)
+    );
+    // Measured: 1405 (waypoint, object) sightings by the region rule, 944 with derived walls;
+    // all 102 objects are in sight from some waypoint either way. Without the 0.3 m slack of
+    // `WALL_SLACK` it was 755 and 89: the objects hung on walls (curtains, pictures,
+    // tv_monitors, mirrors, lights) have centres just outside their room's outline.
+    assert!(total(&after) * 10 < total(&before) * 8, "walls make seeing harder than the region rule");
+    assert_eq!(seen_somewhere(&after), scene.objects.len(), "every object is in sight from somewhere");
+}

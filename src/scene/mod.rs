@@ -5,12 +5,14 @@
 //! exported from it. Region and object ids are their indices, so references are cheap and
 //! checked once, when a scene is loaded or built ([`Scene::validate`]).
 
+mod derived_walls;
 mod format;
 pub mod generator;
 mod geodesic;
 pub mod mp3d;
 mod visibility;
 
+pub use derived_walls::{walls_from_floors, DERIVED_DOOR_WIDTH};
 pub use format::{load_scenes, SceneLoadError, SCENE_FORMAT, SCENE_FORMAT_VERSION};
 pub use geodesic::{GeodesicPath, Geodesics, ShortestPaths};
 pub use visibility::{objects_in_sight, WallMap};

@@ -4,8 +4,14 @@
 //! Line kinds read (field order from Matterport's `data_organization.md`):
 //! `L` levels, `R` regions, `P` panoramas, `S`/`V` floor surfaces and their vertices,
 //! `O` objects and `C` categories. `E` and `I` lines are not needed and skipped.
+//!
+//! Matterport3D has no walls, so the imported scene's walls are derived from the regions' floor
+//! outlines, with doors where the navigation graph crosses them
+//! ([`walls_from_floors`](super::walls_from_floors), [`DERIVED_DOOR_WIDTH`](super::DERIVED_DOOR_WIDTH)
+//! wide): line of sight is then a ray cast against them, as in generated houses. `source` stays
+//! `mp3d:<file>`; every Matterport3D scene's walls are derived.
 
-use super::{Aabb, NavGraph, Object, Point, Region, Scene, Waypoint};
+use super::{walls_from_floors, Aabb, NavGraph, Object, Point, Region, Scene, Waypoint, DERIVED_DOOR_WIDTH};
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
@@ -278,7 +284,7 @@ fn build_scene(
         },
     };
 
-    let scene = Scene {
+    let mut scene = Scene {
         name,
         source: format!("mp3d:{}", house_path.file_name().unwrap_or_default().to_string_lossy()),
         regions: house.regions,
@@ -287,6 +293,10 @@ fn build_scene(
         walls: Vec::new(),
     };
     scene.validate().map_err(|e| ImportError { path: house_path.to_owned(), place: e.place, problem: e.problem })?;
+    // The file has no walls: derive them from the floor outlines (see the module doc).
+    if scene.walls.is_empty() {
+        scene.walls = walls_from_floors(&scene, DERIVED_DOOR_WIDTH);
+    }
     Ok(Import { scene, levels: house.levels, panoramas: house.panoramas.len(), skipped_objects, unassigned_objects })
 }
 

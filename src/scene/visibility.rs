@@ -28,16 +28,27 @@ impl WallMap {
 
     /// Whether the straight segment from `a` to `b` (x, y) crosses no wall.
     pub fn clear(&self, a: [f64; 2], b: [f64; 2]) -> bool {
+        self.clear_short_of(a, b, 0.0)
+    }
+
+    /// Whether the segment from `a` to `b` crosses no wall before the last `slack` metres: an
+    /// object against a wall, or hung on it, is seen although its centre lies in the wall.
+    pub fn clear_short_of(&self, a: [f64; 2], b: [f64; 2], slack: f64) -> bool {
         let Some(walls) = &self.walls else { return true };
         let origin = Vector::new(a[0] as f32, a[1] as f32);
         let direction = Vector::new((b[0] - a[0]) as f32, (b[1] - a[1]) as f32);
-        if direction.length() < 1e-6 {
+        let length = f64::from(direction.length());
+        if length < 1e-6 || length <= slack {
             return true;
         }
         // Time of impact is in units of `direction`, so 1.0 is the far end of the segment.
-        !walls.intersects_local_ray(&Ray::new(origin, direction), 1.0)
+        !walls.intersects_local_ray(&Ray::new(origin, direction), (1.0 - slack / length) as f32)
     }
 }
+
+/// Objects whose centre is this close behind a wall are still in sight, metres: pictures and
+/// screens hang on walls, and Matterport3D's room outlines leave their centres just outside.
+pub const WALL_SLACK: f64 = 0.3;
 
 /// For each waypoint, the objects within `sight_range` (horizontal) and in line of sight, in any
 /// direction. Line of sight is a ray cast against the walls where the scene has them (generated
@@ -65,7 +76,7 @@ pub fn objects_in_sight(scene: &Scene, sight_range: f64) -> Vec<Vec<usize>> {
                     if scene.walls.is_empty() {
                         seen_regions[i].contains(&o.region)
                     } else {
-                        walls.clear([p.x, p.y], [o.position.x, o.position.y])
+                        walls.clear_short_of([p.x, p.y], [o.position.x, o.position.y], WALL_SLACK)
                     }
                 })
                 .map(|o| o.id)
