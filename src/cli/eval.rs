@@ -4,7 +4,7 @@ use anyhow::{bail, Context};
 use clap::Args;
 use srgnav::evaluation::metrics::{spl, success_within};
 use srgnav::decision::{Detection, EstimatorParams, Rcn, RcnLabeler};
-use srgnav::evaluation::report::{ablation_table, cost_table, metrics_table, AblationRow, CostPlan, CostRow, Plan, Row, SplitPlan};
+use srgnav::evaluation::report::{ablation_table, cost_table, goal_table, metrics_table, AblationRow, CostPlan, CostRow, GoalRow, Paired, Plan, Row, SplitPlan};
 use srgnav::evaluation::{
     evaluate, make_episodes, read_episodes, trace_episode, write_episodes, write_results, Episode, EpisodeResult, EvalConfig, Knowledge, Policy, Summary, World,
 };
@@ -119,6 +119,15 @@ impl Eval {
         if let Some(first) = runs.first() {
             self.figures_for(first, &plan, &models, &config, &mut report)?;
         }
+        for run in runs.iter().skip(1) {
+            // one episode of each other split, one that explored frontiers where there is one
+            let srg = run.results.get(&(Policy::Srgnav, run.plan.models[0].clone())).map(Vec::as_slice).unwrap_or_default();
+            if let Some(result) = srg.iter().find(|r| r.outcome.success && r.outcome.goals.frontiers > 0).or(srg.first()) {
+                writeln!(report, "### {}\n", run.plan.name)?;
+                let tag = if result.outcome.success { "success" } else { "failure" };
+                self.draw_episode(run, &models, result, &format!("episode_{}", slug(&run.plan.name)), tag, &config, &mut report)?;
+            }
+        }
         std::fs::write(&self.report, report).with_context(|| format!("writing {}", self.report.display()))?;
         println!("report -> {}", self.report.display());
         Ok(())
@@ -162,8 +171,20 @@ impl Eval {
         }
         let table = metrics_table(&rows, split.paper.as_ref());
         let verdicts = paired_comparisons(&results, &split.models[0]);
-        println!("{} ({} scenes, {} episodes):\n{table}\n{verdicts}", split.name, scenes.len(), episodes.len());
+        let goal_rows: Vec<GoalRow> = results
+            .iter()
+            .filter(|((_, m), _)| *m == split.models[0])
+            .map(|((p, _), r)| GoalRow { policy: p.name().into(), outcomes: r.iter().map(|x| x.outcome.clone()).collect() })
+            .collect();
+        let goals = goal_table(&goal_rows);
+        println!("{} ({} scenes, {} episodes):\n{table}\n{verdicts}\n{goals}", split.name, scenes.len(), episodes.len());
         writeln!(report, "## {} ({} scenes, {} episodes)\n\n{table}\n{verdicts}", split.name, scenes.len(), episodes.len())?;
+        writeln!(
+            report,
+            "Where the goals went (shares of all goals each policy set: candidate regions, frontiers of its grid, seen targets) and how episodes ended \
+             (shares of episodes; model `{}`):\n\n{goals}",
+            split.models[0]
+        )?;
         let path = self.work_dir.join(format!("{}.results.jsonl", slug(&split.name)));
         let all: Vec<EpisodeResult> = results.values().flatten().cloned().collect();
         write_results(&path, &all).with_context(|| format!("writing {}", path.display()))?;
@@ -264,28 +285,35 @@ impl Eval {
         writeln!(report, "## Figures ({}, model `{model_name}`)\n", run.plan.name)?;
         writeln!(report, "![success versus step budget]({})\n\n![SPL per scene]({})\n", rel(&budget), rel(&per_scene))?;
 
-        let knowledge = models.knowledge(model_name).expect("the split's models were checked");
         let srg = of_model(Policy::Srgnav).map(Vec::as_slice).unwrap_or_default();
         for (tag, wanted) in [("success", true), ("failure", false)] {
-            let Some(result) = srg.iter().find(|r| r.outcome.success == wanted) else { continue };
-            let episode = run.episodes.iter().find(|e| e.scene == result.scene && e.id == result.episode).expect("result of a known episode");
-            let scene = run.scenes.iter().find(|s| s.name == episode.scene).expect("episode of a known scene");
-            let traced = trace_episode(knowledge, scene, episode, Policy::Srgnav, config)?;
-            let trace = traced.trace.unwrap_or_default();
-            let targets: Vec<[f64; 3]> = scene.instances_of(&episode.target).map(|o| o.position.into()).collect();
-            let path = self.figures.join(format!("episode_{tag}.png"));
-            let title = format!(
-                "{} episode {}: find a {} ({}, {} steps, SPL {:.2})",
-                scene.name,
-                episode.id,
-                episode.target,
-                tag,
-                traced.outcome.steps,
-                spl(&traced.outcome)
-            );
-            top_down(&path, &TopDown { scene, title: title.clone(), path: &trace.path, subgoals: &trace.subgoals, targets: &targets, map: trace.map.as_ref() }).map_err(anyhow::Error::msg)?;
-            writeln!(report, "**{title}.** Blue: path from the start (dot); orange: region and target subgoals in order, purple: frontier subgoals; red: target instances; under them the grid as the robot knew it at the end (white free, dark occupied, grey unknown).\n\n![{tag}]({})\n", rel(&path))?;
+            if let Some(result) = srg.iter().find(|r| r.outcome.success == wanted) {
+                self.draw_episode(run, models, result, &format!("episode_{tag}"), tag, config, report)?;
+            }
         }
+        Ok(())
+    }
+}
+
+impl Eval {
+    /// Runs one srgnav episode again with its trace and draws it over the grid the robot built.
+    #[allow(clippy::too_many_arguments)]
+    fn draw_episode(&self, run: &SplitRun, models: &Models, result: &EpisodeResult, file: &str, tag: &str, config: &EvalConfig, report: &mut String) -> anyhow::Result<()> {
+        let knowledge = models.knowledge(&run.plan.models[0]).expect("the split's models were checked");
+        let episode = run.episodes.iter().find(|e| e.scene == result.scene && e.id == result.episode).expect("result of a known episode");
+        let scene = run.scenes.iter().find(|s| s.name == episode.scene).expect("episode of a known scene");
+        let traced = trace_episode(knowledge, scene, episode, Policy::Srgnav, config)?;
+        let trace = traced.trace.unwrap_or_default();
+        let targets: Vec<[f64; 3]> = scene.instances_of(&episode.target).map(|o| o.position.into()).collect();
+        let path = self.figures.join(format!("{file}.png"));
+        let title = format!("{} episode {}: find a {} ({}, {} steps, SPL {:.2})", scene.name, episode.id, episode.target, tag, traced.outcome.steps, spl(&traced.outcome));
+        top_down(&path, &TopDown { scene, title: title.clone(), path: &trace.path, subgoals: &trace.subgoals, targets: &targets, map: trace.map.as_ref() }).map_err(anyhow::Error::msg)?;
+        writeln!(
+            report,
+            "**{title}.** Blue: path from the start (dot); orange: region and target subgoals in order, purple: frontier subgoals; red: target instances; \
+             under them the grid as the robot knew it at the end (white free, dark occupied, grey unknown) and the walls (black).\n\n![{tag}]({})\n",
+            relative(&self.report, &path)
+        )?;
         Ok(())
     }
 }
@@ -293,22 +321,27 @@ impl Eval {
 /// srgnav against each other policy on the same episodes: the mean per-episode SPL difference
 /// with its 95% interval, and whether it excludes zero.
 fn paired_comparisons(results: &BTreeMap<(Policy, String), Vec<EpisodeResult>>, model: &str) -> String {
-    let Some(ours) = results.get(&(Policy::Srgnav, model.to_string())) else { return String::new() };
-    let mut out = format!("Paired SPL differences, srgnav minus each policy on the same episodes (model `{model}`):\n\n");
-    for ((policy, m), theirs) in results {
-        if m != model || *policy == Policy::Srgnav {
-            continue;
+    let mut out = String::new();
+    for (reference, heading) in [(Policy::Frontier, "each policy minus frontier"), (Policy::Srgnav, "srgnav minus each policy")] {
+        let Some(theirs) = results.get(&(reference, model.to_string())) else { continue };
+        out += &format!("Paired SPL differences, {heading}, on the same episodes (model `{model}`):\n\n");
+        for ((policy, m), ours) in results {
+            if m != model || *policy == reference {
+                continue;
+            }
+            let (a, b, name) = if reference == Policy::Srgnav { (theirs, ours, policy.name()) } else { (ours, theirs, policy.name()) };
+            let paired = Paired::spl(a, b);
+            let d = paired.difference;
+            let who = if reference == Policy::Srgnav { "srgnav".to_string() } else { name.to_string() };
+            let verdict = match paired.verdict() {
+                "better" => format!("{who} is better"),
+                "worse" => format!("{who} is worse"),
+                other => other.to_string(),
+            };
+            let label = if reference == Policy::Srgnav { format!("vs {name}") } else { name.to_string() };
+            out += &format!("- {label}: {:+.3} ± {:.3}, {verdict} at 95%\n", d.mean, d.ci95);
         }
-        let diffs = ours.iter().zip(theirs).map(|(a, b)| spl(&a.outcome) - spl(&b.outcome));
-        let d = srgnav::evaluation::Estimate::of(diffs);
-        let verdict = if d.mean - d.ci95 > 0.0 {
-            "srgnav is better"
-        } else if d.mean + d.ci95 < 0.0 {
-            "srgnav is worse"
-        } else {
-            "no significant difference"
-        };
-        out += &format!("- vs {}: {:+.3} ± {:.3}, {verdict} at 95%\n", policy.name(), d.mean, d.ci95);
+        out += "\n";
     }
     out
 }

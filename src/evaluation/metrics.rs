@@ -43,7 +43,7 @@ pub enum EndReason {
     Budget,
     /// The policy had nowhere left to go: no region, no reachable frontier.
     NothingLeft,
-    /// The policy declared the target reached, out of the success distance.
+    /// The policy stopped (declared the target reached) out of the success distance.
     FalseReach,
     /// The straight leg to a seen target ended out of the success distance.
     ApproachFailed,
@@ -61,7 +61,7 @@ impl EndReason {
             EndReason::Success => "success",
             EndReason::Budget => "budget spent",
             EndReason::NothingLeft => "nothing left to explore",
-            EndReason::FalseReach => "reached declared too far",
+            EndReason::FalseReach => "stopped out of reach",
             EndReason::ApproachFailed => "approach fell short",
             EndReason::GaveUp => "gave up",
             EndReason::Stuck => "stuck",

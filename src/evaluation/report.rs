@@ -178,3 +178,61 @@ pub fn ablation_table(rows: &[AblationRow]) -> String {
     }
     out
 }
+
+/// A paired difference of per-episode SPL on the same episodes, with its 95% interval.
+#[derive(Clone, Copy, Debug)]
+pub struct Paired {
+    pub difference: Estimate,
+}
+
+impl Paired {
+    /// `a` minus `b`, episode by episode (the two lists hold the same episodes in one order).
+    pub fn spl(a: &[super::EpisodeResult], b: &[super::EpisodeResult]) -> Paired {
+        debug_assert!(a.iter().zip(b).all(|(x, y)| (x.scene.as_str(), x.episode) == (y.scene.as_str(), y.episode)));
+        Paired { difference: Estimate::of(a.iter().zip(b).map(|(x, y)| super::metrics::spl(&x.outcome) - super::metrics::spl(&y.outcome))) }
+    }
+
+    /// "better", "worse" or "no significant difference", at 95%.
+    pub fn verdict(&self) -> &'static str {
+        let d = &self.difference;
+        if d.mean - d.ci95 > 0.0 {
+            "better"
+        } else if d.mean + d.ci95 < 0.0 {
+            "worse"
+        } else {
+            "no significant difference"
+        }
+    }
+}
+
+/// Where each policy's goals went and why its episodes ended.
+pub struct GoalRow {
+    pub policy: String,
+    pub outcomes: Vec<super::EpisodeOutcome>,
+}
+
+/// A Markdown table: per policy, the share of its goals that were regions, frontiers and seen
+/// targets, and the share of episodes ending each way.
+pub fn goal_table(rows: &[GoalRow]) -> String {
+    use super::metrics::EndReason;
+    let mut out = String::from("| policy | region goals | frontier goals | target goals |");
+    for reason in EndReason::ALL {
+        out += &format!(" {} |", reason.name());
+    }
+    out += "\n|---|---:|---:|---:|";
+    out += &"---:|".repeat(EndReason::ALL.len());
+    out += "\n";
+    for r in rows {
+        let (regions, frontiers, targets) = r.outcomes.iter().fold((0u64, 0u64, 0u64), |(a, b, c), o| (a + u64::from(o.goals.regions), b + u64::from(o.goals.frontiers), c + u64::from(o.goals.targets)));
+        let goals = (regions + frontiers + targets).max(1) as f64;
+        let share = |n: u64| if regions + frontiers + targets == 0 { "-".to_string() } else { format!("{:.2}", n as f64 / goals) };
+        out += &format!("| {} | {} | {} | {} |", r.policy, share(regions), share(frontiers), share(targets));
+        let n = r.outcomes.len().max(1) as f64;
+        for reason in EndReason::ALL {
+            let count = r.outcomes.iter().filter(|o| o.ended == Some(reason)).count();
+            out += &format!(" {:.2} |", count as f64 / n);
+        }
+        out += "\n";
+    }
+    out
+}
