@@ -190,3 +190,77 @@ fn a_message_of_nothing_but_bad_objects_is_not_a_frame_to_decide_on() {
     assert!(subgoal(&out).is_none(), "no decision on garbage");
     assert!(subgoal(&core.on_detections(&frame("map", &[]), now)).is_some(), "an empty frame is a frame");
 }
+
+/// A 1 m map, 6 x 3 cells from the origin: a free corridor along y = 1.5 with unknown space
+/// beyond its east end (column 5) and walls above and below.
+fn corridor_map(stamp: Time) -> srgnav::ros::msgs::OccupancyGridMsg {
+    let (w, h) = (6u32, 3u32);
+    let mut data = vec![100i8; (w * h) as usize];
+    for col in 0..5 {
+        data[(w + col) as usize] = 0;
+    }
+    data[(w + 5) as usize] = -1;
+    srgnav::ros::msgs::OccupancyGridMsg {
+        header: Header { stamp, frame_id: "map".into() },
+        info: srgnav::ros::msgs::MapMetaData { resolution: 1.0, width: w, height: h, ..Default::default() },
+        data,
+    }
+}
+
+fn core_with(params: NodeParams) -> NodeCore {
+    NodeCore::new(NodeParams { model_path: "unused.json".into(), min_frontier_size: 1.0, ..params }, common::trained_model(1, 8, 30)).unwrap()
+}
+
+#[test]
+fn with_no_region_in_view_the_node_sends_the_robot_to_a_frontier_of_the_map() {
+    let mut core = core_with(NodeParams::default());
+    let now = Instant::now();
+    core.on_target("sink", now);
+    assert!(core.on_map(&corridor_map(Time::default()), now).is_empty());
+    core.on_pose(Time::default(), &pose(0.5, 1.5, 0.0), now);
+    let out = core.on_detections(&frame("map", &[]), now);
+    let s = subgoal(&out).expect("a subgoal");
+    assert_eq!(s.mode, RegionSubgoal::FRONTIER, "{}", s.explanation);
+    assert_eq!(goal(&out), Some([5.5, 1.5]), "the unknown cell at the corridor's end");
+    let markers = out.iter().find_map(|o| if let Output::Frontiers(m) = o { Some(m) } else { None }).expect("frontier markers");
+    assert_eq!(markers.markers.len(), 2, "a clear-all and the one frontier");
+    // the same node without a map leaves exploring to its caller
+    let mut blind = core_with(NodeParams { use_map: false, ..NodeParams::default() });
+    blind.on_target("sink", now);
+    blind.on_map(&corridor_map(Time::default()), now);
+    blind.on_pose(Time::default(), &pose(0.5, 1.5, 0.0), now);
+    assert_eq!(subgoal(&blind.on_detections(&frame("map", &[]), now)).map(|s| s.mode), Some(RegionSubgoal::SEARCHING));
+}
+
+#[test]
+fn a_bad_map_is_dropped_with_a_warning_naming_the_problem() {
+    let mut core = core_with(NodeParams::default());
+    let now = Instant::now();
+    let mut short = corridor_map(Time::default());
+    short.data.pop();
+    let out = core.on_map(&short, now);
+    assert!(out.iter().any(|o| matches!(o, Output::Warn(w) if w.contains("18 values") && w.contains("17"))), "{out:?}");
+    let mut elsewhere = corridor_map(Time::default());
+    elsewhere.header.frame_id = "odom".into();
+    assert!(core.on_map(&elsewhere, now + Duration::from_secs(10)).iter().any(|o| matches!(o, Output::Warn(w) if w.contains("odom"))));
+    // neither was kept: a frame still finds no frontier
+    core.on_target("sink", now);
+    core.on_pose(Time::default(), &pose(0.5, 1.5, 0.0), now);
+    assert_eq!(subgoal(&core.on_detections(&frame("map", &[]), now)).map(|s| s.mode), Some(RegionSubgoal::SEARCHING));
+}
+
+#[test]
+fn with_wait_for_map_a_frame_waits_for_a_map_as_new_as_it() {
+    let mut core = core_with(NodeParams { wait_for_map: true, publish_every_decision: true, ..NodeParams::default() });
+    let now = Instant::now();
+    let (old, new) = (Time { sec: 10, nanosec: 0 }, Time { sec: 11, nanosec: 0 });
+    core.on_target("sink", now);
+    core.on_map(&corridor_map(old), now);
+    core.on_pose(new, &pose(0.5, 1.5, 0.0), now);
+    let mut waiting = frame("map", &[]);
+    waiting.header.stamp = new;
+    assert!(subgoal(&core.on_detections(&waiting, now)).is_none(), "the map of the frame's time is not there yet");
+    let out = core.on_map(&corridor_map(new), now);
+    let s = subgoal(&out).expect("decided once the map came");
+    assert_eq!((s.mode, s.header.stamp), (RegionSubgoal::FRONTIER, new));
+}
