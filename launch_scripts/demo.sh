@@ -9,6 +9,7 @@ cd "$(dirname "$0")/.."
 RUNS=${RUNS:-runs/demo}
 export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-42}
 mkdir -p "$RUNS"
+RUNS=$(cd "$RUNS" && pwd)  # absolute: the mock world runs from sim/
 echo "== building (the first build takes about 10 minutes on 2 cores)"
 cargo build --release --quiet
 bash launch_scripts/setup_ros_python.sh
@@ -22,29 +23,30 @@ model=models/default_model.json
 echo "== a house and 10 episodes (model: $model)"
 $srgnav generate --seed 900 --count 1 --out-dir "$RUNS/houses"
 scene=$RUNS/houses/house_000900.json
-$srgnav export-world --scene "$scene" -o "$RUNS/world.json"
 $srgnav episodes --scenes "$scene" --model "$model" --count 10 --seed 3 -o "$RUNS/episodes.jsonl"
 
 echo "== srgnav_node and the mock world over ROS 2 (domain $ROS_DOMAIN_ID)"
 target/release/srgnav_node --ros-args --params-file config/srgnav.yaml -p "model_path:=$model" \
-  -p publish_every_decision:=true 2> "$RUNS/node.log" &
+  -p publish_every_decision:=true -p wait_for_map:=true 2> "$RUNS/node.log" &
 node_pid=$!
 trap 'kill "$node_pid" 2>/dev/null; wait "$node_pid" 2>/dev/null || true' EXIT
 rm -rf "$RUNS/traces"
-(cd sim && "$SRGNAV_PYTHON" -m srgnav_sim --world "../$RUNS/world.json" --episodes "../$RUNS/episodes.jsonl" \
-  --results "../$RUNS/over_ros.jsonl" --trace-dir "../$RUNS/traces")
+# the mock world runs srgnav's simulator (target/release/srgnav sim-serve) and relays it over ROS
+(cd sim && "$SRGNAV_PYTHON" -m srgnav_sim --scene "$scene" --episodes "$RUNS/episodes.jsonl" \
+  --results "$RUNS/over_ros.jsonl" --trace-dir "$RUNS/traces")
 
 echo "== metrics: over ROS, and the in-process evaluator on the same episodes"
 $srgnav run-episodes --model "$model" --scenes "$scene" --episodes "$RUNS/episodes.jsonl" -o "$RUNS/in_process.jsonl" > /dev/null
 $srgnav summarize "$RUNS/over_ros.jsonl" "$RUNS/in_process.jsonl"
-# the picture: the first episode found after more than one subgoal, else the first
+# the picture: the first episode found after more than one subgoal, else the first (a trace's
+# subgoals are [[x, y, z], mode] pairs)
 pick=$("$SRGNAV_PYTHON" - "$RUNS/traces" <<'PY'
 import json, pathlib, sys
 traces = sorted(pathlib.Path(sys.argv[1]).glob("episode_*.json"), key=lambda p: int(p.stem.split("_")[1]))
 loaded = [(p, json.loads(p.read_text())) for p in traces]
-good = [p for p, t in loaded if t["outcome"]["success"] and len(t["subgoals"]) > 1]
+good = [p for p, t in loaded if t["outcome"]["success"] and len(t["trace"]["subgoals"]) > 1]
 print((good or [p for p, _ in loaded])[0])
 PY
 )
 $srgnav plot-episode --scene "$scene" --trace "$pick" -o "$RUNS/episode.png" > /dev/null
-echo "one episode drawn: $RUNS/episode.png (regions, path in blue, subgoals in orange, targets in red)"
+echo "one episode drawn: $RUNS/episode.png (the robot's final map, regions, path in blue, subgoals in orange or purple for frontiers, targets in red)"

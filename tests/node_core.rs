@@ -83,20 +83,25 @@ fn bad_messages_are_dropped_with_warnings_and_work_stays_bounded() {
     assert!(warned(&core.on_target("unicorn", now)), "unknown target");
     assert!(core.on_detections(&frame("map", &[("sink", 0.0, 0.0)]), now).is_empty(), "idle after an unknown target");
     core.on_target("sink", now);
-    assert!(warned(&core.on_detections(&frame("map", &[("counter", 1.0, 1.0)]), now)), "no pose yet");
+    assert!(core.on_detections(&frame("map", &[("counter", 1.0, 1.0)]), now).is_empty(), "no pose yet: the frame waits for one");
+    assert!(warned(&core.on_tick(now + Duration::from_secs(2))), "none came within pose_timeout: dropped");
     assert!(warned(&core.on_pose(Time::default(), &pose(f64::NAN, 0.0, 0.0), now + Duration::from_secs(10))));
     core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now + Duration::from_secs(10));
     let later = now + Duration::from_secs(10);
     assert!(warned(&core.on_detections(&frame("camera_optical", &[("counter", 1.0, 1.0)]), later)), "unknown frame");
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), later + Duration::from_secs(6));
     let out = core.on_detections(&frame("map", &[("spaceship", 1.0, 1.0), ("counter", f64::INFINITY, 0.0)]), later + Duration::from_secs(6));
     assert!(warned(&out));
     let flood: Vec<(&str, f64, f64)> = (0..20_000).map(|i| ("chair", f64::from(i % 100), f64::from(i / 100))).collect();
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), later + Duration::from_secs(12));
     let started = Instant::now();
     let out = core.on_detections(&frame("map", &flood), later + Duration::from_secs(12));
     assert!(warned(&out), "capped at max_detections_per_message");
     assert!(started.elapsed() < Duration::from_secs(2));
-    // stale pose: robot-frame detections wait
-    assert!(warned(&core.on_detections(&frame("base_link", &[("sink", 1.0, 0.0)]), later + Duration::from_secs(60))));
+    // stale pose: detections wait for a fresh one, and are dropped with a warning when none comes
+    let stale = later + Duration::from_secs(60);
+    assert!(core.on_detections(&frame("base_link", &[("sink", 1.0, 0.0)]), stale).is_empty());
+    assert!(warned(&core.on_tick(stale + Duration::from_secs(2))));
     // an empty target cancels
     assert!(core.on_target("", now).iter().any(|o| matches!(o, Output::Status(s) if s == "idle")));
 }

@@ -1,8 +1,11 @@
-"""The mock world as an rclpy node: a thin adapter between `world.run_episode` and the topics of
-srgnav_node. It steps in lockstep with the node: each frame (pose and detections, one stamp)
-waits for the `~/subgoal` carrying that stamp (the node runs with publish_every_decision)."""
+"""The mock world as an rclpy node: a thin adapter between `srgnav sim-serve` (world.Simulator)
+and the topics of srgnav_node. It steps in lockstep with the node: each frame (map, pose and
+detections, one stamp) waits for the `~/subgoal` carrying that stamp (the node runs with
+publish_every_decision and wait_for_map), whose mode, goal and look_around go back to the
+simulator as the next command."""
 from __future__ import annotations
 
+import array
 import json
 import math
 import pathlib
@@ -11,6 +14,7 @@ import time
 
 import rclpy
 from geometry_msgs.msg import Point, PoseStamped
+from nav_msgs.msg import OccupancyGrid
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
@@ -20,6 +24,10 @@ from srgnav_msgs.msg import DetectedObject, DetectedObjectArray, RegionSubgoal
 from . import world as w
 
 RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+# as slam_toolbox and map_server publish a map: a late subscriber gets the current one
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# the modes whose goal the simulator walks to; for the others the goal field means nothing
+GOAL_MODES = (RegionSubgoal.EXPLORING, RegionSubgoal.APPROACHING, RegionSubgoal.FRONTIER)
 
 
 class NodeSilent(RuntimeError):
@@ -33,12 +41,14 @@ class MockWorld(Node):
         self.target_pub = self.create_publisher(String, options.target_topic, RELIABLE)
         self.pose_pub = self.create_publisher(PoseStamped, options.pose_topic, RELIABLE)
         self.detections_pub = self.create_publisher(DetectedObjectArray, options.detections_topic, RELIABLE)
+        self.map_pub = self.create_publisher(OccupancyGrid, options.map_topic, LATCHED)
         self.subgoals: dict[tuple[int, int], RegionSubgoal] = {}
         self.statuses: list[str] = []
         self.create_subscription(RegionSubgoal, options.subgoal_topic, self._on_subgoal, RELIABLE)
         self.create_subscription(String, options.status_topic, lambda m: self.statuses.append(m.data), RELIABLE)
         self.last_stamp = 0
         self.answered = False
+        self.grid: OccupancyGrid | None = None
 
     def _on_subgoal(self, msg: RegionSubgoal):
         self.subgoals[(msg.header.stamp.sec, msg.header.stamp.nanosec)] = msg
@@ -51,16 +61,19 @@ class MockWorld(Node):
 
     def wait_for_node(self):
         """Discovery: every topic matched with srgnav_node's endpoints."""
-        matched = lambda: (all(p.get_subscription_count() > 0 for p in (self.target_pub, self.pose_pub, self.detections_pub))
-                           and self.count_publishers(self.options.subgoal_topic) > 0)
+        pubs = (self.target_pub, self.pose_pub, self.detections_pub, self.map_pub)
+        matched = lambda: all(p.get_subscription_count() > 0 for p in pubs) and self.count_publishers(self.options.subgoal_topic) > 0
         if not self.spin_until(matched, self.options.discovery_timeout):
             raise NodeSilent(f"srgnav_node not discovered within {self.options.discovery_timeout} s "
-                             f"(topics {self.options.target_topic}, {self.options.subgoal_topic}; same ROS_DOMAIN_ID?)")
+                             f"(topics {self.options.target_topic}, {self.options.map_topic}, {self.options.subgoal_topic}; same ROS_DOMAIN_ID?)")
 
     def start_episode(self, target: str):
-        """Cancels whatever the node was doing and sets the target; waits until it says so."""
+        """Cancels whatever the node was doing and sets the target; waits until it says so. The
+        node counts the episode's steps, and decides, from the first pose after the target, so
+        nothing of the last episode's end carries over."""
         self.statuses.clear()
         self.subgoals.clear()
+        self.grid = None
         self.target_pub.publish(String(data=""))
         wanted = f"searching for a {target}"
         for _ in range(5):
@@ -74,43 +87,69 @@ class MockWorld(Node):
         self.last_stamp = now
         return now // 1_000_000_000, now % 1_000_000_000
 
-    def decide(self, robot: w.Robot, detections) -> w.Subgoal | None:
+    def decide(self, frame: w.Frame) -> RegionSubgoal:
+        """Publishes the frame (map, pose, detections, one stamp) and returns the node's answer."""
         sec, nanosec = self._stamp()
-        pose, frame = self._pose(robot, sec, nanosec), self._frame(robot, detections, sec, nanosec)
+        if frame.map is not None:
+            self.grid = self._grid(frame.map, sec, nanosec)
+        else:  # unchanged: the last grid again, with this frame's stamp
+            self.grid.header.stamp.sec, self.grid.header.stamp.nanosec = sec, nanosec
+        pose, detections = self._pose(frame, sec, nanosec), self._detections(frame, sec, nanosec)
         # Until the node has answered once, its side of discovery may still be matching our
-        # best-effort writers (RustDDS learns of a new participant later than it learns of us):
-        # keep sending for up to the discovery timeout. After that, three tries.
+        # writers (RustDDS learns of a new participant later than it learns of us): keep sending
+        # for up to the discovery timeout. After that, three tries.
         patience = 3 * self.options.reply_timeout if self.answered else self.options.discovery_timeout
         deadline = time.monotonic() + patience
         while time.monotonic() < deadline:
+            self.map_pub.publish(self.grid)
             self.pose_pub.publish(pose)
-            self.detections_pub.publish(frame)
+            self.detections_pub.publish(detections)
             if self.spin_until(lambda: (sec, nanosec) in self.subgoals, self.options.reply_timeout):
                 self.answered = True
-                msg = self.subgoals.pop((sec, nanosec))
-                p = msg.goal.pose.position
-                return w.Subgoal(mode=msg.mode, goal=[p.x, p.y, p.z], look_around=msg.look_around)
-        raise NodeSilent(f"srgnav_node did not answer a frame in {patience:.0f} s (is it running with publish_every_decision:=true?)")
+                return self.subgoals.pop((sec, nanosec))
+        raise NodeSilent(f"srgnav_node did not answer a frame in {patience:.0f} s "
+                         "(is it running with publish_every_decision:=true and wait_for_map:=true?)")
 
-    def _pose(self, robot, sec, nanosec) -> PoseStamped:
+    def _grid(self, grid: dict, sec, nanosec) -> OccupancyGrid:
+        msg = OccupancyGrid()
+        msg.header.frame_id = "map"
+        msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nanosec
+        msg.info.resolution = float(grid["resolution"])
+        msg.info.width, msg.info.height = grid["width"], grid["height"]
+        msg.info.origin.position.x, msg.info.origin.position.y = float(grid["origin"][0]), float(grid["origin"][1])
+        msg.info.origin.orientation.w = 1.0
+        msg.data = array.array("b", grid["data"])
+        return msg
+
+    def _pose(self, frame: w.Frame, sec, nanosec) -> PoseStamped:
         pose = PoseStamped()
         pose.header.frame_id = "map"
         pose.header.stamp.sec, pose.header.stamp.nanosec = sec, nanosec
-        pose.pose.position = Point(x=robot.position[0], y=robot.position[1], z=robot.position[2])
-        pose.pose.orientation.z, pose.pose.orientation.w = math.sin(robot.heading / 2.0), math.cos(robot.heading / 2.0)
+        p = frame.position
+        pose.pose.position = Point(x=float(p[0]), y=float(p[1]), z=float(p[2]))
+        pose.pose.orientation.z, pose.pose.orientation.w = math.sin(frame.heading / 2.0), math.cos(frame.heading / 2.0)
         return pose
 
-    def _frame(self, robot, detections, sec, nanosec) -> DetectedObjectArray:
-        frame = DetectedObjectArray()
-        frame.header.frame_id = self.options.detections_frame
-        frame.header.stamp.sec, frame.header.stamp.nanosec = sec, nanosec
-        cos, sin = math.cos(robot.heading), math.sin(robot.heading)
-        for label, p in detections:
+    def _detections(self, frame: w.Frame, sec, nanosec) -> DetectedObjectArray:
+        msg = DetectedObjectArray()
+        msg.header.frame_id = self.options.detections_frame
+        msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nanosec
+        robot = frame.position
+        cos, sin = math.cos(frame.heading), math.sin(frame.heading)
+        for label, p in frame.detections:
             if self.options.detections_frame != "map":  # into the robot's frame: x ahead, y left
-                dx, dy = p[0] - robot.position[0], p[1] - robot.position[1]
-                p = [cos * dx + sin * dy, -sin * dx + cos * dy, p[2] - robot.position[2]]
-            frame.objects.append(DetectedObject(label=label, confidence=-1.0, position=Point(x=p[0], y=p[1], z=p[2])))
-        return frame
+                dx, dy = p[0] - robot[0], p[1] - robot[1]
+                p = [cos * dx + sin * dy, -sin * dx + cos * dy, p[2] - robot[2]]
+            msg.objects.append(DetectedObject(label=label, confidence=-1.0, position=Point(x=float(p[0]), y=float(p[1]), z=float(p[2]))))
+        return msg
+
+
+def command_of(subgoal: RegionSubgoal) -> tuple[int, list[float] | None, bool]:
+    """The part of the node's answer the simulator acts on: mode, goal (for the modes that
+    have one) and look_around."""
+    p = subgoal.goal.pose.position
+    goal = [p.x, p.y, p.z] if subgoal.mode in GOAL_MODES else None
+    return subgoal.mode, goal, subgoal.look_around
 
 
 def done_episodes(results: pathlib.Path) -> set[tuple[str, int]]:
@@ -133,17 +172,30 @@ def done_episodes(results: pathlib.Path) -> set[tuple[str, int]]:
     return done
 
 
+def run_episode(node: MockWorld, sim: w.Simulator, episode: dict) -> w.End:
+    """One episode: the simulator's frames to the node, its answers back, until the simulator
+    ends the episode."""
+    frame = sim.start(episode)
+    node.start_episode(episode["target"])
+    while True:
+        reply = sim.command(*command_of(node.decide(frame)))
+        if isinstance(reply, w.End):
+            return reply
+        frame = reply
+
+
 def run(options) -> int:
-    world = w.World.load(options.world)
-    episodes = w.load_episodes(options.episodes, world.scene)
+    scene = w.scene_name(options.scene)
+    episodes = w.load_episodes(options.episodes, scene)
     if not episodes:
-        raise w.WorldFileError(f"episodes {options.episodes}: none is of scene {world.scene!r}")
+        raise w.WorldFileError(f"episodes {options.episodes}: none is of scene {scene!r}")
     results = pathlib.Path(options.results)
     results.parent.mkdir(parents=True, exist_ok=True)
     done = done_episodes(results) if options.resume else set()
     if not options.resume:
         results.write_text("")
-    detector = w.Detector(options.position_noise, options.miss_rate, options.false_positives, options.seed)
+    sim = w.Simulator([options.scene], srgnav=options.srgnav, max_steps=options.max_steps, position_noise=options.position_noise,
+                      miss_rate=options.miss_rate, false_positives=options.false_positives, noise_seed=options.seed)
     rclpy.init()
     node = MockWorld(options)
     try:
@@ -151,25 +203,24 @@ def run(options) -> int:
         todo = [e for e in episodes if (e["scene"], e["id"]) not in done]
         successes = 0
         for number, episode in enumerate(todo, 1):
-            node.start_episode(episode["target"])
-            robot = w.Robot(world, episode, detector)
-            outcome = w.run_episode(robot, node.decide, options.patience)
-            record = {"scene": world.scene, "episode": episode["id"], "target": episode["target"], "policy": "srgnav",
-                      "via": "ros", "outcome": outcome, "metrics": w.metrics(outcome)}
+            end = run_episode(node, sim, episode)
+            outcome = end.outcome
+            record = {"scene": scene, "episode": episode["id"], "target": episode["target"], "policy": "srgnav",
+                      "via": "ros", "outcome": outcome, "metrics": end.metrics}
             with results.open("a") as f:
                 f.write(json.dumps(record) + "\n")
             if options.trace_dir:
-                trace = {"scene": world.scene, "episode": episode["id"], "target": episode["target"],
-                         "path": robot.path, "subgoals": robot.subgoals, "outcome": outcome}
+                trace = {"scene": scene, "episode": episode["id"], "target": episode["target"], "outcome": outcome, "trace": end.trace}
                 trace_dir = pathlib.Path(options.trace_dir)
                 trace_dir.mkdir(parents=True, exist_ok=True)
                 (trace_dir / f"episode_{episode['id']}.json").write_text(json.dumps(trace))
-            successes += outcome["success"]
+            successes += bool(outcome["success"])
             if not options.quiet:
                 verdict = "found" if outcome["success"] else "not found"
                 print(f"episode {number}/{len(todo)}: find a {episode['target']}: {verdict} in {outcome['steps']} steps, "
-                      f"SPL {record['metrics']['spl']:.2f} ({successes}/{number} found so far)", file=sys.stderr, flush=True)
+                      f"SPL {end.metrics['spl']:.2f} ({successes}/{number} found so far)", file=sys.stderr, flush=True)
         return 0
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
+        sim.close()

@@ -60,15 +60,16 @@ def srgnav_node(domain):
 
 @pytest.fixture
 def lockstep_node(domain):
-    """The node as the mock world drives it: a subgoal for every frame."""
-    process = start_node(domain, "publish_every_decision:=true")
+    """The node as the mock world drives it: a subgoal for every frame, decided on the map of
+    the frame's time."""
+    process = start_node(domain, "publish_every_decision:=true", "wait_for_map:=true")
     yield process
     stop(process)
 
 
 def start_world(domain, house, results, *extra):
-    """The mock world on `house`'s world and episodes, as its own process."""
-    args = [sys.executable, "-m", "srgnav_sim", "--world", str(house.world), "--episodes", str(house.episodes),
+    """The mock world on `house`'s scene and episodes, as its own process."""
+    args = [sys.executable, "-m", "srgnav_sim", "--scene", str(house.scene), "--episodes", str(house.episodes), "--srgnav", str(SRGNAV),
             "--results", str(results), *map(str, extra)]
     return subprocess.Popen(args, cwd=ROOT / "sim", env=dict(os.environ, ROS_DOMAIN_ID=str(domain)), stderr=subprocess.PIPE, text=True)
 
@@ -82,16 +83,14 @@ def read_results(path):
 
 
 class House:
-    """A scene's files: the scene, its world, episodes and the in-process results on them."""
+    """A scene's files: the scene, its episodes and the in-process results on them."""
 
     def __init__(self, folder, scene):
         self.folder, self.scene = folder, scene
-        self.world = folder / "world.json"
         self.episodes = folder / "episodes.jsonl"
         self.in_process = folder / "in_process.jsonl"
 
     def prepare(self, episodes, seed):
-        srgnav("export-world", "--scene", self.scene, "-o", self.world)
         srgnav("episodes", "--scenes", self.scene, "--model", MODEL, "--count", episodes, "--seed", seed, "-o", self.episodes)
         srgnav("run-episodes", "--model", MODEL, "--scenes", self.scene, "--episodes", self.episodes, "-o", self.in_process)
         return self
@@ -107,7 +106,7 @@ def test_house(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def mp3d_house(tmp_path_factory):
-    """Matterport3D's 17DRP5sb8fy (read from ../shared, never copied into the product), 5 episodes."""
+    """Matterport3D's 17DRP5sb8fy (read from ../shared, never copied into the product), 20 episodes."""
     data = pathlib.Path(os.environ.get("SRGNAV_MP3D_DIR", ROOT.parent / "shared" / "data" / "mp3d"))
     if not (data / "17DRP5sb8fy.house").exists():
         assert "CI" not in os.environ, f"Matterport3D test data missing at {data}"
@@ -115,4 +114,4 @@ def mp3d_house(tmp_path_factory):
     folder = tmp_path_factory.mktemp("mp3d")
     scene = folder / "17DRP5sb8fy.json"
     srgnav("import-mp3d", "--house", data / "17DRP5sb8fy.house", "--connectivity", data / "17DRP5sb8fy_connectivity.json", "-o", scene)
-    return House(folder, scene).prepare(episodes=5, seed=5)
+    return House(folder, scene).prepare(episodes=20, seed=5)

@@ -1,10 +1,9 @@
 """End to end over real DDS: the release srgnav_node and the mock world (rclpy, Fast DDS) as
 separate processes, on a generated house and on Matterport3D's 17DRP5sb8fy.
 
-Agreement with the in-process evaluator: the mock world moves and senses as it does, and the
-node decides on the same frames in lockstep, so the only differences come from message
-timing (a frame sent again after a lost answer). Stated tolerance: mean Success and SPL within
-0.05 of the in-process values, and at least 90% of episodes with the same success."""
+Agreement with the in-process evaluator: both run srgnav's one simulator (the mock world through
+`srgnav sim-serve`), and the node decides on the same frames (map, pose and detections of one
+stamp) in lockstep, so without noise every episode's outcome must be identical, field for field."""
 import math
 import signal
 import time
@@ -15,9 +14,6 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from conftest import read_results, start_world
 from test_interop import spin_until
 from srgnav_msgs.msg import DetectedObject, DetectedObjectArray
-from srgnav_sim.world import metrics
-
-TOLERANCE = 0.05
 
 
 def finish(process, timeout=600):
@@ -31,26 +27,29 @@ def finish(process, timeout=600):
 
 
 def mean(results, metric):
-    """Over ROS or in process alike, from each episode's outcome."""
-    return sum(metrics(r["outcome"])[metric] for r in results) / len(results)
+    return sum(r["metrics"][metric] for r in results) / len(results)
 
 
-def assert_agrees(over_ros, in_process):
+def assert_identical(over_ros, in_process):
+    """The same episodes, each with the very same outcome (every field: success, steps,
+    distance travelled, distance to success, how it ended, goals counted)."""
     assert [(r["scene"], r["episode"]) for r in over_ros] == [(r["scene"], r["episode"]) for r in in_process]
-    for metric in ("success", "spl"):
-        assert abs(mean(over_ros, metric) - mean(in_process, metric)) <= TOLERANCE, metric
-    same = sum(a["outcome"]["success"] == b["outcome"]["success"] for a, b in zip(over_ros, in_process))
-    assert same >= 0.9 * len(in_process), f"{same} of {len(in_process)} episodes agree"
+    differing = {a["episode"]: {k: (a["outcome"].get(k), b["outcome"].get(k)) for k in a["outcome"].keys() | b["outcome"].keys()
+                                if a["outcome"].get(k) != b["outcome"].get(k)}
+                 for a, b in zip(over_ros, in_process) if a["outcome"] != b["outcome"]}
+    assert not differing, f"episodes whose outcome differs (over ROS, in process): {differing}"
 
 
-def test_the_node_finds_targets_over_ros_as_the_in_process_evaluator_does(domain, lockstep_node, test_house, tmp_path):
+def test_the_node_finds_targets_over_ros_exactly_as_the_in_process_evaluator_does(domain, lockstep_node, test_house, tmp_path):
     results = tmp_path / "ros.jsonl"
     err = finish(start_world(domain, test_house, results, "--trace-dir", tmp_path / "traces"))
     over_ros, in_process = read_results(results), read_results(test_house.in_process)
     assert len(over_ros) == 20 and "episode 20/20" in err
     assert mean(over_ros, "success") > 0.5, "the target is found in most episodes"
-    assert_agrees(over_ros, in_process)
-    assert len(list((tmp_path / "traces").glob("episode_*.json"))) == 20
+    assert all(r["via"] == "ros" and r["policy"] == "srgnav" for r in over_ros)
+    assert_identical(over_ros, in_process)
+    traces = sorted((tmp_path / "traces").glob("episode_*.json"))
+    assert len(traces) == 20
     assert lockstep_node.poll() is None
 
 
@@ -80,14 +79,14 @@ def test_the_node_keeps_working_through_bad_traffic_and_a_restart_of_the_world(d
     burst = garbage()[1]
     for _ in range(1000):
         injector.publish(burst)
-    world.send_signal(signal.SIGKILL)  # the world dies mid-episode
+    world.send_signal(signal.SIGKILL)  # the world dies mid-episode (its sim-serve ends with its input)
     world.wait()
     for msg in garbage():
         injector.publish(msg)
     assert lockstep_node.poll() is None, "the node survived the bad traffic"
     finish(start_world(domain, test_house, results, "--resume", "--quiet"))
     over_ros = sorted(read_results(results), key=lambda r: r["episode"])
-    assert_agrees(over_ros, read_results(test_house.in_process))
+    assert_identical(over_ros, read_results(test_house.in_process))
     assert lockstep_node.poll() is None
     lockstep_node.terminate()
     _, log = lockstep_node.communicate(timeout=10)
@@ -100,13 +99,15 @@ def test_noisy_detections_in_the_robot_frame(domain, lockstep_node, test_house, 
                        "--seed", 7, "--detections-frame", "base_link", "--quiet"))
     noisy = read_results(results)
     assert len(noisy) == 20 and lockstep_node.poll() is None
-    # noise-free, 17 of 20 are found; with this noise 17, 14 and 13 (seeds 7-9; docs/world-format.md)
+    assert any(r["outcome"]["success"] for r in noisy) and not all(r["metrics"]["spl"] == 1.0 for r in noisy)
+    # measured: noise-free 20 of 20 found; with this noise (seed 7) 13 of 20 (0.65), as in process;
+    # seeds 8 and 9 give 17 and 15 (docs/world-format.md)
     assert mean(noisy, "success") >= 0.5, [r["outcome"]["success"] for r in noisy]
 
 
-def test_a_few_episodes_on_matterport3d_17DRP5sb8fy(domain, lockstep_node, mp3d_house, tmp_path):
+def test_twenty_episodes_on_matterport3d_17DRP5sb8fy_exactly_as_in_process(domain, lockstep_node, mp3d_house, tmp_path):
     results = tmp_path / "mp3d.jsonl"
     finish(start_world(domain, mp3d_house, results, "--quiet"))
     over_ros = read_results(results)
-    assert len(over_ros) == 5 and all(r["scene"] == "17DRP5sb8fy" for r in over_ros)
-    assert_agrees(over_ros, read_results(mp3d_house.in_process))
+    assert len(over_ros) == 20 and all(r["scene"] == "17DRP5sb8fy" for r in over_ros)
+    assert_identical(over_ros, read_results(mp3d_house.in_process))

@@ -1,8 +1,10 @@
 """srgnav_node and real rclpy (ROS 2 Jazzy, Fast DDS) talking both ways over DDS: our messages
 built from msg/ for rclpy, the node's outputs decoded by rclpy. Discovery is awaited."""
+import array
 import time
 
 from geometry_msgs.msg import Point, PoseStamped
+from nav_msgs.msg import OccupancyGrid
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
@@ -62,3 +64,56 @@ def test_rclpy_drives_the_node_and_decodes_every_output(rclpy_node, srgnav_node)
     markers = next(r.markers for r in got["regions"] if len(r.markers) == expected_markers)
     assert any(m.text.startswith(subgoal.candidates[0].label) for m in markers)
     assert srgnav_node.poll() is None, "the node is still running"
+
+
+def room_with_an_open_side():
+    """A map of a free 4 m x 4 m room (0.1 m cells, walls on three sides) whose east side, at
+    x = 4 m, opens onto 2 m of unknown."""
+    resolution, width, height = 0.1, 60, 40
+    data = []
+    for row in range(height):
+        for col in range(width):
+            if col >= 40:
+                data.append(-1)  # beyond the open side
+            elif row in (0, height - 1) or col == 0:
+                data.append(100)  # the walls
+            else:
+                data.append(0)
+    grid = OccupancyGrid()
+    grid.header.frame_id = "map"
+    grid.info.resolution, grid.info.width, grid.info.height = resolution, width, height
+    grid.info.origin.orientation.w = 1.0
+    grid.data = array.array("b", data)
+    return grid
+
+
+def test_with_only_a_map_and_nothing_in_view_the_node_heads_for_the_frontier(rclpy_node, srgnav_node):
+    got = []
+    rclpy_node.create_subscription(RegionSubgoal, "/srgnav/subgoal", got.append, LATCHED)
+    target = rclpy_node.create_publisher(String, "/target", 10)
+    pose = rclpy_node.create_publisher(PoseStamped, "/pose", 10)
+    detections = rclpy_node.create_publisher(DetectedObjectArray, "/detections", 10)
+    grid = rclpy_node.create_publisher(OccupancyGrid, "/map", LATCHED)
+    publishers = (target, pose, detections, grid)
+    assert spin_until(rclpy_node, lambda: all(p.get_subscription_count() > 0 for p in publishers), 30), "the node's subscriptions"
+    grid.publish(room_with_an_open_side())  # latched: published once
+
+    frontier = lambda: any(s.mode == RegionSubgoal.FRONTIER for s in got)
+    deadline = time.monotonic() + 30
+    while not frontier() and time.monotonic() < deadline:
+        target.publish(String(data="sink"))
+        here = PoseStamped()
+        here.header.frame_id = "map"
+        here.pose.position.x, here.pose.position.y = 1.0, 2.0
+        here.pose.orientation.w = 1.0
+        pose.publish(here)
+        empty = DetectedObjectArray()
+        empty.header.frame_id = "map"
+        detections.publish(empty)  # nothing in view
+        spin_until(rclpy_node, frontier, 0.2)
+    assert frontier(), [(s.mode, s.explanation) for s in got]
+    subgoal = next(s for s in got if s.mode == RegionSubgoal.FRONTIER)
+    assert subgoal.target == "sink" and subgoal.region == "" and not subgoal.candidates
+    goal = subgoal.goal.pose.position
+    assert 3.7 <= goal.x <= 4.3 and 1.0 <= goal.y <= 3.0, (goal, subgoal.explanation)
+    assert srgnav_node.poll() is None

@@ -1,84 +1,125 @@
-"""The mock world's logic without ROS, on a world file exported by srgnav."""
+"""The mock world's client of `srgnav sim-serve` (srgnav_sim.world.Simulator) against the real
+release binary, without ROS."""
 import json
 import math
 
 import pytest
 
+from conftest import SRGNAV
 from srgnav_sim import world as w
 
 
-def load(test_house):
-    return w.World.load(test_house.world)
+def episodes(house):
+    return w.load_episodes(house.episodes, w.scene_name(house.scene))
 
 
-def first_episode(test_house):
-    return w.load_episodes(test_house.episodes, load(test_house).scene)[0]
+def simulator(house, **noise):
+    return w.Simulator([house.scene], srgnav=str(SRGNAV), **noise)
 
 
-def test_a_world_file_of_another_kind_or_version_is_refused_by_name(test_house, tmp_path):
-    data = json.loads(test_house.world.read_text())
-    for change, expected in [({"format": "srgnav-scene"}, "format is 'srgnav-scene'"), ({"version": 9}, "version is 9")]:
-        bad = tmp_path / "bad.json"
-        bad.write_text(json.dumps({**data, **change}))
-        with pytest.raises(w.WorldFileError, match=expected) as e:
-            w.World.load(bad)
-        assert "bad.json" in str(e.value)
-    del data["next_hop"]
-    with pytest.raises(w.WorldFileError, match="next_hop"):
-        w.World(data)
-    with pytest.raises(w.WorldFileError, match="missing.json"):
-        w.World.load(tmp_path / "missing.json")
+def targets(house, category):
+    scene = json.loads(house.scene.read_text())
+    return [o["position"] for o in scene["objects"] if o["category"] == category]
 
 
-def test_walking_an_edge_costs_its_forward_steps_and_the_turn_towards_it(test_house):
-    world = load(test_house)
-    robot = w.Robot(world, first_episode(test_house))
-    start = robot.at
-    to = world.next_hop[start][next(b for b in range(len(world.waypoints)) if world.next_hop[start][b] is not None)]
-    length = world.dist(start, to)
-    a, b = world.waypoints[start]["position"], world.waypoints[to]["position"]
-    turn = abs(w.wrap(math.atan2(b[1] - a[1], b[0] - a[0]) - robot.heading))
-    robot.walk_edge(to)
-    assert robot.at == to and robot.position == b
-    assert robot.steps == math.ceil(length / 0.3 - 1e-9) + math.ceil(turn / math.radians(30) - 1e-9)
-    assert robot.travelled == pytest.approx(length)
-    steps = robot.steps
-    robot.look_around()
-    assert robot.steps == steps + 12 and robot.looked[to]
+def test_an_episode_runs_to_its_end_with_the_outcome_metrics_and_trace(test_house):
+    episode = episodes(test_house)[0]
+    goal = min(targets(test_house, episode["target"]), key=lambda t: math.dist(t, [0.0, 0.0, 0.0]))
+    with simulator(test_house) as sim:
+        frame, steps = sim.start(episode), []
+        for _ in range(400):  # the budget is 350 steps; every command that moves spends some
+            reply = sim.command("approaching", goal, False)
+            if isinstance(reply, w.End):
+                break
+            steps.append(reply.steps)
+        else:
+            pytest.fail("the episode did not end")
+    assert frame.steps == 12, "the episode starts with a look around"
+    assert steps == sorted(steps) and steps[-1] > 12
+    outcome, metrics = reply.outcome, reply.metrics
+    assert outcome["shortest"] == episode["shortest_distance"] and outcome["steps"] >= steps[-1]
+    assert outcome["success"] and outcome["distance_to_success"] == 0.0 and outcome["ended"] == "success"
+    assert metrics["success"] == 1.0 and 0.0 < metrics["spl"] <= 1.0 and metrics["dts"] == 0.0
+    assert outcome["goals"]["targets"] == 1
+    trace = reply.trace
+    assert len(trace["path"]) > 1 and trace["subgoals"] == [[goal, "approaching"]]
+    assert len(trace["map"]["data"]) == trace["map"]["width"] * trace["map"]["height"]
 
 
-def test_the_detector_sees_only_the_field_of_view_and_its_noise_is_seeded(test_house):
-    world = load(test_house)
-    episode = first_episode(test_house)
-    robot = w.Robot(world, episode)
-    all_round, ahead = robot.look_around(), robot.view()
-    assert len(ahead) <= len(all_round) and set(map(str, ahead)) <= set(map(str, all_round))
-    noisy = lambda: w.Robot(world, episode, w.Detector(position_noise=0.2, miss_rate=0.3, false_positives=2.0, seed=4)).look_around()
-    assert noisy() == noisy()
-    assert w.Robot(world, episode, w.Detector(miss_rate=1.0)).look_around() == []
+def test_the_first_frame_has_the_map_and_an_unchanged_map_is_not_sent_again(test_house):
+    with simulator(test_house) as sim:
+        frame = sim.start(episodes(test_house)[0])
+        grid = frame.map
+        assert grid is not None and grid["width"] > 0 and grid["height"] > 0
+        assert len(grid["data"]) == grid["width"] * grid["height"]
+        assert set(grid["data"]) <= {-1, 0, 100} and {-1, 0} <= set(grid["data"]), "the look-around mapped some free space, not all"
+        assert frame.detections and all(isinstance(label, str) and len(p) == 3 for label, p in frame.detections)
+        # a region goal where the robot already stands: nothing to walk, looked around already
+        again = sim.command(w.MODES[0], frame.position, False)
+        assert isinstance(again, w.Frame) and again.map is None and again.position == frame.position
+        # a new episode starts with its map again
+        assert sim.start(episodes(test_house)[1]).map is not None
 
 
-def test_metrics_as_defined_on_a_hand_computed_episode():
-    failed = {"success": False, "shortest": 4.0, "travelled": 10.0, "distance_to_success": 1.0, "steps": 350, "success_step": None}
-    assert w.metrics(failed) == {"success": 0.0, "spl": 0.0, "soft_spl": pytest.approx(0.75 * 0.4), "dts": 1.0}
-    found = {**failed, "success": True, "distance_to_success": 0.0, "travelled": 5.0}
-    assert w.metrics(found) == {"success": 1.0, "spl": pytest.approx(0.8), "soft_spl": pytest.approx(0.8), "dts": 0.0}
+def test_a_bad_request_gets_an_error_naming_the_problem_and_the_session_goes_on(test_house, tmp_path):
+    episode = episodes(test_house)[0]
+    with simulator(test_house) as sim:
+        with pytest.raises(w.SimulatorError, match="no episode started"):
+            sim.command("searching", None, False)
+        with pytest.raises(w.SimulatorError, match="scene `elsewhere`, which is not served"):
+            sim.start(dict(episode, scene="elsewhere"))
+        with pytest.raises(w.SimulatorError, match="no waypoint `nowhere`"):
+            sim.start(dict(episode, start_waypoint="nowhere"))
+        with pytest.raises(w.SimulatorError, match="not a srgnav_msgs/RegionSubgoal mode"):
+            sim.command(42, None, False)
+        assert sim.start(episode).steps == 12, "still serving"
 
 
-def test_an_episode_driven_straight_at_the_target_succeeds(test_house):
-    world = load(test_house)
-    episode = first_episode(test_house)
-    robot = w.Robot(world, episode)
-    target = min(robot.targets, key=lambda t: w.planar(t, robot.position))
-    outcome = w.run_episode(robot, lambda robot, detections: w.Subgoal(w.APPROACHING, target))
-    assert outcome["success"] and outcome["distance_to_success"] == 0.0
-    assert 0 < outcome["steps"] < world.sim["max_steps"] and outcome["success_step"] == outcome["steps"]
+def test_a_missing_scene_file_or_executable_is_a_clear_error(test_house, tmp_path):
+    missing = tmp_path / "missing_scene.json"
+    with pytest.raises(w.SimulatorError, match=r"missing_scene\.json.*No such file") as e:
+        with w.Simulator([missing], srgnav=str(SRGNAV)) as sim:
+            sim.start(episodes(test_house)[0])
+    assert "exit code 1" in str(e.value)
+    with pytest.raises(w.SimulatorError, match="no srgnav executable at"):
+        w.Simulator([test_house.scene], srgnav=str(tmp_path / "srgnav"))
+    with pytest.raises(w.WorldFileError, match="missing_scene.json"):
+        w.scene_name(missing)
 
 
-def test_a_navigator_that_stops_answering_ends_the_episode_unsuccessfully(test_house):
-    robot = w.Robot(load(test_house), first_episode(test_house))
-    outcome = w.run_episode(robot, lambda robot, detections: None)
-    assert not outcome["success"] and outcome["distance_to_success"] > 0
+def test_the_noise_options_reach_the_simulator_and_are_seeded(test_house):
+    episode = episodes(test_house)[0]
+
+    def first(**noise):
+        with simulator(test_house, **noise) as sim:
+            return sim.start(episode)
+
+    clean = first()
+    assert first(miss_rate=1.0).detections == []
+    noisy = dict(position_noise=0.3, false_positives=2.0, noise_seed=4)
+    assert first(**noisy).detections == first(**noisy).detections != clean.detections
+    assert first(**dict(noisy, noise_seed=5)).detections != first(**noisy).detections
+
+
+def test_closing_ends_the_process(test_house):
+    sim = simulator(test_house)
+    sim.start(episodes(test_house)[0])
+    sim.close()
+    assert sim.process.returncode == 0
+    with pytest.raises(w.SimulatorError, match="stopped"):
+        sim.start(episodes(test_house)[0])
+
+
+def test_the_node_relays_a_goal_only_for_the_modes_that_walk_to_one():
+    from srgnav_msgs.msg import RegionSubgoal
+    from srgnav_sim.node import command_of
+
+    msg = RegionSubgoal(mode=RegionSubgoal.FRONTIER, look_around=True)
+    msg.goal.pose.position.x, msg.goal.pose.position.y = 1.5, -2.0
+    assert command_of(msg) == (RegionSubgoal.FRONTIER, [1.5, -2.0, 0.0], True)
+    msg.mode = RegionSubgoal.EXHAUSTED
+    assert command_of(msg) == (RegionSubgoal.EXHAUSTED, None, True)
+    assert w.MODES[RegionSubgoal.IDLE] == "searching" and w.MODES[RegionSubgoal.GAVE_UP] == "gave_up"
 
 
 def test_resuming_drops_a_results_line_cut_short_and_refuses_a_damaged_one(tmp_path):

@@ -109,7 +109,7 @@ impl NodeCore {
     /// Whether a frame stamped `stamp` has what it needs: the pose of its time and, with
     /// `wait_for_map`, a map at least as new.
     fn inputs_ready(&self, stamp: Time) -> bool {
-        let pose = self.pose.as_ref().map(|p| p.stamp).unwrap_or_default();
+        let Some(pose) = self.pose.as_ref().map(|p| p.stamp) else { return false };
         let map = self.map.as_ref().map(|(t, _)| *t).unwrap_or_default();
         !is_after(stamp, pose) && !(self.params.use_map && self.params.wait_for_map && (map == Time::default() || is_after(stamp, map)))
     }
@@ -142,6 +142,7 @@ impl NodeCore {
     /// Decides on the held frame once its inputs are there.
     fn release_held(&mut self, now: Instant) -> Vec<Output> {
         match self.held.take() {
+            Some((frame, arrived)) if now.duration_since(arrived).as_secs_f64() > self.params.pose_timeout => self.decide_or_drop(&frame, arrived, now),
             Some((frame, _)) if self.inputs_ready(frame.header.stamp) => self.on_detections(&frame, now),
             held => {
                 self.held = held;
@@ -170,6 +171,9 @@ impl NodeCore {
         self.steps = 0.0;
         self.last = None;
         self.held = None;
+        // the episode's steps count from its first pose: a simulator that puts the robot at a
+        // new start must not be charged for the jump, nor decided for from the old end
+        self.pose = None;
         if target.is_empty() {
             self.navigator = None;
             self.target = None;
@@ -215,7 +219,9 @@ impl NodeCore {
         self.release_held(now)
     }
 
-    /// A frame of detections: moved to the map frame, checked, and decided on.
+    /// A frame of detections: moved to the map frame, checked, and decided on. A frame with no
+    /// recent pose, or stamped later than the latest pose (or map, with `wait_for_map`), waits
+    /// up to `pose_timeout` for them.
     pub fn on_detections(&mut self, msg: &DetectedObjectArray, now: Instant) -> Vec<Output> {
         if self.navigator.is_none() {
             return Vec::new();
@@ -226,19 +232,29 @@ impl NodeCore {
             let (map, robot) = (self.params.map_frame.clone(), self.params.robot_frame.clone());
             return self.warn("frame", format!("dropped detections in frame `{frame}`: expected `{map}` or `{robot}`"), now);
         }
-        let fresh = self.pose.as_ref().is_some_and(|p| now.duration_since(p.received).as_secs_f64() <= self.params.pose_timeout);
-        if !fresh {
-            return self.warn("stale", "dropped detections: no pose received recently (see pose_timeout)".into(), now);
-        }
         // the pose (and map) of the frame's time may still be on its way (other topics): wait
-        if !self.inputs_ready(msg.header.stamp) {
+        if !self.pose_fresh(now) || !self.inputs_ready(msg.header.stamp) {
             return match self.held.replace((msg.clone(), now)) {
                 // one frame is held at a time: the older one is decided on with the pose there is
-                Some((older, _)) if older.header.stamp != msg.header.stamp => self.decide_on(&older, now),
+                Some((older, since)) if older.header.stamp != msg.header.stamp => self.decide_or_drop(&older, since, now),
                 _ => Vec::new(),
             };
         }
         self.decide_on(msg, now)
+    }
+
+    fn pose_fresh(&self, now: Instant) -> bool {
+        self.pose.as_ref().is_some_and(|p| now.duration_since(p.received).as_secs_f64() <= self.params.pose_timeout)
+    }
+
+    /// A frame that waited as long as it may: decided on with the pose there is, or dropped
+    /// when there was no recent one when it `arrived`.
+    fn decide_or_drop(&mut self, msg: &DetectedObjectArray, arrived: Instant, now: Instant) -> Vec<Output> {
+        if self.pose.as_ref().is_some_and(|p| arrived.saturating_duration_since(p.received).as_secs_f64() <= self.params.pose_timeout) {
+            self.decide_on(msg, now)
+        } else {
+            self.warn("stale", "dropped detections: no pose received recently (see pose_timeout)".into(), now)
+        }
     }
 
     /// Decides on a frame whose pose is known.
@@ -284,8 +300,8 @@ impl NodeCore {
     pub fn on_tick(&mut self, now: Instant) -> Vec<Output> {
         if let Some((_, since)) = &self.held {
             if now.duration_since(*since).as_secs_f64() > self.params.pose_timeout {
-                let (frame, _) = self.held.take().expect("checked");
-                return self.decide_on(&frame, now);
+                let (frame, arrived) = self.held.take().expect("checked");
+                return self.decide_or_drop(&frame, arrived, now);
             }
         }
         let due = self.last_sent.is_none_or(|t| now.duration_since(t).as_secs_f64() >= self.params.keepalive_period);
