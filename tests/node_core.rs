@@ -269,3 +269,36 @@ fn with_wait_for_map_a_frame_waits_for_a_map_as_new_as_it() {
     let s = subgoal(&out).expect("decided once the map came");
     assert_eq!((s.mode, s.header.stamp), (RegionSubgoal::FRONTIER, new));
 }
+
+#[test]
+fn with_wait_for_map_a_frame_whose_map_never_comes_is_dropped_not_decided() {
+    let mut core = core_with(NodeParams { wait_for_map: true, publish_every_decision: true, ..NodeParams::default() });
+    let now = Instant::now();
+    let (old, new) = (Time { sec: 10, nanosec: 0 }, Time { sec: 11, nanosec: 0 });
+    core.on_target("sink", now);
+    core.on_map(&corridor_map(old), now);
+    core.on_pose(new, &pose(0.5, 1.5, 0.0), now);
+    let mut waiting = frame("map", &[]);
+    waiting.header.stamp = new;
+    assert!(core.on_detections(&waiting, now).is_empty());
+    let out = core.on_tick(now + Duration::from_millis(1500));
+    assert!(subgoal(&out).is_none(), "not decided with the old map");
+    assert!(out.iter().any(|o| matches!(o, Output::Warn(w) if w.contains("wait_for_map"))), "{out:?}");
+}
+
+#[test]
+fn a_frame_sent_again_is_answered_again_not_decided_twice() {
+    let mut core = core_with(NodeParams { publish_every_decision: true, stall_decisions: 1, ..NodeParams::default() });
+    let now = Instant::now();
+    core.on_target("sink", now);
+    core.on_map(&corridor_map(Time::default()), now);
+    let stamp = Time { sec: 5, nanosec: 0 };
+    core.on_pose(stamp, &pose(0.5, 1.5, 0.0), now);
+    let mut f = frame("map", &[]);
+    f.header.stamp = stamp;
+    let first = subgoal(&core.on_detections(&f, now)).cloned().expect("decided");
+    // with stall_decisions 1 a second decision here would give the frontier up
+    for _ in 0..3 {
+        assert_eq!(subgoal(&core.on_detections(&f, now)), Some(&first));
+    }
+}

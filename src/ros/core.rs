@@ -226,6 +226,11 @@ impl NodeCore {
         if self.navigator.is_none() {
             return Vec::new();
         }
+        // a frame sent again (its answer was lost) is answered again, not decided twice: a second
+        // decision at the same place would count as a decision without progress
+        if let Some(last) = self.last.as_ref().filter(|l| msg.header.stamp != Time::default() && l.header.stamp == msg.header.stamp) {
+            return if self.params.publish_every_decision { vec![Output::Subgoal(last.clone())] } else { Vec::new() };
+        }
         let frame = msg.header.frame_id.trim_start_matches('/');
         let in_robot_frame = frame == self.params.robot_frame;
         if !in_robot_frame && frame != self.params.map_frame && !frame.is_empty() {
@@ -250,6 +255,11 @@ impl NodeCore {
     /// A frame that waited as long as it may: decided on with the pose there is, or dropped
     /// when there was no recent one when it `arrived`.
     fn decide_or_drop(&mut self, msg: &DetectedObjectArray, arrived: Instant, now: Instant) -> Vec<Output> {
+        // a lockstep simulator re-sends a frame it gets no answer to: deciding it with another
+        // time's map or pose would make a decision the simulator never had in view
+        if self.params.wait_for_map && !self.inputs_ready(msg.header.stamp) {
+            return self.warn("unsynced", "dropped a frame whose pose or map did not come within pose_timeout (wait_for_map)".into(), now);
+        }
         if self.pose.as_ref().is_some_and(|p| arrived.saturating_duration_since(p.received).as_secs_f64() <= self.params.pose_timeout) {
             self.decide_on(msg, now)
         } else {

@@ -54,7 +54,8 @@ pub struct NodeParams {
     /// without a map: the node then answers SEARCHING and leaves exploring to its caller.
     pub use_map: bool,
     /// A detection frame waits (up to pose_timeout) for a map stamped no earlier than it, as it
-    /// waits for its pose: for simulators stepping in lockstep, which publish a map per frame.
+    /// waits for its pose, and is dropped rather than decided on without them: for simulators
+    /// stepping in lockstep, which publish a map per frame and re-send an unanswered frame.
     pub wait_for_map: bool,
     /// Frontiers shorter than this are ignored (m; explore_lite's min_frontier_size).
     pub min_frontier_size: f64,
