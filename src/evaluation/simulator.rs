@@ -102,8 +102,16 @@ struct Robot<'w, 'a> {
     success_step: Option<u32>,
     looked: Vec<bool>,
     map: OccupancyGrid,
-    noise: Option<(DetectorNoise, ChaCha8Rng)>,
+    noise: Option<Noisy<'a>>,
     trace: Option<Trace>,
+}
+
+/// A noisy detector's state for one episode.
+struct Noisy<'a> {
+    noise: DetectorNoise,
+    rng: ChaCha8Rng,
+    /// The classes false detections are drawn from: the scene's.
+    categories: Vec<&'a str>,
 }
 
 impl<'w, 'a> Robot<'w, 'a> {
@@ -119,7 +127,11 @@ impl<'w, 'a> Robot<'w, 'a> {
             return Err(SimError::TargetAbsent { episode: episode.id, scene: scene.name.clone(), target: episode.target.clone() });
         }
         let noise = &world.params.noise;
-        let noise = (!noise.is_off()).then(|| (noise.clone(), ChaCha8Rng::seed_from_u64(noise.seed ^ (episode.id as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15))));
+        let noise = (!noise.is_off()).then(|| Noisy {
+            noise: noise.clone(),
+            rng: ChaCha8Rng::seed_from_u64(noise.seed ^ (episode.id as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)),
+            categories: scene.object_categories().into_iter().collect(),
+        });
         let mut robot = Robot {
             world,
             at: start,
@@ -212,37 +224,34 @@ impl<'w, 'a> Robot<'w, 'a> {
         let turns = (360.0 / self.params().turn_step_deg).round() as u32;
         self.steps = (self.steps + turns).min(self.params().max_steps);
         self.looked[self.at] = true;
-        self.sense(|_| true)
+        self.sense(None)
     }
 
     /// What the sensors take in from here now, within the field of view.
     fn view(&mut self) -> Vec<Detection> {
         let half = self.params().field_of_view_deg.to_radians() / 2.0;
-        let (x, y, heading) = (self.position[0], self.position[1], self.heading);
-        self.sense(move |p| {
-            let bearing = (p[1] - y).atan2(p[0] - x);
-            ((bearing - heading + TAU / 2.0).rem_euclid(TAU) - TAU / 2.0).abs() <= half
-        })
+        self.sense(Some((self.heading, half)))
     }
 
-    /// Maps the cells in view and detects the objects in view.
-    fn sense(&mut self, in_view: impl Fn(&[f64; 2]) -> bool) -> Vec<Detection> {
+    /// Maps the cells and detects the objects within `field` (heading and half-width, radians;
+    /// `None` all round).
+    fn sense(&mut self, field: Option<(f64, f64)>) -> Vec<Detection> {
         if self.on_leg {
             return Vec::new();
         }
+        let in_view = |bearing: f64| field.is_none_or(|(heading, half)| ((bearing - heading + TAU / 2.0).rem_euclid(TAU) - TAU / 2.0).abs() <= half);
         let world = self.world;
-        let (x, y) = (self.position[0], self.position[1]);
         for &SeenCell { index, occupied, bearing, close } in world.seen_from(self.at) {
-            let (dx, dy) = (f64::from(bearing).cos(), f64::from(bearing).sin());
-            if close || in_view(&[x + dx, y + dy]) {
+            if close || in_view(f64::from(bearing)) {
                 self.map.data[index as usize] = if occupied { 100 } else { 0 };
             }
         }
+        let (x, y) = (self.position[0], self.position[1]);
         let objects = &world.scene.objects;
         let seen: Vec<Detection> = world.visible_from[self.at]
             .iter()
             .map(|&i| &objects[i])
-            .filter(|o| in_view(&[o.position.x, o.position.y]))
+            .filter(|o| in_view((o.position.y - y).atan2(o.position.x - x)))
             .map(|o| Detection { label: o.category.clone(), position: o.position.into(), confidence: None })
             .collect();
         self.corrupt(seen)
@@ -250,7 +259,7 @@ impl<'w, 'a> Robot<'w, 'a> {
 
     /// The detector's mistakes, when noise is on.
     fn corrupt(&mut self, seen: Vec<Detection>) -> Vec<Detection> {
-        let Some((noise, rng)) = &mut self.noise else { return seen };
+        let Some(Noisy { noise, rng, categories }) = &mut self.noise else { return seen };
         let mut out = Vec::with_capacity(seen.len());
         for mut d in seen {
             if noise.miss_rate > 0.0 && rng.random::<f64>() < noise.miss_rate {
@@ -262,7 +271,6 @@ impl<'w, 'a> Robot<'w, 'a> {
             }
             out.push(d);
         }
-        let categories: Vec<&str> = self.world.scene.object_categories().into_iter().collect();
         for _ in 0..poisson(rng, noise.false_positives) {
             let r = self.world.params.sight_range * rng.random::<f64>().sqrt();
             let a = rng.random::<f64>() * TAU;

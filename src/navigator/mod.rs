@@ -426,9 +426,7 @@ impl Navigator {
             (None, Some(f)) => (f.clone(), format!("no unexplored region in view: going to the cheapest of {} frontiers ({} cells, {:.1} m away)", frontiers.len(), f.size, f.distance)),
             (None, None) => {
                 self.goal = None;
-                let mut decision = self.decision(Mode::Exhausted, None, None, candidates, "nothing left to explore: no unexplored region in view and no reachable frontier".into());
-                decision.frontiers = frontiers;
-                return decision;
+                return self.decision(Mode::Exhausted, None, None, candidates, "nothing left to explore: no unexplored region in view and no reachable frontier".into());
             }
         };
         let goal = at(&chosen);
