@@ -221,7 +221,7 @@ fn with_no_region_in_view_the_node_sends_the_robot_to_a_frontier_of_the_map() {
     let mut core = core_with(NodeParams::default());
     let now = Instant::now();
     core.on_target("sink", now);
-    assert!(core.on_map(&corridor_map(Time::default()), now).is_empty());
+    assert!(core.on_map(corridor_map(Time::default()), now).is_empty());
     core.on_pose(Time::default(), &pose(0.5, 1.5, 0.0), now);
     let out = core.on_detections(&frame("map", &[]), now);
     let s = subgoal(&out).expect("a subgoal");
@@ -232,7 +232,7 @@ fn with_no_region_in_view_the_node_sends_the_robot_to_a_frontier_of_the_map() {
     // the same node without a map leaves exploring to its caller
     let mut blind = core_with(NodeParams { use_map: false, ..NodeParams::default() });
     blind.on_target("sink", now);
-    blind.on_map(&corridor_map(Time::default()), now);
+    blind.on_map(corridor_map(Time::default()), now);
     blind.on_pose(Time::default(), &pose(0.5, 1.5, 0.0), now);
     assert_eq!(subgoal(&blind.on_detections(&frame("map", &[]), now)).map(|s| s.mode), Some(RegionSubgoal::SEARCHING));
 }
@@ -243,43 +243,43 @@ fn a_bad_map_is_dropped_with_a_warning_naming_the_problem() {
     let now = Instant::now();
     let mut short = corridor_map(Time::default());
     short.data.pop();
-    let out = core.on_map(&short, now);
+    let out = core.on_map(short, now);
     assert!(out.iter().any(|o| matches!(o, Output::Warn(w) if w.contains("18 values") && w.contains("17"))), "{out:?}");
     let mut elsewhere = corridor_map(Time::default());
     elsewhere.header.frame_id = "odom".into();
-    assert!(core.on_map(&elsewhere, now + Duration::from_secs(10)).iter().any(|o| matches!(o, Output::Warn(w) if w.contains("odom"))));
+    assert!(core.on_map(elsewhere, now + Duration::from_secs(10)).iter().any(|o| matches!(o, Output::Warn(w) if w.contains("odom"))));
     // neither was kept: a frame still finds no frontier
     core.on_target("sink", now);
     core.on_pose(Time::default(), &pose(0.5, 1.5, 0.0), now);
     assert_eq!(subgoal(&core.on_detections(&frame("map", &[]), now)).map(|s| s.mode), Some(RegionSubgoal::SEARCHING));
 }
 
-#[test]
-fn with_wait_for_map_a_frame_waits_for_a_map_as_new_as_it() {
+/// A lockstep node with the map of time 10 s and the pose of 11 s, and a frame of 11 s that
+/// must wait for the map of its time.
+fn waiting_for_the_map() -> (NodeCore, DetectedObjectArray, Instant, Time) {
     let mut core = core_with(NodeParams { wait_for_map: true, publish_every_decision: true, ..NodeParams::default() });
     let now = Instant::now();
     let (old, new) = (Time { sec: 10, nanosec: 0 }, Time { sec: 11, nanosec: 0 });
     core.on_target("sink", now);
-    core.on_map(&corridor_map(old), now);
+    core.on_map(corridor_map(old), now);
     core.on_pose(new, &pose(0.5, 1.5, 0.0), now);
     let mut waiting = frame("map", &[]);
     waiting.header.stamp = new;
+    (core, waiting, now, new)
+}
+
+#[test]
+fn with_wait_for_map_a_frame_waits_for_a_map_as_new_as_it() {
+    let (mut core, waiting, now, new) = waiting_for_the_map();
     assert!(subgoal(&core.on_detections(&waiting, now)).is_none(), "the map of the frame's time is not there yet");
-    let out = core.on_map(&corridor_map(new), now);
+    let out = core.on_map(corridor_map(new), now);
     let s = subgoal(&out).expect("decided once the map came");
     assert_eq!((s.mode, s.header.stamp), (RegionSubgoal::FRONTIER, new));
 }
 
 #[test]
 fn with_wait_for_map_a_frame_whose_map_never_comes_is_dropped_not_decided() {
-    let mut core = core_with(NodeParams { wait_for_map: true, publish_every_decision: true, ..NodeParams::default() });
-    let now = Instant::now();
-    let (old, new) = (Time { sec: 10, nanosec: 0 }, Time { sec: 11, nanosec: 0 });
-    core.on_target("sink", now);
-    core.on_map(&corridor_map(old), now);
-    core.on_pose(new, &pose(0.5, 1.5, 0.0), now);
-    let mut waiting = frame("map", &[]);
-    waiting.header.stamp = new;
+    let (mut core, waiting, now, _) = waiting_for_the_map();
     assert!(core.on_detections(&waiting, now).is_empty());
     let out = core.on_tick(now + Duration::from_millis(1500));
     assert!(subgoal(&out).is_none(), "not decided with the old map");
@@ -291,7 +291,7 @@ fn a_frame_sent_again_is_answered_again_not_decided_twice() {
     let mut core = core_with(NodeParams { publish_every_decision: true, stall_decisions: 1, ..NodeParams::default() });
     let now = Instant::now();
     core.on_target("sink", now);
-    core.on_map(&corridor_map(Time::default()), now);
+    core.on_map(corridor_map(Time::default()), now);
     let stamp = Time { sec: 5, nanosec: 0 };
     core.on_pose(stamp, &pose(0.5, 1.5, 0.0), now);
     let mut f = frame("map", &[]);

@@ -99,7 +99,7 @@ impl NodeCore {
             cluster_distance: self.params.cluster_distance,
             explored_radius: self.params.explored_radius,
             memory_capacity: self.params.memory_capacity as usize,
-            stall_decisions: self.params.stall_decisions as u32,
+            stall_decisions: u32::try_from(self.params.stall_decisions).unwrap_or(u32::MAX),
             frontier: FrontierParams { min_size: self.params.min_frontier_size, potential_scale: self.params.potential_scale, gain_scale: self.params.gain_scale, ..FrontierParams::default() },
             grid: GridThresholds { free_max: self.params.free_threshold as i8, occupied_min: self.params.occupied_threshold as i8 },
             ..NavigatorParams::default()
@@ -116,7 +116,7 @@ impl NodeCore {
 
     /// A map (nav_msgs/OccupancyGrid): checked and kept for the next decision. A held frame
     /// that it was waiting for is decided on now.
-    pub fn on_map(&mut self, msg: &OccupancyGridMsg, now: Instant) -> Vec<Output> {
+    pub fn on_map(&mut self, msg: OccupancyGridMsg, now: Instant) -> Vec<Output> {
         if !self.params.use_map {
             return Vec::new();
         }
@@ -130,7 +130,7 @@ impl NodeCore {
         if (q.z.abs() > 1e-6 || q.x.abs() > 1e-6 || q.y.abs() > 1e-6) && q.w.abs() < 1.0 - 1e-6 {
             return self.warn("map_rotated", "dropped a map whose origin is rotated: srgnav reads axis-aligned maps, as SLAM and map_server publish them".into(), now);
         }
-        let grid = OccupancyGrid { resolution: msg.info.resolution, origin: [o.position.x, o.position.y], width: msg.info.width, height: msg.info.height, data: msg.data.clone() };
+        let grid = OccupancyGrid { resolution: msg.info.resolution, origin: [o.position.x, o.position.y], width: msg.info.width, height: msg.info.height, data: msg.data };
         if let Err(e) = grid.validate() {
             return self.warn("map", format!("dropped a map: {e}"), now);
         }
@@ -248,8 +248,9 @@ impl NodeCore {
         self.decide_on(msg, now)
     }
 
-    fn pose_fresh(&self, now: Instant) -> bool {
-        self.pose.as_ref().is_some_and(|p| now.duration_since(p.received).as_secs_f64() <= self.params.pose_timeout)
+    /// Whether a pose had come within `pose_timeout` before `at`.
+    fn pose_fresh(&self, at: Instant) -> bool {
+        self.pose.as_ref().is_some_and(|p| at.saturating_duration_since(p.received).as_secs_f64() <= self.params.pose_timeout)
     }
 
     /// A frame that waited as long as it may: decided on with the pose there is, or dropped
@@ -260,7 +261,7 @@ impl NodeCore {
         if self.params.wait_for_map && !self.inputs_ready(msg.header.stamp) {
             return self.warn("unsynced", "dropped a frame whose pose or map did not come within pose_timeout (wait_for_map)".into(), now);
         }
-        if self.pose.as_ref().is_some_and(|p| arrived.saturating_duration_since(p.received).as_secs_f64() <= self.params.pose_timeout) {
+        if self.pose_fresh(arrived) {
             self.decide_on(msg, now)
         } else {
             self.warn("stale", "dropped detections: no pose received recently (see pose_timeout)".into(), now)

@@ -184,7 +184,7 @@ async fn run(mut core: NodeCore, names: Names) -> Result<(), String> {
                 Err(e) => vec![Output::Warn(format!("a pose message could not be read: {e:?}"))],
             },
             Some(result) = maps.next() => match result {
-                Ok((msg, _)) => core.on_map(&msg, Instant::now()),
+                Ok((msg, _)) => core.on_map(msg, Instant::now()),
                 Err(e) => vec![Output::Warn(format!("a map message could not be read: {e:?}"))],
             },
             Some(result) = targets.next() => match result {
