@@ -302,3 +302,48 @@ fn a_frame_sent_again_is_answered_again_not_decided_twice() {
         assert_eq!(subgoal(&core.on_detections(&f, now)), Some(&first));
     }
 }
+
+#[test]
+fn a_frame_of_classes_the_model_does_not_know_is_still_decided_on() {
+    let mut core = core_with(NodeParams { publish_every_decision: true, ..NodeParams::default() });
+    let now = Instant::now();
+    core.on_target("sink", now);
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now);
+    let out = core.on_detections(&frame("map", &[("blinds", 1.0, 1.0)]), now);
+    assert!(subgoal(&out).is_some(), "a lockstep simulator waits for this answer");
+    assert!(out.iter().any(|o| matches!(o, Output::Warn(w) if w.contains("1 detected objects of classes the model does not know"))), "{out:?}");
+}
+
+#[test]
+fn the_frame_that_ended_an_episode_sent_again_is_answered_again_and_older_frames_are_dropped() {
+    let mut core = core_with(NodeParams { publish_every_decision: true, ..NodeParams::default() });
+    let now = Instant::now();
+    core.on_target("sink", now);
+    let stamped_frame = |sec, objects: &[(&str, f64, f64)]| {
+        let mut f = frame("map", objects);
+        f.header.stamp = Time { sec, nanosec: 0 };
+        f
+    };
+    core.on_pose(Time { sec: 5, nanosec: 0 }, &pose(0.0, 0.0, 0.0), now);
+    assert_eq!(subgoal(&core.on_detections(&stamped_frame(5, &[("bed", 6.0, 0.0)]), now)).map(|s| s.mode), Some(RegionSubgoal::EXPLORING));
+    // a frame from before the one decided on (late, or from a simulator that restarted)
+    let out = core.on_detections(&stamped_frame(4, &[("sink", 0.3, 0.0)]), now);
+    assert!(subgoal(&out).is_none() && out.iter().any(|o| matches!(o, Output::Warn(w) if w.contains("before the last"))), "{out:?}");
+    core.on_pose(Time { sec: 6, nanosec: 0 }, &pose(0.0, 0.0, 0.0), now);
+    let reached = subgoal(&core.on_detections(&stamped_frame(6, &[("sink", 0.3, 0.0)]), now)).cloned().expect("decided");
+    assert_eq!(reached.mode, RegionSubgoal::REACHED);
+    assert_eq!(subgoal(&core.on_detections(&stamped_frame(6, &[("sink", 0.3, 0.0)]), now)), Some(&reached), "answered again after the episode ended");
+}
+
+#[test]
+fn with_wait_for_map_a_frame_needs_the_pose_of_exactly_its_time() {
+    let (mut core, _, now, _) = waiting_for_the_map();
+    let later = Time { sec: 13, nanosec: 0 };
+    core.on_map(corridor_map(later), now);
+    // a frame of 12 s whose own pose never comes (a simulator restarted mid-episode)
+    let mut other = frame("map", &[]);
+    other.header.stamp = Time { sec: 12, nanosec: 0 };
+    assert!(subgoal(&core.on_detections(&other, now)).is_none(), "the pose of 11 s is older");
+    assert!(subgoal(&core.on_pose(later, &pose(0.5, 1.5, 0.0), now)).is_none(), "the pose of 13 s is not its own either");
+    assert!(subgoal(&core.on_tick(now + Duration::from_millis(1500))).is_none(), "dropped once pose_timeout passed");
+}

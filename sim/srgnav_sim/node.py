@@ -30,6 +30,10 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability
 GOAL_MODES = (RegionSubgoal.EXPLORING, RegionSubgoal.APPROACHING, RegionSubgoal.FRONTIER)
 
 
+# the rest of a latched history comes in one burst after its first sample
+HISTORY_SETTLE = 0.5
+
+
 class NodeSilent(RuntimeError):
     """srgnav_node did not answer in time."""
 
@@ -66,16 +70,28 @@ class MockWorld(Node):
         if not self.spin_until(matched, self.options.discovery_timeout):
             raise NodeSilent(f"srgnav_node not discovered within {self.options.discovery_timeout} s "
                              f"(topics {self.options.target_topic}, {self.options.map_topic}, {self.options.subgoal_topic}; same ROS_DOMAIN_ID?)")
+        # The node's status is latched (it says "idle" from its start), and its DDS delivers
+        # earlier statuses to a new subscriber: take them in before any target is sent, so that
+        # an old "searching for a ..." cannot pass for the answer to ours.
+        if not self.spin_until(lambda: self.statuses, self.options.discovery_timeout):
+            raise NodeSilent(f"srgnav_node's {self.options.status_topic} said nothing within {self.options.discovery_timeout} s")
+        self.spin_until(lambda: False, HISTORY_SETTLE)
 
     def start_episode(self, target: str):
-        """Cancels whatever the node was doing and sets the target; waits until it says so. The
-        node counts the episode's steps, and decides, from the first pose after the target, so
-        nothing of the last episode's end carries over."""
-        self.statuses.clear()
+        """Cancels whatever the node was doing, waits until it says it is idle, then sets the
+        target and waits until it says so. The cancel must be seen to land: a world that
+        restarted mid-episode may send its first messages before the node has matched its
+        writers, and a lost cancel followed by the same target would continue the old episode
+        (the node ignores the target of the episode under way). The node counts the episode's
+        steps, and decides, from the first pose after the target."""
         self.subgoals.clear()
         self.grid = None
-        self.target_pub.publish(String(data=""))
-        wanted = f"searching for a {target}"
+        self._until_status("", "idle")
+        self._until_status(target, f"searching for a {target}")
+
+    def _until_status(self, target: str, wanted: str):
+        """Publishes `target` until the node's status says `wanted` (five tries)."""
+        self.statuses.clear()
         for _ in range(5):
             self.target_pub.publish(String(data=target))
             if self.spin_until(lambda: wanted in self.statuses, self.options.reply_timeout):

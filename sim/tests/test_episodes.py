@@ -30,13 +30,13 @@ def mean(results, metric):
     return sum(r["metrics"][metric] for r in results) / len(results)
 
 
-def assert_identical(over_ros, in_process, except_episode=None):
+def assert_identical(over_ros, in_process):
     """The same episodes, each with the very same outcome (every field: success, steps,
     distance travelled, distance to success, how it ended, goals counted)."""
     assert [(r["scene"], r["episode"]) for r in over_ros] == [(r["scene"], r["episode"]) for r in in_process]
     differing = {a["episode"]: {k: (a["outcome"].get(k), b["outcome"].get(k)) for k in a["outcome"].keys() | b["outcome"].keys()
                                 if a["outcome"].get(k) != b["outcome"].get(k)}
-                 for a, b in zip(over_ros, in_process) if a["outcome"] != b["outcome"] and a["episode"] != except_episode}
+                 for a, b in zip(over_ros, in_process) if a["outcome"] != b["outcome"]}
     assert not differing, f"episodes whose outcome differs (over ROS, in process): {differing}"
 
 
@@ -54,7 +54,9 @@ def test_the_node_finds_targets_over_ros_exactly_as_the_in_process_evaluator_doe
 
 
 def garbage():
-    """NaN positions, unknown labels, an array of 20,000 objects: every object in it is bad."""
+    """NaN positions and confidences, unknown labels, an array of 20,000 objects: every message
+    holds a broken (non-finite) object and nothing usable, so none is a frame to decide on (a
+    frame of well-formed objects of unknown classes is one, and would change the decisions)."""
     def frame(objects):
         msg = DetectedObjectArray()
         msg.header.frame_id = "map"
@@ -62,7 +64,7 @@ def garbage():
         return msg
     nan = DetectedObject(label="chair", confidence=0.9, position=Point(x=math.nan, y=0.0, z=0.0))
     unknown = DetectedObject(label="spaceship", confidence=0.9, position=Point(x=1.0, y=2.0, z=0.0))
-    huge = [DetectedObject(label=f"thing_{i}", confidence=0.5, position=Point(x=float(i % 100), y=float(i // 100), z=0.0)) for i in range(20_000)]
+    huge = [DetectedObject(label=f"thing_{i}", confidence=math.nan, position=Point(x=float(i % 100), y=float(i // 100), z=0.0)) for i in range(20_000)]
     return [frame([nan]), frame([unknown, nan]), frame(huge)]
 
 
@@ -71,27 +73,23 @@ def test_the_node_keeps_working_through_bad_traffic_and_a_restart_of_the_world(d
     injector = rclpy_node.create_publisher(DetectedObjectArray, "/detections", QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
     world = start_world(domain, test_house, results, "--quiet")
     assert spin_until(rclpy_node, lambda: injector.get_subscription_count() > 0, 60), "the node's detections subscription"
+    burst = garbage()[1]
+    for _ in range(1000):
+        injector.publish(burst)
     deadline = time.monotonic() + 300
     while (not results.exists() or len(read_results(results)) < 4) and time.monotonic() < deadline:
         for msg in garbage():
             injector.publish(msg)
-        time.sleep(0.05)
-    burst = garbage()[1]
-    for _ in range(1000):
-        injector.publish(burst)
+        time.sleep(0.005)
     world.send_signal(signal.SIGKILL)  # the world dies mid-episode (its sim-serve ends with its input)
     world.wait()
     for msg in garbage():
         injector.publish(msg)
     assert lockstep_node.poll() is None, "the node survived the bad traffic"
-    done = {r["episode"] for r in read_results(results)}
+    assert len(read_results(results)) < 20, "the world was killed before it finished"
     finish(start_world(domain, test_house, results, "--resume", "--quiet"))
     over_ros = sorted(read_results(results), key=lambda r: r["episode"])
-    # Known open problem: the episode the world was killed in, run again first by the resumed
-    # world, differs from in process in about one run of three (fewer region goals), so it is
-    # left out of the identity; every other episode must be identical.
-    rerun = min(r["episode"] for r in over_ros if r["episode"] not in done)
-    assert_identical(over_ros, read_results(test_house.in_process), except_episode=rerun)
+    assert_identical(over_ros, read_results(test_house.in_process))
     assert lockstep_node.poll() is None
     lockstep_node.terminate()
     _, log = lockstep_node.communicate(timeout=10)

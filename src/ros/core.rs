@@ -53,6 +53,8 @@ pub struct NodeCore {
     held: Option<(DetectedObjectArray, Instant)>,
     /// The latest map, with its stamp.
     map: Option<(Time, OccupancyGrid)>,
+    /// The sender's stamp of the last frame decided on (unset when it had none).
+    decided_stamp: Time,
     /// The frontiers last drawn, to redraw only on change.
     drawn_frontiers: Vec<[f64; 2]>,
     warned: HashMap<&'static str, Instant>,
@@ -82,6 +84,7 @@ impl NodeCore {
             last_sent: None,
             held: None,
             map: None,
+            decided_stamp: Time::default(),
             drawn_frontiers: Vec::new(),
             warned: HashMap::new(),
         })
@@ -106,12 +109,17 @@ impl NodeCore {
         }
     }
 
-    /// Whether a frame stamped `stamp` has what it needs: the pose of its time and, with
-    /// `wait_for_map`, a map at least as new.
+    /// Whether a frame stamped `stamp` has what it needs: a pose at least as new; with
+    /// `wait_for_map` (lockstep), the pose of exactly its time and a map at least as new.
     fn inputs_ready(&self, stamp: Time) -> bool {
         let Some(pose) = self.pose.as_ref().map(|p| p.stamp) else { return false };
+        if !self.params.wait_for_map {
+            return !is_after(stamp, pose);
+        }
+        // lockstep: the pose of exactly the frame's time, and a map at least as new
         let map = self.map.as_ref().map(|(t, _)| *t).unwrap_or_default();
-        !is_after(stamp, pose) && !(self.params.use_map && self.params.wait_for_map && (map == Time::default() || is_after(stamp, map)))
+        let pose_ok = if stamp == Time::default() { true } else { pose == stamp };
+        pose_ok && !(self.params.use_map && (map == Time::default() || is_after(stamp, map)))
     }
 
     /// A map (nav_msgs/OccupancyGrid): checked and kept for the next decision. A held frame
@@ -171,6 +179,7 @@ impl NodeCore {
         self.steps = 0.0;
         self.last = None;
         self.held = None;
+        self.decided_stamp = Time::default();
         // the episode's steps count from its first pose: a simulator that puts the robot at a
         // new start must not be charged for the jump, nor decided for from the old end
         self.pose = None;
@@ -190,9 +199,8 @@ impl NodeCore {
             Ok(navigator) => {
                 self.navigator = Some(navigator);
                 self.target = Some(target.to_string());
-                let mut out = vec![Output::Info(format!("new episode: find a {target}")), Output::Status(format!("searching for a {target}"))];
-                out.extend(self.decide(&[], Time::now(), now));
-                out
+                // the first decision waits for the episode's first pose and frame
+                vec![Output::Info(format!("new episode: find a {target}")), Output::Status(format!("searching for a {target}"))]
             }
             Err(e) => self.warn("target", format!("cannot start an episode for `{target}`: {e}"), now),
         }
@@ -223,13 +231,21 @@ impl NodeCore {
     /// recent pose, or stamped later than the latest pose (or map, with `wait_for_map`), waits
     /// up to `pose_timeout` for them.
     pub fn on_detections(&mut self, msg: &DetectedObjectArray, now: Instant) -> Vec<Output> {
+        let (stamp, last_stamp) = (msg.header.stamp, self.decided_stamp);
+        // a frame sent again (its answer was lost, even the one that ended the episode) is
+        // answered again, not decided twice: a second decision at the same place would count
+        // as a decision without progress
+        if stamp != Time::default() && stamp == last_stamp {
+            return match &self.last {
+                Some(last) if self.params.publish_every_decision => vec![Output::Subgoal(last.clone())],
+                _ => Vec::new(),
+            };
+        }
         if self.navigator.is_none() {
             return Vec::new();
         }
-        // a frame sent again (its answer was lost) is answered again, not decided twice: a second
-        // decision at the same place would count as a decision without progress
-        if let Some(last) = self.last.as_ref().filter(|l| msg.header.stamp != Time::default() && l.header.stamp == msg.header.stamp) {
-            return if self.params.publish_every_decision { vec![Output::Subgoal(last.clone())] } else { Vec::new() };
+        if is_after(last_stamp, stamp) {
+            return self.warn("order", "dropped a detection frame stamped before the last one decided on".into(), now);
         }
         let frame = msg.header.frame_id.trim_start_matches('/');
         let in_robot_frame = frame == self.params.robot_frame;
@@ -279,13 +295,15 @@ impl NodeCore {
         }
         let Some(pose) = self.pose.as_ref() else { return out };
         let (orientation, origin) = (pose.orientation, Vector3::from(pose.position));
-        let (mut detections, mut bad) = (Vec::new(), 0usize);
+        let (mut detections, mut broken, mut unknown) = (Vec::new(), 0usize, 0usize);
         for o in msg.objects.iter().take(cap) {
             let p = Vector3::new(o.position.x, o.position.y, o.position.z);
-            let finite = p.iter().all(|c| c.is_finite()) && o.confidence.is_finite();
-            let known = self.estimator.knows_object(&o.label) || self.target.as_deref() == Some(o.label.as_str());
-            if !finite || !known {
-                bad += 1;
+            if !(p.iter().all(|c| c.is_finite()) && o.confidence.is_finite()) {
+                broken += 1;
+                continue;
+            }
+            if !(self.estimator.knows_object(&o.label) || self.target.as_deref() == Some(o.label.as_str())) {
+                unknown += 1;
                 continue;
             }
             let confidence = (o.confidence >= 0.0).then_some(f64::from(o.confidence).min(1.0));
@@ -295,12 +313,17 @@ impl NodeCore {
             let map = if in_robot_frame { orientation * p + origin } else { p };
             detections.push(Detection { label: o.label.clone(), position: [map.x, map.y, map.z], confidence });
         }
-        if bad > 0 {
-            out.extend(self.warn("objects", format!("dropped {bad} detected objects with unknown labels or non-finite values"), now));
+        if unknown > 0 {
+            out.extend(self.warn("unknown", format!("ignored {unknown} detected objects of classes the model does not know"), now));
+        }
+        if broken > 0 {
+            out.extend(self.warn("objects", format!("dropped {broken} detected objects with non-finite values"), now));
             if detections.is_empty() {
-                return out; // nothing but bad objects: a bad message, not a frame to decide on
+                return out; // nothing usable and something broken: a bad message, not a frame
             }
         }
+        // objects of unknown classes only: a frame like any other, in which nothing useful was seen
+        self.decided_stamp = msg.header.stamp;
         let stamp = if msg.header.stamp == Time::default() { Time::now() } else { msg.header.stamp };
         out.extend(self.decide(&detections, stamp, now));
         out

@@ -171,6 +171,10 @@ async fn run(mut core: NodeCore, names: Names) -> Result<(), String> {
             names.status
         ),
     );
+    // the state before any target, latched: `~/status` always has something to say
+    if let Err(e) = status_pub.publish(StringMsg { data: "idle".into() }) {
+        eprintln!("[srgnav] warn: publishing failed: {e:?}");
+    }
     let mut tick = tokio::time::interval(Duration::from_millis(200));
     let mut terminate = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).map_err(|e| format!("SIGTERM handler: {e}"))?;
     loop {
