@@ -92,12 +92,31 @@ fn policies_on_generated_houses_behave_as_their_definitions_say() {
     };
     let oracle = summary(Policy::Oracle);
     assert!((oracle.success.mean - 1.0).abs() < 1e-12 && (oracle.spl.mean - 1.0).abs() < 1e-9, "{oracle:?}");
-    for policy in [Policy::Srgnav, Policy::GroundTruthRegions, Policy::Nearest, Policy::Random] {
+    for policy in [Policy::Srgnav, Policy::GroundTruthRegions, Policy::Nearest, Policy::Random, Policy::Frontier] {
         let s = summary(policy);
         assert!(s.success.mean > 0.5, "{policy:?}: {s:?}");
         assert!(s.spl.mean < oracle.spl.mean, "{policy:?} cannot beat the shortest path");
         assert_eq!(s, summary(policy), "{policy:?} is deterministic");
     }
+    // the paper's Random: uniform actions with stop among them ends almost at once, far away
+    let random_actions = summary(Policy::RandomActions);
+    assert!(random_actions.success.mean < 0.1, "{random_actions:?}");
+    assert_eq!(random_actions, summary(Policy::RandomActions), "seeded");
+}
+
+#[test]
+fn every_navigator_episode_says_why_it_ended_and_which_goals_it_set() {
+    use srgnav::evaluation::EndReason;
+    let (model, test, config) = (common::trained_model(1, 8, 30), generate_corpus(&HousePriors::builtin(), 300, 2, (6, 10)).unwrap(), EvalConfig::default());
+    let episodes: Vec<_> = test.iter().flat_map(|s| make_episodes(&World::new(s, config.sim.clone()), 10, 3, None, |c| model.object_labels.iter().any(|l| l == c))).collect();
+    let frontier = evaluate(&model, &test, &episodes, Policy::Frontier, &config).unwrap();
+    for r in &frontier {
+        let o = &r.outcome;
+        assert_eq!(o.goals.regions, 0, "frontier sets no region goal");
+        assert_eq!(o.ended == Some(EndReason::Success), o.success, "{o:?}");
+        assert!(o.ended.is_some());
+    }
+    assert!(frontier.iter().map(|r| r.outcome.goals.frontiers).sum::<u32>() > 0, "frontier explores");
 }
 
 #[test]

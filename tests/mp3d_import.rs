@@ -73,18 +73,6 @@ fn broken_files_are_reported_with_file_and_line() {
     assert!(error.contains("missing.house"), "{error}");
 }
 
-/// Even-odd rule: whether `p` lies inside the polygon.
-fn inside(polygon: &[[f64; 2]], p: [f64; 2]) -> bool {
-    let mut inside = false;
-    for i in 0..polygon.len() {
-        let (a, b) = (polygon[i], polygon[(i + 1) % polygon.len()]);
-        if (a[1] > p[1]) != (b[1] > p[1]) && p[0] < a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]) {
-            inside = !inside;
-        }
-    }
-    inside
-}
-
 #[test]
 fn derived_walls_keep_navigation_edges_clear_and_limit_sight() {
     use srgnav::scene::{objects_in_sight, WallMap};
@@ -102,7 +90,7 @@ fn derived_walls_keep_navigation_edges_clear_and_limit_sight() {
     };
     let in_own_region = |i: usize| {
         let w = &scene.nav.waypoints[i];
-        scene.regions[w.region].floor_polygon.as_ref().is_some_and(|polygon| inside(polygon, xy(i)))
+        scene.regions[w.region].floor_polygon.as_ref().is_some_and(|polygon| srgnav::scene::point_in_polygon(polygon, xy(i)))
     };
     let checked: Vec<[usize; 2]> =
         scene.nav.edges.iter().copied().filter(|&[a, b]| in_own_region(a) && in_own_region(b)).collect();
@@ -141,6 +129,6 @@ fn derived_walls_keep_navigation_edges_clear_and_limit_sight() {
     // all 102 objects are in sight from some waypoint either way. Without the 0.3 m slack of
     // `WALL_SLACK` it was 755 and 89: the objects hung on walls (curtains, pictures,
     // tv_monitors, mirrors, lights) have centres just outside their room's outline.
-    assert!(total(&after) * 10 < total(&before) * 8, "walls make seeing harder than the region rule");
+    assert_eq!((total(&before), total(&after)), (1405, 944), "walls make seeing harder than the region rule");
     assert_eq!(seen_somewhere(&after), scene.objects.len(), "every object is in sight from somewhere");
 }

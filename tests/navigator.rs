@@ -189,3 +189,23 @@ fn a_visible_region_comes_before_any_frontier() {
     assert_eq!(d.mode, Mode::Exploring);
     assert!(d.frontiers.is_empty());
 }
+
+#[test]
+fn the_frontier_headed_for_is_kept_and_listed_first_even_when_another_becomes_cheaper() {
+    let map = corridor();
+    let mut nav = frontier_navigator();
+    assert_eq!(nav.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &[], steps: 0, map: Some(&map) }).goal, Some([0.5, 1.5, 0.0]));
+    // at x = 6.5 the east end (2 m) is cheaper than the west one (6 m), but the goal holds
+    let d = nav.decide(&Observation { position: [6.5, 1.5, 0.0], detections: &[], steps: 1, map: Some(&map) });
+    assert_eq!(d.goal, Some([0.5, 1.5, 0.0]), "{}", d.explanation);
+    assert_eq!(d.frontiers[0].centroid, [0.5, 1.5], "the one headed for comes first, for RViz");
+    assert_eq!(d.frontiers[1].centroid, [8.5, 1.5]);
+}
+
+#[test]
+fn a_robot_off_the_maps_free_space_is_searching_not_exhausted() {
+    let map = corridor();
+    let mut nav = frontier_navigator();
+    let d = nav.decide(&Observation { position: [40.0, 40.0, 0.0], detections: &[], steps: 0, map: Some(&map) });
+    assert_eq!(d.mode, Mode::Searching, "{}", d.explanation);
+}

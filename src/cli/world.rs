@@ -6,7 +6,6 @@ use clap::Args;
 use srgnav::evaluation::metrics::{self, spl};
 use srgnav::evaluation::report::{metrics_table, Row};
 use srgnav::evaluation::{evaluate, make_episodes, read_episodes, read_results, write_episodes, write_results, Command, DetectorNoise, Episode, EpisodeOutcome, EpisodeSim, EvalConfig, Policy, SimParams, Summary, Trace, World};
-use srgnav::exploration::OccupancyGrid;
 use srgnav::model::Model;
 use srgnav::plot::{top_down, TopDown};
 use srgnav::scene::{load_scenes, Scene};
@@ -78,39 +77,36 @@ enum Request {
 
 /// Answers requests until the input ends. A bad line is answered with `{"error": ...}` naming
 /// it, and the session goes on.
-fn serve(worlds: &[World], input: impl BufRead, mut output: impl Write) -> anyhow::Result<()> {
-    let mut episode: Option<EpisodeSim> = None;
-    let mut last_map: Option<OccupancyGrid> = None;
+fn serve<'w, 'a>(worlds: &'w [World<'a>], input: impl BufRead, mut output: impl Write) -> anyhow::Result<()> {
+    let mut episode: Option<EpisodeSim<'w, 'a>> = None;
+    let mut last_sent: Option<u64> = None;
     for (number, line) in input.lines().enumerate() {
         let line = line.context("reading standard input")?;
         if line.trim().is_empty() {
             continue;
         }
+        let error = |problem: String| json!({ "error": format!("line {}: {problem}", number + 1) });
         let reply = match serde_json::from_str::<Request>(&line) {
-            Err(e) => json!({ "error": format!("line {}: {e}", number + 1) }),
-            Ok(Request::Start(e)) => match worlds.iter().find(|w| w.scene.name == e.scene) {
-                None => json!({ "error": format!("line {}: episode {} names scene `{}`, which is not served", number + 1, e.id, e.scene) }),
-                Some(world) => match EpisodeSim::start(world, &e, true) {
-                    Err(err) => json!({ "error": format!("line {}: {err}", number + 1) }),
-                    Ok(sim) => {
-                        last_map = None;
-                        let reply = frame_reply(&sim, &mut last_map);
-                        episode = Some(sim);
-                        reply
-                    }
-                },
-            },
+            Err(e) => error(e.to_string()),
+            Ok(Request::Start(e)) => {
+                // whatever becomes of this start, the episode before it is over
+                (episode, last_sent) = (None, None);
+                match worlds.iter().find(|w| w.scene.name == e.scene) {
+                    None => error(format!("episode {} names scene `{}`, which is not served", e.id, e.scene)),
+                    Some(world) => match EpisodeSim::start(world, &e, true) {
+                        Err(err) => error(err.to_string()),
+                        Ok(sim) => frame_reply(episode.insert(sim), &mut last_sent),
+                    },
+                }
+            }
             Ok(Request::Command(command)) => match episode.as_mut() {
-                None => json!({ "error": format!("line {}: a command with no episode started", number + 1) }),
+                None => error("a command with no episode started".into()),
                 Some(sim) => {
                     sim.apply(&command);
                     if sim.running() {
-                        frame_reply(sim, &mut last_map)
+                        frame_reply(sim, &mut last_sent)
                     } else {
-                        let run = episode.take().expect("checked").finish();
-                        let o = &run.outcome;
-                        let scores = json!({ "success": metrics::success(o), "spl": metrics::spl(o), "soft_spl": metrics::soft_spl(o), "dts": metrics::dts(o) });
-                        json!({ "end": { "outcome": o, "metrics": scores, "trace": run.trace } })
+                        end_reply(episode.take().expect("checked").finish())
                     }
                 }
             },
@@ -122,20 +118,23 @@ fn serve(worlds: &[World], input: impl BufRead, mut output: impl Write) -> anyho
     Ok(())
 }
 
-/// A frame, with the map only when it changed since the last one sent.
-fn frame_reply(sim: &EpisodeSim, last_map: &mut Option<OccupancyGrid>) -> serde_json::Value {
+/// The end of an episode: its outcome, its metrics and its trace.
+fn end_reply(run: srgnav::evaluation::EpisodeRun) -> serde_json::Value {
+    let o = &run.outcome;
+    let scores = json!({ "success": metrics::success(o), "spl": metrics::spl(o), "soft_spl": metrics::soft_spl(o), "dts": metrics::dts(o) });
+    json!({ "end": { "outcome": o, "metrics": scores, "trace": run.trace } })
+}
+
+/// A frame, with the map only when it changed since the last one sent (`last_sent`: the
+/// revision of the map last sent in this episode).
+fn frame_reply(sim: &EpisodeSim, last_sent: &mut Option<u64>) -> serde_json::Value {
     let frame = sim.frame();
-    let changed = last_map.as_ref() != Some(frame.map);
-    if changed {
-        *last_map = Some(frame.map.clone());
+    let mut value = serde_json::to_value(&frame).unwrap_or_default();
+    if *last_sent == Some(frame.map_revision) {
+        value["map"] = serde_json::Value::Null;
     }
-    json!({ "frame": {
-        "position": frame.position,
-        "heading": frame.heading,
-        "steps": frame.steps,
-        "detections": frame.detections,
-        "map": if changed { serde_json::to_value(frame.map).unwrap_or_default() } else { serde_json::Value::Null },
-    } })
+    *last_sent = Some(frame.map_revision);
+    json!({ "frame": value })
 }
 
 /// Draw seeded ObjectNav episodes in scenes, for targets present there that the model knows.
@@ -281,4 +280,38 @@ impl PlotEpisode {
 
 fn file_stem(path: &std::path::Path) -> String {
     path.file_stem().map_or_else(|| path.display().to_string(), |s| s.to_string_lossy().into_owned())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use srgnav::scene::generator::{generate_corpus, HousePriors};
+
+    /// The replies to `requests`, one JSON value a line.
+    fn session(worlds: &[World], requests: &[String]) -> Vec<serde_json::Value> {
+        let mut out = Vec::new();
+        serve(worlds, requests.join("\n").as_bytes(), &mut out).unwrap();
+        String::from_utf8(out).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect()
+    }
+
+    #[test]
+    fn sim_serve_names_bad_lines_drops_the_episode_a_failed_start_replaces_and_sends_the_map_only_on_change() {
+        let scene = generate_corpus(&HousePriors::builtin(), 900, 1, (6, 6)).unwrap().remove(0);
+        let worlds = vec![World::new(&scene, SimParams::default())];
+        let episode = make_episodes(&worlds[0], 1, 1, None, |_| true).remove(0);
+        let start = |e: &Episode| json!({ "start": e }).to_string();
+        let mut broken = episode.clone();
+        broken.start_waypoint = "nowhere".into();
+        let start_position = scene.nav.waypoints.iter().find(|w| w.name == episode.start_waypoint).unwrap().position;
+        let stay = json!({ "command": { "mode": "exploring", "goal": [start_position.x, start_position.y, start_position.z] } }).to_string();
+        let replies = session(&worlds, &[start(&episode), "not json".into(), stay.clone(), start(&broken), stay.clone()]);
+        let first = &replies[0]["frame"];
+        let cells = first["map"]["data"].as_array().expect("the first frame carries the map").len() as u64;
+        assert_eq!(cells, first["map"]["width"].as_u64().unwrap() * first["map"]["height"].as_u64().unwrap());
+        assert!(replies[1]["error"].as_str().unwrap().starts_with("line 2:"), "{}", replies[1]);
+        // staying where it has looked around already changes no cell
+        assert!(replies[2]["frame"].is_object() && replies[2]["frame"]["map"].is_null(), "{}", replies[2]);
+        assert!(replies[3]["error"].as_str().unwrap().contains("nowhere"), "{}", replies[3]);
+        assert!(replies[4]["error"].as_str().unwrap().contains("no episode started"), "the failed start ended the episode before it: {}", replies[4]);
+    }
 }

@@ -90,3 +90,9 @@ pub fn write_episodes(path: &Path, episodes: &[Episode]) -> std::io::Result<()> 
 pub fn read_episodes(path: &Path) -> Result<Vec<Episode>, RecordFileError> {
     crate::jsonl::read(path, |_: &Episode| Ok(())).map_err(RecordFileError::reading("episodes", path))
 }
+
+/// A run's seed mixed with an episode's id: each episode draws from its own stream, so an
+/// episode's randomness does not depend on which others ran (or in what order).
+pub(crate) fn episode_seed(seed: u64, episode: usize) -> u64 {
+    seed ^ (episode as u64).wrapping_mul(0x9e37_79b9)
+}

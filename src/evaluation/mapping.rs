@@ -9,7 +9,7 @@
 //! grid is what the navigator gets, in process as over ROS.
 
 use crate::exploration::OccupancyGrid;
-use crate::scene::{Region, Scene};
+use crate::scene::{point_in_polygon, Region, Scene};
 use std::f64::consts::TAU;
 
 /// Cells this close to a navigation edge are free, metres: edges cross doorways and, in
@@ -45,7 +45,7 @@ impl TruthMap {
             hi = [hi[0].max(x), hi[1].max(y)];
         };
         for region in &scene.regions {
-            for [x, y] in footprint(region) {
+            for [x, y] in region.footprint() {
                 extend(x, y);
             }
         }
@@ -60,7 +60,7 @@ impl TruthMap {
         let width = (((hi[0] + MARGIN - origin[0]) / r).ceil() as u32).max(1);
         let height = (((hi[1] + MARGIN - origin[1]) / r).ceil() as u32).max(1);
         let mut grid = OccupancyGrid::unknown(resolution, origin, width, height);
-        let floors: Vec<Vec<[f64; 2]>> = scene.regions.iter().map(footprint).collect();
+        let floors: Vec<Vec<[f64; 2]>> = scene.regions.iter().map(Region::footprint).collect();
         let edges: Vec<([f64; 2], [f64; 2])> = scene
             .nav
             .edges
@@ -73,7 +73,7 @@ impl TruthMap {
         for row in 0..height {
             for col in 0..width {
                 let c = grid.center((col, row));
-                let free = floors.iter().any(|f| inside(f, c)) || edges.iter().any(|&(a, b)| segment_distance(c, a, b) <= EDGE_CLEARANCE);
+                let free = floors.iter().any(|f| point_in_polygon(f, c)) || edges.iter().any(|&(a, b)| segment_distance(c, a, b) <= EDGE_CLEARANCE);
                 grid.set((col, row), if free { 0 } else { 100 });
             }
         }
@@ -142,31 +142,6 @@ impl TruthMap {
         }
         out
     }
-}
-
-/// A region's floor outline, or its box.
-fn footprint(region: &Region) -> Vec<[f64; 2]> {
-    match &region.floor_polygon {
-        Some(p) if p.len() >= 3 => p.clone(),
-        _ => {
-            let (a, b) = (&region.bbox.min, &region.bbox.max);
-            vec![[a.x, a.y], [b.x, a.y], [b.x, b.y], [a.x, b.y]]
-        }
-    }
-}
-
-/// Point in polygon, by crossings.
-fn inside(polygon: &[[f64; 2]], p: [f64; 2]) -> bool {
-    let mut inside = false;
-    let mut j = polygon.len() - 1;
-    for i in 0..polygon.len() {
-        let (a, b) = (polygon[i], polygon[j]);
-        if (a[1] > p[1]) != (b[1] > p[1]) && p[0] < (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1]) + a[0] {
-            inside = !inside;
-        }
-        j = i;
-    }
-    inside
 }
 
 fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {

@@ -129,7 +129,7 @@ fn navigator(policy: Policy, knowledge: Knowledge, estimator: &Arc<RegionEstimat
             (Box::new(rcn.clone()), embedding(rcn.region_labels())?)
         }
         Policy::Nearest => (Box::new(estimator.clone()), Box::new(NearestChooser)),
-        Policy::Random => (Box::new(estimator.clone()), Box::new(RandomChooser::new(config.seed ^ (episode.id as u64).wrapping_mul(0x9e37_79b9)))),
+        Policy::Random => (Box::new(estimator.clone()), Box::new(RandomChooser::new(episodes::episode_seed(config.seed, episode.id)))),
         Policy::Frontier => (Box::new(estimator.clone()), Box::new(FrontierOnlyChooser)),
         Policy::Oracle | Policy::RandomActions => unreachable!("{} needs no navigator", policy.name()),
     };

@@ -12,7 +12,7 @@
 //! distance of any instance of the target; it ends unsuccessfully when the step budget is
 //! spent, or when the policy gives up or has nowhere left to go.
 
-use super::episodes::Episode;
+use super::episodes::{episode_seed, Episode};
 use super::mapping::SeenCell;
 use super::metrics::{EndReason, EpisodeOutcome, GoalCounts};
 use super::world::{DetectorNoise, World};
@@ -28,6 +28,9 @@ use std::f64::consts::TAU;
 /// Decisions in a row that neither move the robot nor spend a step before the episode is
 /// ended as stuck: a guard against a policy that keeps a goal it cannot reach.
 const PATIENCE: u32 = 500;
+
+/// A goal of the same mode within this of the last one is the same goal, metres.
+const SAME_GOAL: f64 = 1.0;
 
 /// Where the robot went, for pictures.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -79,6 +82,9 @@ pub struct Frame<'s> {
     pub steps: u32,
     pub detections: &'s [Detection],
     pub map: &'s OccupancyGrid,
+    /// Goes up whenever a cell of `map` changes, so a relay can send the map only then.
+    #[serde(skip)]
+    pub map_revision: u64,
 }
 
 impl Frame<'_> {
@@ -102,6 +108,8 @@ struct Robot<'w, 'a> {
     success_step: Option<u32>,
     looked: Vec<bool>,
     map: OccupancyGrid,
+    /// Goes up whenever a cell of `map` changes.
+    map_revision: u64,
     noise: Option<Noisy<'a>>,
     trace: Option<Trace>,
 }
@@ -129,7 +137,7 @@ impl<'w, 'a> Robot<'w, 'a> {
         let noise = &world.params.noise;
         let noise = (!noise.is_off()).then(|| Noisy {
             noise: noise.clone(),
-            rng: ChaCha8Rng::seed_from_u64(noise.seed ^ (episode.id as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)),
+            rng: ChaCha8Rng::seed_from_u64(episode_seed(noise.seed, episode.id)),
             categories: scene.object_categories().into_iter().collect(),
         });
         let mut robot = Robot {
@@ -144,6 +152,7 @@ impl<'w, 'a> Robot<'w, 'a> {
             success_step: None,
             looked: vec![false; scene.nav.waypoints.len()],
             map: world.truth.blank(),
+            map_revision: 0,
             noise,
             trace: trace.then(Trace::default),
         };
@@ -178,7 +187,7 @@ impl<'w, 'a> Robot<'w, 'a> {
     fn turn_to(&mut self, heading: f64) {
         let delta = (heading - self.heading + TAU / 2.0).rem_euclid(TAU) - TAU / 2.0;
         let turns = (delta.abs() / self.params().turn_step_deg.to_radians() - 1e-9).ceil().max(0.0) as u32;
-        self.steps = (self.steps + turns).min(self.params().max_steps);
+        self.steps = self.steps.saturating_add(turns).min(self.params().max_steps);
         self.heading = heading;
     }
 
@@ -222,7 +231,7 @@ impl<'w, 'a> Robot<'w, 'a> {
     /// Twelve turns on the spot: everything in sight all round.
     fn look_around(&mut self) -> Vec<Detection> {
         let turns = (360.0 / self.params().turn_step_deg).round() as u32;
-        self.steps = (self.steps + turns).min(self.params().max_steps);
+        self.steps = self.steps.saturating_add(turns).min(self.params().max_steps);
         self.looked[self.at] = true;
         self.sense(None)
     }
@@ -241,11 +250,14 @@ impl<'w, 'a> Robot<'w, 'a> {
         }
         let in_view = |bearing: f64| field.is_none_or(|(heading, half)| ((bearing - heading + TAU / 2.0).rem_euclid(TAU) - TAU / 2.0).abs() <= half);
         let world = self.world;
+        let mut changed = false;
         for &SeenCell { index, occupied, bearing, close } in world.seen_from(self.at) {
             if close || in_view(f64::from(bearing)) {
-                self.map.data[index as usize] = if occupied { 100 } else { 0 };
+                let value = if occupied { 100 } else { 0 };
+                changed |= std::mem::replace(&mut self.map.data[index as usize], value) != value;
             }
         }
+        self.map_revision += u64::from(changed);
         let (x, y) = (self.position[0], self.position[1]);
         let objects = &world.scene.objects;
         let seen: Vec<Detection> = world.visible_from[self.at]
@@ -360,7 +372,7 @@ impl<'w, 'a> EpisodeSim<'w, 'a> {
     /// What the robot senses now.
     pub fn frame(&self) -> Frame<'_> {
         let r = &self.robot;
-        Frame { position: r.position, heading: r.heading, steps: r.steps, detections: &self.detections, map: &r.map }
+        Frame { position: r.position, heading: r.heading, steps: r.steps, detections: &self.detections, map: &r.map, map_revision: r.map_revision }
     }
 
     /// Carries out one decision: look around, walk one edge towards the goal, take the final
@@ -382,18 +394,20 @@ impl<'w, 'a> EpisodeSim<'w, 'a> {
         }
     }
 
+    /// Counts a goal when it is new: another mode, or farther than [`SAME_GOAL`] from the last
+    /// one (a kept goal follows its region's or frontier's centre as more of it is seen).
     fn count_goal(&mut self, command: &Command) {
-        let Some(goal) = command.goal else { return };
-        if self.last_goal.is_some_and(|(g, m)| g == goal && m == command.mode) {
+        let (Some(goal), Mode::Exploring | Mode::Frontier | Mode::Approaching) = (command.goal, command.mode) else { return };
+        let kept = self.last_goal.is_some_and(|(g, m)| m == command.mode && planar(&g, &goal) <= SAME_GOAL);
+        self.last_goal = Some((goal, command.mode));
+        if kept {
             return;
         }
         match command.mode {
             Mode::Exploring => self.goals.regions += 1,
             Mode::Frontier => self.goals.frontiers += 1,
-            Mode::Approaching => self.goals.targets += 1,
-            _ => return,
+            _ => self.goals.targets += 1,
         }
-        self.last_goal = Some((goal, command.mode));
         if let Some(t) = self.robot.trace.as_mut() {
             t.subgoals.push((goal, command.mode));
         }
@@ -452,13 +466,13 @@ impl<'w, 'a> EpisodeSim<'w, 'a> {
 
     /// The outcome, and the trace when it was asked for.
     pub fn finish(self) -> EpisodeRun {
-        let mut robot = self.robot;
-        let mut outcome = robot.outcome(&self.episode.target, self.ended.unwrap_or(EndReason::Budget), self.goals);
+        let mut outcome = self.robot.outcome(&self.episode.target, self.ended.unwrap_or(EndReason::Budget), self.goals);
         outcome.shortest = self.episode.shortest_distance;
-        if let Some(t) = robot.trace.as_mut() {
-            t.map = Some(robot.map.clone());
+        let Robot { map, mut trace, .. } = self.robot;
+        if let Some(t) = trace.as_mut() {
+            t.map = Some(map);
         }
-        EpisodeRun { outcome, trace: robot.trace }
+        EpisodeRun { outcome, trace }
     }
 }
 
@@ -501,7 +515,7 @@ pub fn run_oracle(world: &World, episode: &Episode, trace: bool) -> Result<Episo
 pub fn run_random_actions(world: &World, episode: &Episode, seed: u64, trace: bool) -> Result<EpisodeRun, SimError> {
     let mut robot = Robot::new(world, episode, trace)?;
     robot.success_step = None; // success comes only with the stop action
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ (episode.id as u64).wrapping_mul(0x9e37_79b9));
+    let mut rng = ChaCha8Rng::seed_from_u64(episode_seed(seed, episode.id));
     let turn = world.params.turn_step_deg.to_radians();
     let reach = world.params.success_distance + 1e-6;
     let mut ended = EndReason::Budget;

@@ -59,24 +59,18 @@ impl FrontierParams {
     }
 }
 
-/// explore_lite's cost of a frontier: lower goes first.
-#[derive(Clone, Copy, Debug)]
-pub struct FrontierCost {
-    pub potential_scale: f64,
-    pub gain_scale: f64,
-}
-
-impl FrontierCost {
-    pub fn of(&self, frontier: &Frontier, resolution: f64) -> f64 {
+impl FrontierParams {
+    /// explore_lite's cost of a frontier: lower goes first.
+    pub fn cost(&self, frontier: &Frontier, resolution: f64) -> f64 {
         self.potential_scale * frontier.distance * resolution - self.gain_scale * frontier.size as f64 * resolution
     }
 }
 
 /// The frontiers reachable from `robot` (map x, y) over known free space, cheapest first
-/// (ties by distance, then position, so the order is deterministic). Empty when the robot is
-/// off the grid or no free cell is near it.
-pub fn find_frontiers(grid: &OccupancyGrid, thresholds: &GridThresholds, params: &FrontierParams, robot: [f64; 2]) -> Vec<Frontier> {
-    let Some(start) = nearest_free_cell(grid, thresholds, robot, params.start_search_radius) else { return Vec::new() };
+/// (ties by distance, then position, so the order is deterministic). `None` when the robot is
+/// not on the grid's known free space (no free cell within `start_search_radius`).
+pub fn find_frontiers(grid: &OccupancyGrid, thresholds: &GridThresholds, params: &FrontierParams, robot: [f64; 2]) -> Option<Vec<Frontier>> {
+    let start = nearest_free_cell(grid, thresholds, robot, params.start_search_radius)?;
     let n = grid.data.len();
     let (mut visited, mut in_frontier) = (vec![false; n], vec![false; n]);
     let mut frontiers = Vec::new();
@@ -100,12 +94,11 @@ pub fn find_frontiers(grid: &OccupancyGrid, thresholds: &GridThresholds, params:
             }
         }
     }
-    let cost = FrontierCost { potential_scale: params.potential_scale, gain_scale: params.gain_scale };
     let r = grid.resolution();
     frontiers.sort_by(|a, b| {
-        cost.of(a, r).total_cmp(&cost.of(b, r)).then(a.distance.total_cmp(&b.distance)).then(a.centroid[0].total_cmp(&b.centroid[0])).then(a.centroid[1].total_cmp(&b.centroid[1]))
+        params.cost(a, r).total_cmp(&params.cost(b, r)).then(a.distance.total_cmp(&b.distance)).then(a.centroid[0].total_cmp(&b.centroid[0])).then(a.centroid[1].total_cmp(&b.centroid[1]))
     });
-    frontiers
+    Some(frontiers)
 }
 
 /// An unknown cell with a free 4-neighbour.
@@ -142,12 +135,13 @@ fn grow_frontier(grid: &OccupancyGrid, thresholds: &GridThresholds, first: Cell,
 /// The free cell nearest `point` within `radius` metres (the robot's own cell when free).
 fn nearest_free_cell(grid: &OccupancyGrid, thresholds: &GridThresholds, point: [f64; 2], radius: f64) -> Option<Cell> {
     let r = grid.resolution();
+    // float-to-int casts saturate, and the sums saturate too: a pose far off the grid is empty
     let reach = (radius / r).ceil() as i64;
     let col = ((point[0] - grid.origin[0]) / r).floor() as i64;
     let row = ((point[1] - grid.origin[1]) / r).floor() as i64;
     let mut best: Option<(f64, Cell)> = None;
-    for c in (col - reach).max(0)..=(col + reach).min(i64::from(grid.width) - 1) {
-        for w in (row - reach).max(0)..=(row + reach).min(i64::from(grid.height) - 1) {
+    for c in col.saturating_sub(reach).max(0)..=col.saturating_add(reach).min(i64::from(grid.width) - 1) {
+        for w in row.saturating_sub(reach).max(0)..=row.saturating_add(reach).min(i64::from(grid.height) - 1) {
             let cell = (c as u32, w as u32);
             if grid.state(cell, thresholds) != CellState::Free {
                 continue;
@@ -187,7 +181,7 @@ mod tests {
 
     fn search(g: &OccupancyGrid, robot: [f64; 2]) -> Vec<Frontier> {
         let params = FrontierParams { min_size: 1.0, ..FrontierParams::default() };
-        find_frontiers(g, &GridThresholds::default(), &params, robot)
+        find_frontiers(g, &GridThresholds::default(), &params, robot).expect("the robot is on free space")
     }
 
     #[test]
@@ -237,18 +231,21 @@ mod tests {
             "#######",
         ]);
         let params = FrontierParams { min_size: 1.0, potential_scale: 3.0, gain_scale: 1.0, ..FrontierParams::default() };
-        let frontiers = find_frontiers(&g, &GridThresholds::default(), &params, [1.5, 1.5]);
+        let frontiers = find_frontiers(&g, &GridThresholds::default(), &params, [1.5, 1.5]).unwrap();
         // costs: 3 * 2 - 5 = 1 and 3 * 5 - 1 = 14
         assert_eq!(frontiers.iter().map(|f| f.size).collect::<Vec<_>>(), vec![5, 1]);
         assert_eq!(frontiers[0].centroid, [3.5, 3.5]);
         let big = FrontierParams { min_size: 2.0, ..params };
-        assert_eq!(find_frontiers(&g, &GridThresholds::default(), &big, [1.5, 1.5]).len(), 1);
+        assert_eq!(find_frontiers(&g, &GridThresholds::default(), &big, [1.5, 1.5]).unwrap().len(), 1);
     }
 
     #[test]
     fn the_robot_off_free_space_starts_from_the_nearest_free_cell() {
         let g = grid(&["#?#", "#.#", "###"]);
         assert_eq!(search(&g, [1.5, 0.6]).len(), 1, "robot in the wall cell below the free one");
-        assert!(search(&g, [40.0, 40.0]).is_empty(), "robot off the grid");
+        let params = FrontierParams { min_size: 1.0, ..FrontierParams::default() };
+        for far in [[40.0, 40.0], [1e300, -1e300]] {
+            assert_eq!(find_frontiers(&g, &GridThresholds::default(), &params, far), None, "robot off the grid at {far:?}");
+        }
     }
 }

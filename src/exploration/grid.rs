@@ -148,15 +148,6 @@ impl OccupancyGrid {
             (c >= 0 && r >= 0 && c < i64::from(self.width) && r < i64::from(self.height)).then_some((c as u32, r as u32))
         })
     }
-
-    /// Counts of unknown, free and occupied cells.
-    pub fn census(&self, thresholds: &GridThresholds) -> [usize; 3] {
-        let mut counts = [0; 3];
-        for &v in &self.data {
-            counts[thresholds.state(v) as usize] += 1;
-        }
-        counts
-    }
 }
 
 #[cfg(test)]

@@ -6,5 +6,5 @@
 mod frontier;
 mod grid;
 
-pub use frontier::{find_frontiers, Frontier, FrontierCost, FrontierParams};
+pub use frontier::{find_frontiers, Frontier, FrontierParams};
 pub use grid::{Cell, CellState, GridError, GridThresholds, OccupancyGrid};

@@ -179,8 +179,8 @@ pub struct Decision {
     pub region: Option<String>,
     /// Unexplored candidates, best first.
     pub candidates: Vec<ScoredCandidate>,
-    /// Reachable frontiers not given up on, cheapest first (empty without a grid, or when a
-    /// region was chosen).
+    /// Reachable frontiers not given up on: the one headed for first, then the cheapest (empty
+    /// unless the goal is a frontier).
     pub frontiers: Vec<Frontier>,
     /// The robot has just reached the region it was heading for: scan all round before moving
     /// on (the evaluator turns on the spot; a ROS stack may spin).
@@ -336,6 +336,9 @@ impl Navigator {
     fn remember(&mut self, detections: &[Detection]) {
         let frame: Vec<&Detection> = detections.iter().filter(|d| d.position.iter().all(|c| c.is_finite())).collect();
         let indices: Vec<usize> = frame.iter().map(|d| self.memory.add(d)).collect();
+        if !self.chooser.explores_regions() {
+            return; // region classes would go unused
+        }
         match self.params.estimation_scope {
             EstimationScope::Frame => {
                 if frame.is_empty() {
@@ -411,20 +414,26 @@ impl Navigator {
     fn choose_frontier(&mut self, robot: [f64; 3], map: &OccupancyGrid, candidates: Vec<ScoredCandidate>) -> Decision {
         let tolerance = self.params.frontier.blacklist_cells * map.resolution();
         let blacklist = &self.blacklist;
-        let mut frontiers: Vec<Frontier> = find_frontiers(map, &self.params.grid, &self.params.frontier, [robot[0], robot[1]])
-            .into_iter()
-            .filter(|f| !blacklist.iter().any(|b| (b[0] - f.centroid[0]).hypot(b[1] - f.centroid[1]) <= tolerance))
-            .collect();
+        let Some(found) = find_frontiers(map, &self.params.grid, &self.params.frontier, [robot[0], robot[1]]) else {
+            self.goal = None;
+            return self.decision(Mode::Searching, None, None, candidates, "searching: the robot is not on the map's known free space".into());
+        };
+        let mut frontiers: Vec<Frontier> = found.into_iter().filter(|f| !blacklist.iter().any(|b| (b[0] - f.centroid[0]).hypot(b[1] - f.centroid[1]) <= tolerance)).collect();
         let at = |f: &Frontier| [f.centroid[0], f.centroid[1], robot[2]];
         let kept = match self.goal {
-            Some(Goal::Frontier(goal)) => frontiers.iter().filter(|f| planar(&at(f), &goal) <= FRONTIER_KEEP).min_by(|a, b| planar(&at(a), &goal).total_cmp(&planar(&at(b), &goal))).cloned(),
+            Some(Goal::Frontier(goal)) => (0..frontiers.len()).filter(|&i| planar(&at(&frontiers[i]), &goal) <= FRONTIER_KEEP).min_by(|&a, &b| planar(&at(&frontiers[a]), &goal).total_cmp(&planar(&at(&frontiers[b]), &goal))),
             _ => None,
         };
+        // the one headed for first, then the cheapest
+        if let Some(i) = kept {
+            let chosen = frontiers.remove(i);
+            frontiers.insert(0, chosen);
+        }
         frontiers.truncate(FRONTIERS_LISTED);
         let (chosen, why) = match (kept, frontiers.first()) {
-            (Some(f), _) => (f.clone(), format!("still heading for the frontier of {} cells {:.1} m away", f.size, f.distance)),
+            (Some(_), Some(f)) => (f.clone(), format!("still heading for the frontier of {} cells {:.1} m away", f.size, f.distance)),
             (None, Some(f)) => (f.clone(), format!("no unexplored region in view: going to the cheapest of {} frontiers ({} cells, {:.1} m away)", frontiers.len(), f.size, f.distance)),
-            (None, None) => {
+            (_, None) => {
                 self.goal = None;
                 return self.decision(Mode::Exhausted, None, None, candidates, "nothing left to explore: no unexplored region in view and no reachable frontier".into());
             }

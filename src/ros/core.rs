@@ -6,8 +6,8 @@ use super::msgs::{ColorRgba, DetectedObjectArray, Header, Marker, MarkerArray, O
 use super::params::NodeParams;
 use crate::decision::{Detection, EstimatorParams, RegionEstimator, Smoothing};
 use crate::model::Model;
-use crate::exploration::{Frontier, FrontierParams, GridThresholds, OccupancyGrid};
-use crate::navigator::{Decision, EmbeddingChooser, Mode, Navigator, NavigatorParams};
+use crate::exploration::{Frontier, OccupancyGrid};
+use crate::navigator::{Decision, EmbeddingChooser, Mode, Navigator};
 use nalgebra::{Quaternion as Quat, UnitQuaternion, Vector3};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -92,21 +92,6 @@ impl NodeCore {
 
     pub fn params(&self) -> &NodeParams {
         &self.params
-    }
-
-    fn navigator_params(&self) -> NavigatorParams {
-        NavigatorParams {
-            success_distance: self.params.success_distance,
-            reach_margin: self.params.reach_margin,
-            max_steps: self.params.max_steps as u32,
-            cluster_distance: self.params.cluster_distance,
-            explored_radius: self.params.explored_radius,
-            memory_capacity: self.params.memory_capacity as usize,
-            stall_decisions: u32::try_from(self.params.stall_decisions).unwrap_or(u32::MAX),
-            frontier: FrontierParams { min_size: self.params.min_frontier_size, potential_scale: self.params.potential_scale, gain_scale: self.params.gain_scale, ..FrontierParams::default() },
-            grid: GridThresholds { free_max: self.params.free_threshold as i8, occupied_min: self.params.occupied_threshold as i8 },
-            ..NavigatorParams::default()
-        }
     }
 
     /// Whether a frame stamped `stamp` has what it needs: a pose at least as new; with
@@ -195,7 +180,7 @@ impl NodeCore {
             let known = self.model.object_labels.join(", ");
             return self.warn("target", format!("unknown target `{target}`: the model knows {known}; staying idle"), now);
         };
-        match Navigator::new(target, Box::new(self.estimator.clone()), Box::new(chooser), self.navigator_params()) {
+        match Navigator::new(target, Box::new(self.estimator.clone()), Box::new(chooser), self.params.navigator_params()) {
             Ok(navigator) => {
                 self.navigator = Some(navigator);
                 self.target = Some(target.to_string());
@@ -375,7 +360,7 @@ impl NodeCore {
         }
         let drawn: Vec<[f64; 2]> = decision.frontiers.iter().map(|f| f.centroid).collect();
         if drawn != self.drawn_frontiers {
-            out.push(Output::Frontiers(frontier_markers(&decision.frontiers, &subgoal.header, decision.mode == Mode::Frontier)));
+            out.push(Output::Frontiers(frontier_markers(&decision.frontiers, &subgoal.header)));
             self.drawn_frontiers = drawn;
         }
         if matches!(decision.mode, Mode::Reached | Mode::GaveUp) {
@@ -478,12 +463,12 @@ pub fn region_markers(subgoal: &RegionSubgoal) -> MarkerArray {
     MarkerArray { markers }
 }
 
-/// One flat cylinder per frontier, wider for a longer one; the one headed for is purple, the
-/// others grey. The first marker clears the previous set.
-pub fn frontier_markers(frontiers: &[Frontier], header: &Header, heading_for_first: bool) -> MarkerArray {
+/// One flat cylinder per frontier, wider for a longer one; the one headed for (the first of a
+/// decision's frontiers) is purple, the others grey. The first marker clears the previous set.
+pub fn frontier_markers(frontiers: &[Frontier], header: &Header) -> MarkerArray {
     let mut markers = vec![Marker { header: header.clone(), ns: "srgnav_frontiers".into(), action: Marker::DELETEALL, ..Marker::default() }];
     for (i, f) in frontiers.iter().enumerate() {
-        let chosen = i == 0 && heading_for_first;
+        let chosen = i == 0;
         let width = (0.2 + 0.05 * f.size as f64).min(2.0);
         markers.push(Marker {
             header: header.clone(),

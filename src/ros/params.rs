@@ -3,6 +3,8 @@
 //! declared once, with its default, in [`NodeParams`]; files use the ROS 2 parameter-file
 //! shape (`<node name or /**>: ros__parameters: {...}`).
 
+use crate::exploration::{FrontierParams, GridThresholds};
+use crate::navigator::NavigatorParams;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -79,6 +81,7 @@ pub struct NodeParams {
 
 impl Default for NodeParams {
     fn default() -> Self {
+        let (frontier, grid) = (FrontierParams::default(), GridThresholds::default());
         NodeParams {
             model_path: String::new(),
             k: 4,
@@ -101,11 +104,11 @@ impl Default for NodeParams {
             stall_decisions: 50,
             use_map: true,
             wait_for_map: false,
-            min_frontier_size: 0.75,
-            potential_scale: 3.0,
-            gain_scale: 1.0,
-            free_threshold: 25,
-            occupied_threshold: 65,
+            min_frontier_size: frontier.min_size,
+            potential_scale: frontier.potential_scale,
+            gain_scale: frontier.gain_scale,
+            free_threshold: grid.free_max.into(),
+            occupied_threshold: grid.occupied_min.into(),
             publish_every_decision: false,
             detections_topic: "detections".into(),
             pose_topic: "pose".into(),
@@ -161,7 +164,24 @@ impl NodeParams {
                 return Err(format!("parameter `{name}` is empty"));
             }
         }
-        Ok(())
+        // what the checks above leave to the navigator's own (they name each parameter first)
+        self.navigator_params().validate().map_err(|e| format!("parameters: {e}"))
+    }
+
+    /// The navigator's settings; valid once [`NodeParams::validate`] has passed.
+    pub fn navigator_params(&self) -> NavigatorParams {
+        NavigatorParams {
+            success_distance: self.success_distance,
+            reach_margin: self.reach_margin,
+            max_steps: u32::try_from(self.max_steps).unwrap_or(u32::MAX),
+            cluster_distance: self.cluster_distance,
+            explored_radius: self.explored_radius,
+            memory_capacity: usize::try_from(self.memory_capacity).unwrap_or(usize::MAX),
+            stall_decisions: u32::try_from(self.stall_decisions).unwrap_or(u32::MAX),
+            frontier: FrontierParams { min_size: self.min_frontier_size, potential_scale: self.potential_scale, gain_scale: self.gain_scale, ..FrontierParams::default() },
+            grid: GridThresholds { free_max: self.free_threshold.clamp(0, 100) as i8, occupied_min: self.occupied_threshold.clamp(0, 100) as i8 },
+            ..NavigatorParams::default()
+        }
     }
 }
 

@@ -30,17 +30,8 @@ pub fn walls_from_floors(scene: &Scene, door_width: f64) -> Vec<Wall> {
     let crossings: Vec<([f64; 2], [f64; 2])> = scene.nav.edges.iter().map(|&[a, b]| (xy(a), xy(b))).collect();
     let mut walls = Vec::new();
     for region in &scene.regions {
-        let polygon = match &region.floor_polygon {
-            Some(polygon) => polygon.clone(),
-            None => {
-                let (lo, hi) = (&region.bbox.min, &region.bbox.max);
-                vec![[lo.x, lo.y], [hi.x, lo.y], [hi.x, hi.y], [lo.x, hi.y]]
-            }
-        };
+        let polygon = region.footprint();
         let n = polygon.len();
-        if n < 2 {
-            continue;
-        }
         for i in 0..n {
             let (p, q) = (polygon[i], polygon[(i + 1) % n]);
             let length = (q[0] - p[0]).hypot(q[1] - p[1]);

@@ -54,6 +54,34 @@ pub struct Region {
     pub floor_polygon: Option<Vec<[f64; 2]>>,
 }
 
+impl Region {
+    /// The floor outline, or the box's where the source has no outline of at least three
+    /// vertices.
+    pub fn footprint(&self) -> Vec<[f64; 2]> {
+        match &self.floor_polygon {
+            Some(p) if p.len() >= 3 => p.clone(),
+            _ => {
+                let (a, b) = (&self.bbox.min, &self.bbox.max);
+                vec![[a.x, a.y], [b.x, a.y], [b.x, b.y], [a.x, b.y]]
+            }
+        }
+    }
+}
+
+/// Whether `p` lies inside `polygon` (even-odd rule; a point on an edge may go either way).
+pub fn point_in_polygon(polygon: &[[f64; 2]], p: [f64; 2]) -> bool {
+    let mut inside = false;
+    let mut j = polygon.len().saturating_sub(1);
+    for i in 0..polygon.len() {
+        let (a, b) = (polygon[i], polygon[j]);
+        if (a[1] > p[1]) != (b[1] > p[1]) && p[0] < (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1]) + a[0] {
+            inside = !inside;
+        }
+        j = i;
+    }
+    inside
+}
+
 /// One object instance.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Object {
