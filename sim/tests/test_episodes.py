@@ -11,7 +11,7 @@ import time
 from geometry_msgs.msg import Point
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-from conftest import read_results, start_world
+from conftest import MODEL, read_results, srgnav, start_world
 from test_interop import spin_until
 from srgnav_msgs.msg import DetectedObject, DetectedObjectArray
 
@@ -103,9 +103,16 @@ def test_noisy_detections_in_the_robot_frame(domain, lockstep_node, test_house, 
     noisy = read_results(results)
     assert len(noisy) == 20 and lockstep_node.poll() is None
     assert any(r["outcome"]["success"] for r in noisy) and not all(r["metrics"]["spl"] == 1.0 for r in noisy)
-    # measured: noise-free 20 of 20 found; with this noise (seed 7) 13 of 20 (0.65), as in process;
-    # seeds 8 and 9 give 17 and 15 (docs/world-format.md)
+    # measured: noise-free 20 of 20 found; with this noise (seed 7) 16 of 20 (0.80), as in process;
+    # seeds 8 and 9 give 15 and 14 (docs/world-format.md)
     assert mean(noisy, "success") >= 0.5, [r["outcome"]["success"] for r in noisy]
+    # the same noise in process: the robot-frame round trip changes only the detections' last
+    # bits, which moved 1 of 20 outcomes when measured
+    in_process = tmp_path / "noisy_in_process.jsonl"
+    srgnav("run-episodes", "--model", MODEL, "--scenes", test_house.scene, "--episodes", test_house.episodes,
+           "--position-noise", 0.15, "--miss-rate", 0.2, "--false-positives", 0.3, "--noise-seed", 7, "-o", in_process)
+    same = sum(a["outcome"] == b["outcome"] for a, b in zip(noisy, read_results(in_process)))
+    assert same >= 17, f"{same} of 20 outcomes as in process"
 
 
 def test_twenty_episodes_on_matterport3d_17DRP5sb8fy_exactly_as_in_process(domain, lockstep_node, mp3d_house, tmp_path):
