@@ -1,11 +1,11 @@
 //! The online decision: Algorithm 1 on frames of 10, 100 and 1,000 detections, and ranking.
 //! Aim: a 100-object frame estimated and ranked in under 100 µs (release).
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use srgnav::decision::{Detection, EstimatorParams, Ranker, RegionEstimator};
-use srgnav::scene::generator::{generate_corpus, HousePriors};
+use srgnav::scene::generator::{HousePriors, generate_corpus};
 use srgnav::srg::Srg;
 use std::collections::HashMap;
 use std::hint::black_box;
@@ -26,7 +26,11 @@ fn setup() -> (RegionEstimator, Ranker, Vec<Detection>) {
         .map(|i| {
             let o = &test.objects[i % test.objects.len()];
             let p = o.position;
-            Detection { label: o.category.clone(), position: [p.x + rng.random_range(-0.3..0.3), p.y + rng.random_range(-0.3..0.3), p.z], confidence: None }
+            Detection {
+                label: o.category.clone(),
+                position: [p.x + rng.random_range(-0.3..0.3), p.y + rng.random_range(-0.3..0.3), p.z],
+                confidence: None,
+            }
         })
         .collect();
     (estimator, ranker, detections)

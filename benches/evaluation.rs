@@ -1,11 +1,12 @@
 //! In-process evaluator throughput: episodes per second for houses of about 10 rooms, both cores.
 //! Aim: at least 1,000 episodes per second in release.
 
-use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use srgnav::evaluation::{evaluate, make_episodes, EvalConfig, Policy, World};
-use srgnav::scene::generator::{generate_corpus, HousePriors};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use srgnav::evaluation::{EvalConfig, Policy, World, evaluate, make_episodes};
+use srgnav::scene::generator::{HousePriors, generate_corpus};
 use srgnav::srg::Srg;
-use srgnav::training::{fit, valid_trajectories, FitOptions, GcnParams, TrajectoryOptions};
+use srgnav::training::{FitOptions, GcnParams, fit};
+use srgnav::trajectory::{TrajectoryOptions, valid_trajectories};
 
 fn evaluator(c: &mut Criterion) {
     let priors = HousePriors::builtin();

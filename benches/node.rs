@@ -1,7 +1,7 @@
 //! The node's processing time per detection message of 100 objects (parse to outputs, no DDS):
 //! aim under 200 µs. Resident memory after a 60 s run: `bash launch_scripts/bench_node.sh`.
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{Criterion, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use srgnav::model::Model;
@@ -29,7 +29,8 @@ fn frame(rng: &mut ChaCha8Rng, labels: &[String]) -> DetectedObjectArray {
 fn node(c: &mut Criterion) {
     let model = Model::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("models/default_model.json")).expect("the shipped model");
     let labels: Vec<String> = model.object_labels.iter().filter(|l| l.as_str() != "sink").cloned().collect();
-    let mut core = NodeCore::new(NodeParams { model_path: "shipped".into(), max_steps: i64::from(u32::MAX), ..NodeParams::default() }, model).unwrap();
+    let mut core =
+        NodeCore::new(NodeParams { model_path: "shipped".into(), max_steps: i64::from(u32::MAX), ..NodeParams::default() }, model).unwrap();
     let now = Instant::now();
     core.on_target("sink", now);
     core.on_pose(Time::default(), &Pose::default(), now);

@@ -1,10 +1,11 @@
 //! GCN training cost: epochs per second on the SRG of 40 generated houses (41 nodes).
 
-use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use srgnav::scene::generator::{generate_corpus, HousePriors};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use srgnav::scene::generator::{HousePriors, generate_corpus};
 use srgnav::srg::Srg;
 use srgnav::training::gcn::train;
-use srgnav::training::{normalized_adjacency, training_pairs, valid_trajectories, GcnParams, NodeSet, TrajectoryOptions};
+use srgnav::training::{GcnParams, NodeSet, normalized_adjacency, training_pairs};
+use srgnav::trajectory::{TrajectoryOptions, valid_trajectories};
 
 fn training(c: &mut Criterion) {
     let houses = generate_corpus(&HousePriors::builtin(), 1, 40, (6, 14)).unwrap();

@@ -4,8 +4,8 @@
 //!     cargo run --release --example estimation_accuracy
 
 use srgnav::decision::{Detection, EstimatorParams, RegionEstimator, Smoothing};
-use srgnav::scene::generator::{generate_corpus, HousePriors};
-use srgnav::scene::{planar_distance, WallMap};
+use srgnav::scene::generator::{HousePriors, generate_corpus};
+use srgnav::scene::{WallMap, planar_distance};
 use srgnav::srg::Srg;
 
 fn main() {
@@ -15,7 +15,8 @@ fn main() {
     let srg = Srg::from_scenes(&train);
     for smoothing in [Smoothing::Background(1.0), Smoothing::Background(0.1), Smoothing::Additive(0.5), Smoothing::Additive(0.01)] {
         for (k, d) in [(4, 10.0), (4, 7.0), (7, 10.0)] {
-            let estimator = RegionEstimator::new(&srg, EstimatorParams { k, max_distance: d, smoothing, confidence_weighting: false }).unwrap();
+            let estimator =
+                RegionEstimator::new(&srg, EstimatorParams { k, max_distance: d, smoothing, confidence_weighting: false }).unwrap();
             let (mut right, mut total) = (0usize, 0usize);
             for house in &test {
                 let walls = WallMap::new(&house.walls);
@@ -23,9 +24,15 @@ fn main() {
                     let seen: Vec<_> = house
                         .objects
                         .iter()
-                        .filter(|o| planar_distance(&o.position, &w.position) <= 10.0 && walls.clear([w.position.x, w.position.y], [o.position.x, o.position.y]))
+                        .filter(|o| {
+                            planar_distance(&o.position, &w.position) <= 10.0
+                                && walls.clear([w.position.x, w.position.y], [o.position.x, o.position.y])
+                        })
                         .collect();
-                    let detections: Vec<Detection> = seen.iter().map(|o| Detection { label: o.category.clone(), position: o.position.into(), confidence: None }).collect();
+                    let detections: Vec<Detection> = seen
+                        .iter()
+                        .map(|o| Detection { label: o.category.clone(), position: o.position.into(), confidence: None })
+                        .collect();
                     let estimate = estimator.estimate(&detections);
                     for o in &estimate.objects {
                         total += 1;

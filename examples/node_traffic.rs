@@ -10,7 +10,10 @@ use ros2_client::{Context, ContextOptions, MessageTypeName, Name, NodeName, Node
 use srgnav::ros::msgs::{DetectedObject, DetectedObjectArray, Header, Point, Pose, PoseStamped, StringMsg};
 use std::time::{Duration, Instant};
 
-const QOS: QosProfile = QosProfile::publisher_default().reliability_reliable(WhenFull::DEFAULT).durability(Durability::Volatile).history(History::KeepLast { depth: 10 });
+const QOS: QosProfile = QosProfile::publisher_default()
+    .reliability_reliable(WhenFull::DEFAULT)
+    .durability(Durability::Volatile)
+    .history(History::KeepLast { depth: 10 });
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -24,7 +27,11 @@ fn main() {
     let topic = |node: &mut ros2_client::Node, name: &str, package: &str, ty: &str| {
         node.create_topic(&Name::parse(name).unwrap(), MessageTypeName::new(package, ty), &QOS).unwrap()
     };
-    let (t, p, d) = (topic(&mut node, "/target", "std_msgs", "String"), topic(&mut node, "/pose", "geometry_msgs", "PoseStamped"), topic(&mut node, "/detections", "srgnav_msgs", "DetectedObjectArray"));
+    let (t, p, d) = (
+        topic(&mut node, "/target", "std_msgs", "String"),
+        topic(&mut node, "/pose", "geometry_msgs", "PoseStamped"),
+        topic(&mut node, "/detections", "srgnav_msgs", "DetectedObjectArray"),
+    );
     let target = node.create_publisher::<StringMsg>(&t, Some(QOS)).unwrap();
     let pose = node.create_publisher::<PoseStamped>(&p, Some(QOS)).unwrap();
     let detections = node.create_publisher::<DetectedObjectArray>(&d, Some(QOS)).unwrap();

@@ -12,12 +12,13 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::json;
 use srgnav::decision::neighbours::nearest_neighbours;
-use srgnav::decision::{Detection, EstimatorParams};
+use srgnav::decision::{Detection, EstimatorParams, Ranker, RegionEstimator};
 use srgnav::model::Model;
 use srgnav::navigator::{EmbeddingChooser, Navigator, NavigatorParams, Observation};
-use srgnav::scene::generator::{generate_corpus, HousePriors};
+use srgnav::scene::generator::{HousePriors, generate_corpus};
 use srgnav::srg::Srg;
-use srgnav::training::{gcn, held_out_split, normalized_adjacency, pruned_adjacency, read_jsonl, training_pairs, GcnParams, NodeSet, Pair, Trajectory};
+use srgnav::training::{GcnParams, NodeSet, Pair, gcn, held_out_split, normalized_adjacency, pruned_adjacency, training_pairs};
+use srgnav::trajectory::{Trajectory, read_jsonl};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -71,8 +72,12 @@ fn main() -> anyhow::Result<()> {
     let figures = match Cli::parse().mode {
         Mode::Decision { model, frames_out, target, sizes } => decision(&Model::load(&model)?, &frames_out, &target, &sizes)?,
         Mode::Memory { model, sizes } => memory(&Model::load(&model)?, &sizes),
-        Mode::Train { srg, trajectories, epochs, inputs_out } => train(&Srg::load(&srg)?, &read_jsonl(&trajectories)?, epochs, &inputs_out)?,
-        Mode::TrainScaling { srg, trajectories, counts, epochs } => train_scaling(&Srg::load(&srg)?, &read_jsonl(&trajectories)?, &counts, epochs)?,
+        Mode::Train { srg, trajectories, epochs, inputs_out } => {
+            train(&Srg::load(&srg)?, &read_jsonl(&trajectories)?, epochs, &inputs_out)?
+        }
+        Mode::TrainScaling { srg, trajectories, counts, epochs } => {
+            train_scaling(&Srg::load(&srg)?, &read_jsonl(&trajectories)?, &counts, epochs)?
+        }
     };
     println!("{figures}");
     Ok(())
@@ -102,14 +107,18 @@ fn detections(count: usize, seed: u64) -> Vec<Detection> {
             let copy = (i / house.objects.len()) as f64;
             let (dx, dy) = ((copy % 50.0) * 40.0, (copy / 50.0).floor() * 40.0);
             let p = o.position;
-            Detection { label: o.category.clone(), position: [p.x + dx + rng.random_range(-0.3..0.3), p.y + dy + rng.random_range(-0.3..0.3), p.z], confidence: None }
+            Detection {
+                label: o.category.clone(),
+                position: [p.x + dx + rng.random_range(-0.3..0.3), p.y + dy + rng.random_range(-0.3..0.3), p.z],
+                confidence: None,
+            }
         })
         .collect()
 }
 
 fn decision(model: &Model, frames_out: &std::path::Path, target: &str, sizes_wanted: &[usize]) -> anyhow::Result<serde_json::Value> {
-    let estimator = model.estimator(EstimatorParams::default()).map_err(anyhow::Error::msg)?;
-    let ranker = model.ranker(&estimator);
+    let estimator = RegionEstimator::new(&model.srg, EstimatorParams::default()).map_err(anyhow::Error::msg)?;
+    let ranker = Ranker::from_model(model, estimator.region_labels());
     let scores = ranker.target_scores(target).ok_or_else(|| anyhow::anyhow!("the model does not know `{target}`"))?;
     let all = detections(sizes_wanted.iter().copied().max().unwrap_or(0), 3);
     let labels = estimator.region_labels();
@@ -135,8 +144,9 @@ fn decision(model: &Model, frames_out: &std::path::Path, target: &str, sizes_wan
 }
 
 fn memory(model: &Model, sizes: &[usize]) -> serde_json::Value {
-    let estimator = std::sync::Arc::new(model.estimator(EstimatorParams::default()).expect("default parameters are valid"));
-    let ranker = model.ranker(&estimator);
+    let estimator =
+        std::sync::Arc::new(RegionEstimator::new(&model.srg, EstimatorParams::default()).expect("default parameters are valid"));
+    let ranker = Ranker::from_model(model, estimator.region_labels());
     let largest = sizes.iter().copied().max().unwrap_or(0);
     let pool = detections(largest + 1000, 5);
     let rows: Vec<_> = sizes
@@ -189,7 +199,9 @@ fn train(srg: &Srg, trajectories: &[Trajectory], epochs: usize, inputs_out: &std
     }
     std::fs::write(
         inputs_out,
-        serde_json::to_string(&json!({"nodes": n, "edges": edges, "train_pairs": pairs_json(&train_pairs), "held_out_pairs": pairs_json(&held_pairs), "params": params}))?,
+        serde_json::to_string(
+            &json!({"nodes": n, "edges": edges, "train_pairs": pairs_json(&train_pairs), "held_out_pairs": pairs_json(&held_pairs), "params": params}),
+        )?,
     )?;
     let start = Instant::now();
     let trained = gcn::train(&adjacency, n, &train_pairs, &held_pairs, &params, |_| {})?;
@@ -211,7 +223,9 @@ fn train_scaling(srg: &Srg, pool: &[Trajectory], counts: &[usize], epochs: usize
         let start = Instant::now();
         gcn::train(&adjacency, nodes.len(), &pairs, &[], &params, |_| {})?;
         let train_seconds = start.elapsed().as_secs_f64();
-        rows.push(json!({"trajectories": count, "unique_pairs": pairs.len(), "pairs_seconds": pairs_seconds, "train_seconds": train_seconds}));
+        rows.push(
+            json!({"trajectories": count, "unique_pairs": pairs.len(), "pairs_seconds": pairs_seconds, "train_seconds": train_seconds}),
+        );
     }
     Ok(json!({"train_scaling": rows}))
 }

@@ -7,10 +7,16 @@ cd "$(dirname "$0")/.."
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 status=0
+# style and lints first: cheap, and they say what to fix before the long run
+cargo fmt --check 2>&1 | tee -a "$log" || { echo "cargo fmt --check: run cargo fmt"; status=1; }
+cargo clippy --release --all-targets --quiet -- -D warnings 2>&1 | tee -a "$log" || status=1
 cargo test --release --all-targets --no-fail-fast 2>&1 | tee -a "$log" || status=1
 cargo test --release --doc 2>&1 | tee -a "$log" || status=1
 # the Python tests run the release binaries and the benchmark harness
 cargo build --release --quiet --bins --examples 2>&1 | tee -a "$log" || status=1
+# the node as a robot would build it: no burn, no plotting, no CLI; the Python tests then run
+# this very binary
+bash launch_scripts/build_node.sh 2>&1 | tee -a "$log" || status=1
 if bash launch_scripts/setup_ros_python.sh; then
   # shellcheck disable=SC1090
   (set +u; . "$(bash launch_scripts/setup_ros_python.sh --print-env)" && "$SRGNAV_PYTHON" -m pytest sim/tests -q -p no:cacheprovider) 2>&1 | tee -a "$log" || status=1

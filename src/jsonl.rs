@@ -1,7 +1,7 @@
 //! JSON-lines files (trajectories, episodes, results): one JSON object per line.
 
-use serde::de::DeserializeOwned;
 use serde::Serialize;
+use serde::de::DeserializeOwned;
 use std::io::{BufRead, Write};
 use std::path::Path;
 

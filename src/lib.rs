@@ -16,10 +16,10 @@ pub mod exploration;
 mod jsonl;
 pub mod model;
 pub mod navigator;
-pub mod plot;
 #[cfg(feature = "ros")]
 pub mod ros;
 pub mod scene;
 pub mod srg;
 pub mod training;
+pub mod trajectory;
 mod versioned;

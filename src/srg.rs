@@ -12,7 +12,7 @@
 //! The raw counts are kept, so graphs learnt from different scene sets merge by addition.
 
 use crate::scene::Scene;
-use crate::training::Trajectory;
+use crate::trajectory::Trajectory;
 use crate::versioned::{check_header, syntax_place};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
@@ -95,12 +95,8 @@ impl Srg {
             for label in t.regions.iter().collect::<BTreeSet<_>>() {
                 *self.path_frequency.entry(label.clone()).or_insert(0) += 1;
             }
-            let pairs: BTreeSet<(&String, &String)> = t
-                .regions
-                .windows(2)
-                .filter(|w| w[0] != w[1])
-                .map(|w| if w[0] < w[1] { (&w[0], &w[1]) } else { (&w[1], &w[0]) })
-                .collect();
+            let pairs: BTreeSet<(&String, &String)> =
+                t.regions.windows(2).filter(|w| w[0] != w[1]).map(|w| if w[0] < w[1] { (&w[0], &w[1]) } else { (&w[1], &w[0]) }).collect();
             for (a, b) in pairs {
                 *self.path_adjacency.entry(a.clone()).or_default().entry(b.clone()).or_insert(0) += 1;
             }
@@ -158,7 +154,7 @@ impl Srg {
     /// # Example
     /// ```
     /// use srgnav::srg::Srg;
-    /// use srgnav::training::Trajectory;
+    /// use srgnav::trajectory::Trajectory;
     /// let path = |regions: &[&str]| Trajectory {
     ///     scene: "s".into(), start_waypoint: "w".into(), target: "sink".into(), target_object: 0,
     ///     geodesic_distance: 1.0, regions: regions.iter().map(|r| r.to_string()).collect(),
@@ -207,8 +203,7 @@ impl Srg {
             #[serde(flatten)]
             srg: &'a Srg,
         }
-        serde_json::to_string_pretty(&Out { format: SRG_FORMAT, version: SRG_FORMAT_VERSION, srg: self })
-            .expect("counts always serialise")
+        serde_json::to_string_pretty(&Out { format: SRG_FORMAT, version: SRG_FORMAT_VERSION, srg: self }).expect("counts always serialise")
     }
 
     pub fn save(&self, path: &Path) -> std::io::Result<()> {

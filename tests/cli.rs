@@ -35,7 +35,22 @@ fn from_generated_houses_to_a_ranked_frame() {
     assert_eq!(count, std::fs::read_to_string(d("t.jsonl")).unwrap().lines().count());
     ok(&["srg", "--scenes", p(&d("houses")), "--trajectories", p(&d("t.jsonl")), "-o", p(&d("srg.json"))]);
     let (srg, t, model, csv, png) = (d("srg.json"), d("t.jsonl"), d("model.json"), d("loss.csv"), d("loss.png"));
-    ok(&["train", "--srg", p(&srg), "--trajectories", p(&t), "--epochs", "40", "--quiet", "-o", p(&model), "--loss-csv", p(&csv), "--loss-png", p(&png)]);
+    ok(&[
+        "train",
+        "--srg",
+        p(&srg),
+        "--trajectories",
+        p(&t),
+        "--epochs",
+        "40",
+        "--quiet",
+        "-o",
+        p(&model),
+        "--loss-csv",
+        p(&csv),
+        "--loss-png",
+        p(&png),
+    ]);
     let csv = std::fs::read_to_string(d("loss.csv")).unwrap();
     assert_eq!(csv.lines().count(), 42, "header, epoch 0 and 40 epochs");
     assert!(std::fs::read(d("loss.png")).unwrap().starts_with(b"\x89PNG"));
@@ -87,7 +102,7 @@ fn every_command_explains_itself() {
     for command in ["import-mp3d", "generate", "trajectories", "srg", "train", "estimate", "rank"] {
         let help = ok(&[command, "--help"]);
         assert!(help.contains("Usage: srgnav"), "{command}: {help}");
-        assert!(help.lines().nth(0).is_some_and(|l| l.len() > 20), "{command} has a description");
+        assert!(help.lines().next().is_some_and(|l| l.len() > 20), "{command} has a description");
     }
 }
 

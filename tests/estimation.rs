@@ -67,11 +67,8 @@ fn each_object_and_its_nearest_neighbour_vote_by_product_of_likelihoods() {
 fn objects_sharing_a_label_form_one_visible_region_with_its_centroid() {
     let estimator = hand_estimator(1, false);
     let estimate = estimator.estimate(&frame());
-    let regions: Vec<(&str, &[usize], [f64; 3])> = estimate
-        .regions
-        .iter()
-        .map(|r| (estimator.region_labels()[r.region].as_str(), r.members.as_slice(), r.centroid))
-        .collect();
+    let regions: Vec<(&str, &[usize], [f64; 3])> =
+        estimate.regions.iter().map(|r| (estimator.region_labels()[r.region].as_str(), r.members.as_slice(), r.centroid)).collect();
     assert_eq!(
         regions,
         vec![

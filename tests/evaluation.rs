@@ -4,11 +4,11 @@
 mod common;
 use srgnav::decision::{EstimatorParams, RegionEstimator};
 use srgnav::evaluation::{
-    evaluate, make_episodes, read_episodes, run_navigator, run_oracle, write_episodes, Episode, EvalConfig, EvalError, Policy, SimParams, Summary, World,
-    OBJECTNAV_CATEGORIES,
+    Episode, EvalConfig, EvalError, OBJECTNAV_CATEGORIES, Policy, SimParams, Summary, World, evaluate, make_episodes, read_episodes,
+    run_navigator, run_oracle, write_episodes,
 };
-use srgnav::navigator::{NearestChooser, Navigator, NavigatorParams};
-use srgnav::scene::generator::{generate_corpus, HousePriors};
+use srgnav::navigator::{Navigator, NavigatorParams, NearestChooser};
+use srgnav::scene::generator::{HousePriors, generate_corpus};
 use srgnav::scene::{NavGraph, Point, Scene, Waypoint};
 use srgnav::srg::Srg;
 
@@ -20,13 +20,21 @@ fn corridor() -> Scene {
     scene.objects[1].position = Point::new(5.0, 0.5, 0.5);
     scene.objects[2].position = Point::new(1.0, 0.5, 0.5);
     let w = |name: &str, x: f64, region| Waypoint { name: name.into(), position: Point::new(x, 0.0, 0.0), region };
-    scene.nav = NavGraph { waypoints: vec![w("w0", 0.0, 0), w("w1", 3.0, 0), w("w2", 6.0, 1)], edges: vec![[0, 1], [1, 2]], visible: vec![] };
+    scene.nav =
+        NavGraph { waypoints: vec![w("w0", 0.0, 0), w("w1", 3.0, 0), w("w2", 6.0, 1)], edges: vec![[0, 1], [1, 2]], visible: vec![] };
     scene.validate().unwrap();
     scene
 }
 
 fn episode(scene: &Scene, target: &str, heading: f64, shortest: f64) -> Episode {
-    Episode { scene: scene.name.clone(), id: 0, start_waypoint: "w0".into(), start_heading_deg: heading, target: target.into(), shortest_distance: shortest }
+    Episode {
+        scene: scene.name.clone(),
+        id: 0,
+        start_waypoint: "w0".into(),
+        start_heading_deg: heading,
+        target: target.into(),
+        shortest_distance: shortest,
+    }
 }
 
 #[test]
@@ -107,8 +115,12 @@ fn policies_on_generated_houses_behave_as_their_definitions_say() {
 #[test]
 fn every_navigator_episode_says_why_it_ended_and_which_goals_it_set() {
     use srgnav::evaluation::EndReason;
-    let (model, test, config) = (common::trained_model(1, 8, 30), generate_corpus(&HousePriors::builtin(), 300, 2, (6, 10)).unwrap(), EvalConfig::default());
-    let episodes: Vec<_> = test.iter().flat_map(|s| make_episodes(&World::new(s, config.sim.clone()), 10, 3, None, |c| model.object_labels.iter().any(|l| l == c))).collect();
+    let (model, test, config) =
+        (common::trained_model(1, 8, 30), generate_corpus(&HousePriors::builtin(), 300, 2, (6, 10)).unwrap(), EvalConfig::default());
+    let episodes: Vec<_> = test
+        .iter()
+        .flat_map(|s| make_episodes(&World::new(s, config.sim.clone()), 10, 3, None, |c| model.object_labels.iter().any(|l| l == c)))
+        .collect();
     let frontier = evaluate(&model, &test, &episodes, Policy::Frontier, &config).unwrap();
     for r in &frontier {
         let o = &r.outcome;

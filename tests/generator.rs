@@ -1,6 +1,6 @@
 //! The house generator: deterministic, plausible, and geometrically sound.
 
-use srgnav::scene::generator::{generate_corpus, generate_house, HousePriors, DEFAULT_PRIORS_YAML};
+use srgnav::scene::generator::{DEFAULT_PRIORS_YAML, HousePriors, generate_corpus, generate_house};
 use srgnav::scene::{Geodesics, Scene, WallMap};
 use std::path::Path;
 
@@ -67,7 +67,17 @@ fn closets_open_off_a_bedroom_and_dining_rooms_sit_beside_the_kitchen() {
     let (mut closets, mut bedroom_closets, mut dining) = (0, 0, 0);
     for house in corpus() {
         let adjacency = house.region_adjacency();
-        let neighbours = |r: usize| adjacency.iter().filter_map(move |&(a, b)| if a == r { Some(b) } else if b == r { Some(a) } else { None });
+        let neighbours = |r: usize| {
+            adjacency.iter().filter_map(move |&(a, b)| {
+                if a == r {
+                    Some(b)
+                } else if b == r {
+                    Some(a)
+                } else {
+                    None
+                }
+            })
+        };
         for region in &house.regions {
             let next: Vec<&str> = neighbours(region.id).map(|n| house.regions[n].label.as_str()).collect();
             match region.label.as_str() {

@@ -1,6 +1,6 @@
 //! ObjectNav metrics on hand-computed episodes.
 
-use srgnav::evaluation::metrics::{dts, soft_spl, spl, success, success_within, EpisodeOutcome, Estimate, Summary};
+use srgnav::evaluation::metrics::{EpisodeOutcome, Estimate, Summary, dts, soft_spl, spl, success, success_within};
 
 fn outcome(success: bool, shortest: f64, travelled: f64, distance_to_success: f64, success_step: Option<u32>) -> EpisodeOutcome {
     EpisodeOutcome { success, shortest, travelled, distance_to_success, steps: 100, success_step, ..Default::default() }

@@ -1,6 +1,7 @@
 //! The model file: round trip, and clear refusals of damaged or mismatched files.
 
 mod common;
+use srgnav::decision::{Ranker, RegionEstimator};
 use srgnav::model::{InputDigest, Model, ModelErrorKind, TrainingMetadata};
 use srgnav::srg::Srg;
 use srgnav::training::{EpochRecord, GcnParams};
@@ -94,8 +95,8 @@ fn labels_and_embeddings_must_agree() {
 #[test]
 fn the_model_drives_estimation_and_ranking_without_training_code() {
     let model = model();
-    let estimator = model.estimator(Default::default()).unwrap();
-    let ranker = model.ranker(&estimator);
+    let estimator = RegionEstimator::new(&model.srg, Default::default()).unwrap();
+    let ranker = Ranker::from_model(&model, estimator.region_labels());
     let scores = ranker.target_scores("sink").unwrap();
     assert_eq!(scores.len(), estimator.region_labels().len());
     let expected = srgnav::training::pairs::cosine(model.region_embedding("kitchen").unwrap(), model.object_embedding("sink").unwrap());

@@ -1,7 +1,7 @@
 //! The Matterport3D importer on the real scene 17DRP5sb8fy: counts checked against the file.
 
 mod common;
-use srgnav::scene::mp3d::{import, region_label, ImportOptions};
+use srgnav::scene::mp3d::{ImportOptions, import, region_label};
 use std::collections::HashMap;
 
 fn count(scene: &srgnav::scene::Scene, region: usize, category: &str) -> usize {
@@ -75,7 +75,7 @@ fn broken_files_are_reported_with_file_and_line() {
 
 #[test]
 fn derived_walls_keep_navigation_edges_clear_and_limit_sight() {
-    use srgnav::scene::{objects_in_sight, WallMap};
+    use srgnav::scene::{WallMap, objects_in_sight};
     let Some(dir) = common::mp3d_dir() else { return };
     let house = dir.join("17DRP5sb8fy.house");
     let import = import(&house, Some(&dir.join("17DRP5sb8fy_connectivity.json")), &ImportOptions::default()).unwrap();
@@ -92,8 +92,7 @@ fn derived_walls_keep_navigation_edges_clear_and_limit_sight() {
         let w = &scene.nav.waypoints[i];
         scene.regions[w.region].floor_polygon.as_ref().is_some_and(|polygon| srgnav::scene::point_in_polygon(polygon, xy(i)))
     };
-    let checked: Vec<[usize; 2]> =
-        scene.nav.edges.iter().copied().filter(|&[a, b]| in_own_region(a) && in_own_region(b)).collect();
+    let checked: Vec<[usize; 2]> = scene.nav.edges.iter().copied().filter(|&[a, b]| in_own_region(a) && in_own_region(b)).collect();
     let blocked: Vec<[usize; 2]> = checked.iter().copied().filter(|&[a, b]| !map.clear(xy(a), xy(b))).collect();
     println!(
         "17DRP5sb8fy: {} walls; {} of {} navigation edges have both waypoints inside their region's polygon, {} of those are blocked: {blocked:?}",

@@ -2,7 +2,7 @@
 
 mod common;
 use srgnav::decision::{Detection, EstimatorParams, RegionEstimator, Smoothing};
-use srgnav::navigator::{Mode, NearestChooser, Navigator, NavigatorParams, Observation};
+use srgnav::navigator::{Mode, Navigator, NavigatorParams, NearestChooser, Observation};
 use srgnav::srg::Srg;
 
 fn estimator() -> RegionEstimator {
@@ -81,7 +81,10 @@ fn regions_of_one_class_far_apart_are_separate_candidates() {
 fn repeated_and_broken_detections_do_not_grow_memory() {
     let mut nav = navigator("sink");
     for step in 0..50 {
-        let frame = [seen("bed", 10.0 + 0.001 * f64::from(step), 0.0), Detection { label: "bed".into(), position: [f64::NAN, 0.0, 0.0], confidence: None }];
+        let frame = [
+            seen("bed", 10.0 + 0.001 * f64::from(step), 0.0),
+            Detection { label: "bed".into(), position: [f64::NAN, 0.0, 0.0], confidence: None },
+        ];
         nav.decide(&at([0.0; 3], &frame, step));
     }
     assert_eq!(nav.memory().objects().len(), 1);
@@ -111,14 +114,27 @@ fn grid(rows: &[&str]) -> srgnav::exploration::OccupancyGrid {
     let mut g = srgnav::exploration::OccupancyGrid::unknown(1.0, [0.0, 0.0], width, height);
     for (k, line) in rows.iter().enumerate() {
         for (col, ch) in line.chars().enumerate() {
-            g.set((col as u32, height - 1 - k as u32), if ch == '#' { 100 } else if ch == '.' { 0 } else { -1 });
+            g.set(
+                (col as u32, height - 1 - k as u32),
+                if ch == '#' {
+                    100
+                } else if ch == '.' {
+                    0
+                } else {
+                    -1
+                },
+            );
         }
     }
     g
 }
 
 fn frontier_navigator() -> Navigator {
-    let params = NavigatorParams { stall_decisions: 3, frontier: srgnav::exploration::FrontierParams { min_size: 1.0, ..Default::default() }, ..Default::default() };
+    let params = NavigatorParams {
+        stall_decisions: 3,
+        frontier: srgnav::exploration::FrontierParams { min_size: 1.0, ..Default::default() },
+        ..Default::default()
+    };
     Navigator::new("sink", Box::new(estimator()), Box::new(NearestChooser), params).unwrap()
 }
 
@@ -194,7 +210,10 @@ fn a_visible_region_comes_before_any_frontier() {
 fn the_frontier_headed_for_is_kept_and_listed_first_even_when_another_becomes_cheaper() {
     let map = corridor();
     let mut nav = frontier_navigator();
-    assert_eq!(nav.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &[], steps: 0, map: Some(&map) }).goal, Some([0.5, 1.5, 0.0]));
+    assert_eq!(
+        nav.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &[], steps: 0, map: Some(&map) }).goal,
+        Some([0.5, 1.5, 0.0])
+    );
     // at x = 6.5 the east end (2 m) is cheaper than the west one (6 m), but the goal holds
     let d = nav.decide(&Observation { position: [6.5, 1.5, 0.0], detections: &[], steps: 1, map: Some(&map) });
     assert_eq!(d.goal, Some([0.5, 1.5, 0.0]), "{}", d.explanation);

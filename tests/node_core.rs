@@ -18,7 +18,10 @@ fn pose(x: f64, y: f64, yaw: f64) -> Pose {
 fn frame(frame_id: &str, objects: &[(&str, f64, f64)]) -> DetectedObjectArray {
     DetectedObjectArray {
         header: Header { frame_id: frame_id.into(), ..Header::default() },
-        objects: objects.iter().map(|&(l, x, y)| DetectedObject { label: l.into(), confidence: -1.0, position: Point { x, y, z: 0.5 }, id: String::new() }).collect(),
+        objects: objects
+            .iter()
+            .map(|&(l, x, y)| DetectedObject { label: l.into(), confidence: -1.0, position: Point { x, y, z: 0.5 }, id: String::new() })
+            .collect(),
     }
 }
 
@@ -90,7 +93,8 @@ fn bad_messages_are_dropped_with_warnings_and_work_stays_bounded() {
     let later = now + Duration::from_secs(10);
     assert!(warned(&core.on_detections(&frame("camera_optical", &[("counter", 1.0, 1.0)]), later)), "unknown frame");
     core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), later + Duration::from_secs(6));
-    let out = core.on_detections(&frame("map", &[("spaceship", 1.0, 1.0), ("counter", f64::INFINITY, 0.0)]), later + Duration::from_secs(6));
+    let out =
+        core.on_detections(&frame("map", &[("spaceship", 1.0, 1.0), ("counter", f64::INFINITY, 0.0)]), later + Duration::from_secs(6));
     assert!(warned(&out));
     let flood: Vec<(&str, f64, f64)> = (0..20_000).map(|i| ("chair", f64::from(i % 100), f64::from(i / 100))).collect();
     core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), later + Duration::from_secs(12));
@@ -213,7 +217,8 @@ fn corridor_map(stamp: Time) -> srgnav::ros::msgs::OccupancyGridMsg {
 }
 
 fn core_with(params: NodeParams) -> NodeCore {
-    NodeCore::new(NodeParams { model_path: "unused.json".into(), min_frontier_size: 1.0, ..params }, common::trained_model(1, 8, 30)).unwrap()
+    NodeCore::new(NodeParams { model_path: "unused.json".into(), min_frontier_size: 1.0, ..params }, common::trained_model(1, 8, 30))
+        .unwrap()
 }
 
 #[test]
@@ -311,7 +316,10 @@ fn a_frame_of_classes_the_model_does_not_know_is_still_decided_on() {
     core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now);
     let out = core.on_detections(&frame("map", &[("blinds", 1.0, 1.0)]), now);
     assert!(subgoal(&out).is_some(), "a lockstep simulator waits for this answer");
-    assert!(out.iter().any(|o| matches!(o, Output::Warn(w) if w.contains("1 detected objects of classes the model does not know"))), "{out:?}");
+    assert!(
+        out.iter().any(|o| matches!(o, Output::Warn(w) if w.contains("1 detected objects of classes the model does not know"))),
+        "{out:?}"
+    );
 }
 
 #[test]
@@ -332,7 +340,11 @@ fn the_frame_that_ended_an_episode_sent_again_is_answered_again_and_older_frames
     core.on_pose(Time { sec: 6, nanosec: 0 }, &pose(0.0, 0.0, 0.0), now);
     let reached = subgoal(&core.on_detections(&stamped_frame(6, &[("sink", 0.3, 0.0)]), now)).cloned().expect("decided");
     assert_eq!(reached.mode, RegionSubgoal::REACHED);
-    assert_eq!(subgoal(&core.on_detections(&stamped_frame(6, &[("sink", 0.3, 0.0)]), now)), Some(&reached), "answered again after the episode ended");
+    assert_eq!(
+        subgoal(&core.on_detections(&stamped_frame(6, &[("sink", 0.3, 0.0)]), now)),
+        Some(&reached),
+        "answered again after the episode ended"
+    );
 }
 
 #[test]

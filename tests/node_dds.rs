@@ -6,13 +6,20 @@ mod common;
 
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription};
-use srgnav::ros::msgs::{DetectedObject, DetectedObjectArray, Header, Odometry, Point, Pose, PoseStamped, Quaternion, RegionSubgoal, StringMsg};
+use srgnav::ros::msgs::{
+    DetectedObject, DetectedObjectArray, Header, Odometry, Point, Pose, PoseStamped, Quaternion, RegionSubgoal, StringMsg,
+};
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
-const RELIABLE: QosProfile = QosProfile::publisher_default().reliability_reliable(WhenFull::DEFAULT).durability(Durability::Volatile).history(History::KeepLast { depth: 10 });
-const LATCHED_READER: QosProfile =
-    QosProfile::subscription_default().reliability_reliable(WhenFull::DEFAULT).durability(Durability::TransientLocal).history(History::KeepLast { depth: 10 });
+const RELIABLE: QosProfile = QosProfile::publisher_default()
+    .reliability_reliable(WhenFull::DEFAULT)
+    .durability(Durability::Volatile)
+    .history(History::KeepLast { depth: 10 });
+const LATCHED_READER: QosProfile = QosProfile::subscription_default()
+    .reliability_reliable(WhenFull::DEFAULT)
+    .durability(Durability::TransientLocal)
+    .history(History::KeepLast { depth: 10 });
 
 /// Each test its own DDS domain, so tests running at once do not hear each other.
 fn domain(offset: u16) -> u16 {
@@ -77,7 +84,9 @@ fn tester(domain: u16, ns: &str) -> Tester {
     let mut node = context.new_node(NodeName::new("/", "tester").unwrap(), NodeOptions::new()).unwrap();
     let spinner = node.spinner().unwrap();
     std::thread::spawn(move || futures::executor::block_on(spinner.spin()));
-    let topic = |node: &mut Node, name: &str, package: &str, ty: &str| node.create_topic(&Name::parse(name).unwrap(), MessageTypeName::new(package, ty), &RELIABLE).unwrap();
+    let topic = |node: &mut Node, name: &str, package: &str, ty: &str| {
+        node.create_topic(&Name::parse(name).unwrap(), MessageTypeName::new(package, ty), &RELIABLE).unwrap()
+    };
     let t = topic(&mut node, &format!("{ns}/target"), "std_msgs", "String");
     let p = topic(&mut node, &format!("{ns}/pose"), "geometry_msgs", "PoseStamped");
     let d = topic(&mut node, &format!("{ns}/detections"), "srgnav_msgs", "DetectedObjectArray");
@@ -94,13 +103,19 @@ fn tester(domain: u16, ns: &str) -> Tester {
 }
 
 fn at(x: f64, y: f64) -> PoseStamped {
-    PoseStamped { header: Header { frame_id: "map".into(), ..Header::default() }, pose: Pose { position: Point { x, y, z: 0.0 }, orientation: Quaternion::default() } }
+    PoseStamped {
+        header: Header { frame_id: "map".into(), ..Header::default() },
+        pose: Pose { position: Point { x, y, z: 0.0 }, orientation: Quaternion::default() },
+    }
 }
 
 fn seen(objects: &[(&str, f64, f64)]) -> DetectedObjectArray {
     DetectedObjectArray {
         header: Header { frame_id: "map".into(), ..Header::default() },
-        objects: objects.iter().map(|&(l, x, y)| DetectedObject { label: l.into(), confidence: 0.9, position: Point { x, y, z: 0.5 }, id: String::new() }).collect(),
+        objects: objects
+            .iter()
+            .map(|&(l, x, y)| DetectedObject { label: l.into(), confidence: 0.9, position: Point { x, y, z: 0.5 }, id: String::new() })
+            .collect(),
     }
 }
 
@@ -140,7 +155,8 @@ fn finds_a_region_then_the_target_and_survives_bad_traffic() {
     let model = model_file(dir.path());
     let domain = domain(0);
     let ns = "/robot1";
-    let mut node = NodeProcess::start(domain, &["--ros-args", "-p", &format!("model_path:={}", model.display()), "-r", &format!("__ns:={ns}")]);
+    let mut node =
+        NodeProcess::start(domain, &["--ros-args", "-p", &format!("model_path:={}", model.display()), "-r", &format!("__ns:={ns}")]);
     let t = tester(domain, ns);
     t.await_discovery(ns);
 
@@ -179,7 +195,20 @@ fn parameters_and_remapping_are_honoured() {
     let params = dir.path().join("p.yaml");
     std::fs::write(&params, format!("/**:\n  ros__parameters:\n    model_path: {}\n    goal_topic: nav_goal\n", model.display())).unwrap();
     let domain = domain(1);
-    let mut node = NodeProcess::start(domain, &["--ros-args", "--params-file", params.to_str().unwrap(), "-r", "__ns:=/r2", "-r", "/r2/nav_goal:=/r2/goal_pose", "-r", "detections:=objects"]);
+    let mut node = NodeProcess::start(
+        domain,
+        &[
+            "--ros-args",
+            "--params-file",
+            params.to_str().unwrap(),
+            "-r",
+            "__ns:=/r2",
+            "-r",
+            "/r2/nav_goal:=/r2/goal_pose",
+            "-r",
+            "detections:=objects",
+        ],
+    );
     let t = tester(domain, "/r2");
     // the node listens on the remapped detections topic, /r2/objects
     futures::executor::block_on(t.node.wait_for_subscription("/r2/objects"));
@@ -194,13 +223,21 @@ fn odometry_poses_and_robot_frame_detections_drive_it_too() {
     let model = model_file(dir.path());
     let domain = domain(3);
     let ns = "/r3";
-    let mut node = NodeProcess::start(domain, &["--ros-args", "-p", &format!("model_path:={}", model.display()), "-p", "pose_type:=odometry", "-r", &format!("__ns:={ns}")]);
+    let mut node = NodeProcess::start(
+        domain,
+        &["--ros-args", "-p", &format!("model_path:={}", model.display()), "-p", "pose_type:=odometry", "-r", &format!("__ns:={ns}")],
+    );
     let mut t = tester(domain, ns);
-    let odom_topic = t.node.create_topic(&Name::parse(&format!("{ns}/pose")).unwrap(), MessageTypeName::new("nav_msgs", "Odometry"), &RELIABLE).unwrap();
+    let odom_topic =
+        t.node.create_topic(&Name::parse(&format!("{ns}/pose")).unwrap(), MessageTypeName::new("nav_msgs", "Odometry"), &RELIABLE).unwrap();
     let odometry: Publisher<Odometry> = t.node.create_publisher(&odom_topic, Some(RELIABLE)).unwrap();
     t.await_discovery(ns);
     // robot at (3, 0) facing +x; a sink 0.5 m ahead in its own frame: reached
-    let mut odom = Odometry { header: Header { frame_id: "map".into(), ..Header::default() }, child_frame_id: "base_link".into(), ..Odometry::default() };
+    let mut odom = Odometry {
+        header: Header { frame_id: "map".into(), ..Header::default() },
+        child_frame_id: "base_link".into(),
+        ..Odometry::default()
+    };
     odom.pose.pose.position.x = 3.0;
     let mut ahead = seen(&[("sink", 0.5, 0.0)]);
     ahead.header.frame_id = "base_link".into();
@@ -210,11 +247,11 @@ fn odometry_poses_and_robot_frame_detections_drive_it_too() {
         odometry.publish(odom.clone()).unwrap();
         t.detections.publish(ahead.clone()).unwrap();
         std::thread::sleep(Duration::from_millis(100));
-        if let Ok(Some((s, _))) = t.subgoal.take() {
-            if s.mode == RegionSubgoal::REACHED {
-                reached = Some(s);
-                break;
-            }
+        if let Ok(Some((s, _))) = t.subgoal.take()
+            && s.mode == RegionSubgoal::REACHED
+        {
+            reached = Some(s);
+            break;
         }
     }
     assert!(reached.is_some(), "an odometry pose and robot-frame detections reach the target");

@@ -2,9 +2,9 @@
 
 use srgnav::decision::Rcn;
 use srgnav::model::ModelErrorKind;
-use srgnav::scene::generator::{generate_corpus, HousePriors};
+use srgnav::scene::generator::{HousePriors, generate_corpus};
 use srgnav::training::frames::{accuracy, frames};
-use srgnav::training::rcn::{train_rcn, RcnParams};
+use srgnav::training::rcn::{RcnParams, train_rcn};
 use std::collections::HashMap;
 
 fn trained() -> (Rcn, Vec<srgnav::scene::Scene>) {

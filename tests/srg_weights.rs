@@ -3,7 +3,7 @@
 mod common;
 use common::*;
 use srgnav::srg::{EdgeKind, Srg};
-use srgnav::training::{normalized_adjacency, NodeSet};
+use srgnav::training::{NodeSet, normalized_adjacency};
 
 fn hand_srg() -> Srg {
     let mut srg = Srg::from_scenes(&[scene_a(), scene_b()]);

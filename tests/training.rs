@@ -1,8 +1,9 @@
 //! GCN training: it separates held-out positive from negative pairs, reproducibly.
 
-use srgnav::scene::generator::{generate_corpus, HousePriors};
+use srgnav::scene::generator::{HousePriors, generate_corpus};
 use srgnav::srg::Srg;
-use srgnav::training::{fit, valid_trajectories, FitOptions, GcnParams, Trajectory, TrajectoryOptions};
+use srgnav::training::{FitOptions, GcnParams, fit};
+use srgnav::trajectory::{Trajectory, TrajectoryOptions, valid_trajectories};
 
 fn data() -> (Srg, Vec<Trajectory>) {
     let houses = generate_corpus(&HousePriors::builtin(), 500, 12, (6, 12)).unwrap();

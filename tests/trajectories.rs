@@ -5,8 +5,8 @@ use petgraph::algo::all_simple_paths;
 use petgraph::graph::{NodeIndex, UnGraph};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use srgnav::scene::{planar_distance, NavGraph, Point, Scene, Waypoint};
-use srgnav::training::{read_jsonl, valid_trajectories, write_jsonl, TrajectoryOptions};
+use srgnav::scene::{NavGraph, Point, Scene, Waypoint, planar_distance};
+use srgnav::trajectory::{TrajectoryOptions, read_jsonl, valid_trajectories, write_jsonl};
 
 /// The shortest walk from `start` to any instance of `category` by trying every simple path:
 /// its length and the region sequences of every walk that long (ties are possible).
@@ -84,8 +84,9 @@ fn random_scene(seed: u64) -> Scene {
         o.position = Point::new(rng.random_range(0.0..10.0), rng.random_range(0.0..10.0), 0.5);
     }
     let n = rng.random_range(4..=9);
-    scene.nav.waypoints =
-        (0..n).map(|i| waypoint(&format!("w{i}"), rng.random_range(0.0..10.0), rng.random_range(0.0..10.0), rng.random_range(0..3))).collect();
+    scene.nav.waypoints = (0..n)
+        .map(|i| waypoint(&format!("w{i}"), rng.random_range(0.0..10.0), rng.random_range(0.0..10.0), rng.random_range(0..3)))
+        .collect();
     for a in 0..n {
         for b in a + 1..n {
             if rng.random_bool(0.35) {
@@ -107,7 +108,12 @@ fn check_against_brute_force(scene: &Scene) -> usize {
                 (None, None) => {}
                 (Some((distance, regions)), Some(t)) => {
                     expected += 1;
-                    assert!((t.geodesic_distance - distance).abs() < 1e-9, "from {} to {category}: {} vs brute force {distance}", w.name, t.geodesic_distance);
+                    assert!(
+                        (t.geodesic_distance - distance).abs() < 1e-9,
+                        "from {} to {category}: {} vs brute force {distance}",
+                        w.name,
+                        t.geodesic_distance
+                    );
                     assert!(regions.contains(&t.region_ids), "from {} to {category}: {:?} not among {regions:?}", w.name, t.region_ids);
                     assert_eq!(t.regions.last(), Some(&scene.regions[scene.objects[t.target_object].region].label));
                     assert_eq!(scene.objects[t.target_object].category, category);

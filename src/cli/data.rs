@@ -1,11 +1,11 @@
 //! Data commands: import, generate, trajectories, SRG.
 
-use anyhow::{bail, Context};
+use anyhow::{Context, bail};
 use clap::Args;
 use srgnav::scene::generator::{self, HousePriors};
-use srgnav::scene::{load_scenes, mp3d, Scene};
+use srgnav::scene::{Scene, load_scenes, mp3d};
 use srgnav::srg::Srg;
-use srgnav::training::{read_jsonl, valid_trajectories, write_jsonl, TrajectoryOptions};
+use srgnav::trajectory::{TrajectoryOptions, read_jsonl, valid_trajectories, write_jsonl};
 use std::collections::BTreeSet;
 use std::path::PathBuf;
 

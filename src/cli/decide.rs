@@ -1,9 +1,9 @@
 //! `srgnav estimate` and `srgnav rank`: the online decision on a JSON frame of detections.
 
-use anyhow::{bail, Context};
+use anyhow::{Context, bail};
 use clap::Args;
 use serde::{Deserialize, Serialize};
-use srgnav::decision::{Detection, Estimate, EstimatorParams, IgnoreReason, RegionEstimator, Smoothing};
+use srgnav::decision::{Detection, Estimate, EstimatorParams, IgnoreReason, Ranker, RegionEstimator, Smoothing};
 use srgnav::model::Model;
 use std::collections::BTreeMap;
 use std::io::Read;
@@ -87,7 +87,7 @@ impl FrameArgs {
             },
             confidence_weighting: self.confidence_weighting,
         };
-        let estimator = model.estimator(params).map_err(anyhow::Error::msg).context("estimator parameters")?;
+        let estimator = RegionEstimator::new(&model.srg, params).map_err(anyhow::Error::msg).context("estimator parameters")?;
         let (name, text) = match self.detections.as_deref() {
             None => ("standard input".to_string(), read_stdin()?),
             Some(p) if p.as_os_str() == "-" => ("standard input".to_string(), read_stdin()?),
@@ -167,7 +167,7 @@ fn report<'a>(frame: &'a Frame, estimate: &'a Estimate, target: Option<&'a str>,
     };
     let visible_regions = match scores {
         Some(scores) => {
-            let ranker = frame.model.ranker(&frame.estimator);
+            let ranker = Ranker::from_model(&frame.model, frame.estimator.region_labels());
             ranker.rank(scores, &estimate.regions).into_iter().map(|r| region(r.visible, Some(r.score))).collect()
         }
         None => (0..estimate.regions.len()).map(|i| region(i, None)).collect(),
@@ -187,13 +187,9 @@ impl EstimateCmd {
 impl RankCmd {
     pub fn run(self) -> anyhow::Result<()> {
         let frame = self.frame.load()?;
-        let ranker = frame.model.ranker(&frame.estimator);
+        let ranker = Ranker::from_model(&frame.model, frame.estimator.region_labels());
         let Some(scores) = ranker.target_scores(&self.target) else {
-            bail!(
-                "target `{}` is not an object class of the model; known classes: {}",
-                self.target,
-                frame.model.object_labels.join(", ")
-            );
+            bail!("target `{}` is not an object class of the model; known classes: {}", self.target, frame.model.object_labels.join(", "));
         };
         let estimate = frame.estimator.estimate(&frame.detections);
         let out = report(&frame, &estimate, Some(&self.target), Some(&scores));

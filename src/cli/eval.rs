@@ -1,24 +1,30 @@
 //! `srgnav eval`: runs an evaluation plan and writes the Markdown report with its figures.
 
-use anyhow::{bail, Context};
+use super::plot::{Series, TopDown, bar_chart, line_chart, top_down};
+use anyhow::{Context, bail};
 use clap::Args;
+use srgnav::decision::{Detection, EstimatorParams, Rcn, RcnLabeler, RegionEstimator};
 use srgnav::evaluation::metrics::{spl, success_within};
-use srgnav::decision::{Detection, EstimatorParams, Rcn, RcnLabeler};
-use srgnav::evaluation::report::{ablation_table, cost_table, goal_table, metrics_table, AblationRow, CostPlan, CostRow, GoalRow, Paired, Plan, Row, SplitPlan};
-use srgnav::evaluation::{
-    evaluate, make_episodes, read_episodes, trace_episode, write_episodes, write_results, Episode, EpisodeResult, EvalConfig, Knowledge, Policy, Summary, World,
+use srgnav::evaluation::report::{
+    AblationRow, CostPlan, CostRow, GoalRow, Paired, Plan, Row, SplitPlan, ablation_table, cost_table, goal_table, metrics_table,
 };
-use srgnav::navigator::RegionLabeler;
-use srgnav::srg::Srg;
-use srgnav::training::frames::{accuracy, frames, Frame};
-use std::sync::Arc;
+use srgnav::evaluation::{
+    Episode, EpisodeResult, EvalConfig, Knowledge, Policy, Summary, World, evaluate, make_episodes, read_episodes, trace_episode,
+    write_episodes, write_results,
+};
 use srgnav::model::Model;
-use srgnav::plot::{bar_chart, line_chart, top_down, Series, TopDown};
-use srgnav::scene::{load_scenes, Scene};
+use srgnav::navigator::RegionLabeler;
+use srgnav::scene::{Scene, load_scenes};
+use srgnav::srg::Srg;
+use srgnav::training::frames::{Frame, accuracy, frames};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
+
+/// Region-class probabilities for each detection of a frame (`None`: not labelled).
+type FrameLabeler<'a> = dyn Fn(&[Detection]) -> Vec<Option<Vec<f64>>> + 'a;
 
 /// Run an ObjectNav evaluation plan (config/evaluation.yaml): every policy on every split's
 /// episodes, the ablations, and a Markdown report with plots and top-down pictures.
@@ -82,7 +88,10 @@ impl Eval {
             runs.push(self.run_split(split, &plan, &models, &config, &mut report)?);
         }
         if let Some(ablation) = &plan.ablation {
-            let run = runs.iter().find(|r| r.plan.name == ablation.split).with_context(|| format!("ablation names unknown split `{}`", ablation.split))?;
+            let run = runs
+                .iter()
+                .find(|r| r.plan.name == ablation.split)
+                .with_context(|| format!("ablation names unknown split `{}`", ablation.split))?;
             let model = models.models.get(&ablation.model).with_context(|| format!("ablation names unknown model `{}`", ablation.model))?;
             let mut rows = Vec::new();
             let mut settings = Vec::new();
@@ -133,16 +142,29 @@ impl Eval {
         Ok(())
     }
 
-    fn run_split(&self, split: &SplitPlan, plan: &Plan, models: &Models, config: &EvalConfig, report: &mut String) -> anyhow::Result<SplitRun> {
+    fn run_split(
+        &self,
+        split: &SplitPlan,
+        plan: &Plan,
+        models: &Models,
+        config: &EvalConfig,
+        report: &mut String,
+    ) -> anyhow::Result<SplitRun> {
         let scenes = load_scenes(&split.scenes).with_context(|| format!("split `{}`", split.name))?;
-        let first_model = split.models.first().and_then(|m| models.models.get(m)).with_context(|| format!("split `{}` names no known model", split.name))?;
+        let first_model = split
+            .models
+            .first()
+            .and_then(|m| models.models.get(m))
+            .with_context(|| format!("split `{}` names no known model", split.name))?;
         let episodes = match &split.episodes {
             Some(path) => read_episodes(path)?,
             None => {
                 let mut episodes = Vec::new();
                 for scene in &scenes {
                     let world = World::new(scene, config.sim.clone());
-                    episodes.extend(make_episodes(&world, plan.episodes_per_scene, plan.seed, None, |c| first_model.object_labels.iter().any(|l| l == c)));
+                    episodes.extend(make_episodes(&world, plan.episodes_per_scene, plan.seed, None, |c| {
+                        first_model.object_labels.iter().any(|l| l == c)
+                    }));
                 }
                 let path = self.work_dir.join(format!("{}.episodes.jsonl", slug(&split.name)));
                 write_episodes(&path, &episodes).with_context(|| format!("writing {}", path.display()))?;
@@ -155,7 +177,8 @@ impl Eval {
         let mut results = BTreeMap::new();
         let mut rows = Vec::new();
         for model_name in &split.models {
-            let knowledge = models.knowledge(model_name).with_context(|| format!("split `{}` names unknown model `{model_name}`", split.name))?;
+            let knowledge =
+                models.knowledge(model_name).with_context(|| format!("split `{}` names unknown model `{model_name}`", split.name))?;
             for &policy in &split.policies {
                 if policy == Policy::Rcn && knowledge.rcn.is_none() {
                     eprintln!("  {:<28} rcn: no RCN for model `{model_name}` in the plan, skipped", split.name);
@@ -165,7 +188,11 @@ impl Eval {
                 let r = evaluate(knowledge, &scenes, &episodes, policy, config)?;
                 let rate = r.len() as f64 / started.elapsed().as_secs_f64();
                 eprintln!("  {:<28} {:<22} {:>6} episodes, {:>8.0} episodes/s", split.name, policy.name(), r.len(), rate);
-                rows.push(Row { policy: policy.name().into(), model: model_name.clone(), summary: Summary::of(r.iter().map(|x| &x.outcome)) });
+                rows.push(Row {
+                    policy: policy.name().into(),
+                    model: model_name.clone(),
+                    summary: Summary::of(r.iter().map(|x| &x.outcome)),
+                });
                 results.insert((policy, model_name.clone()), r);
             }
         }
@@ -206,8 +233,8 @@ impl Eval {
             started.elapsed().as_secs_f64()
         };
         let counting = (0..5).map(|_| timed(&|| drop(std::hint::black_box(Srg::from_scenes(&train))))).fold(f64::INFINITY, f64::min);
-        let estimator = knowledge.model.estimator(config.estimator.clone()).map_err(anyhow::Error::msg)?;
-        let per_frame = |label: &dyn Fn(&[Detection]) -> Vec<Option<Vec<f64>>>| {
+        let estimator = RegionEstimator::new(&knowledge.model.srg, config.estimator.clone()).map_err(anyhow::Error::msg)?;
+        let per_frame = |label: &FrameLabeler| {
             let seconds = timed(&|| {
                 for f in &frames {
                     std::hint::black_box(label(&f.detections));
@@ -261,7 +288,8 @@ impl Eval {
                 })
             })
             .collect();
-        line_chart(&budget, &format!("Success within a step budget ({})", run.plan.name), "steps", "success", &series).map_err(anyhow::Error::msg)?;
+        line_chart(&budget, &format!("Success within a step budget ({})", run.plan.name), "steps", "success", &series)
+            .map_err(anyhow::Error::msg)?;
 
         let scene_names: Vec<String> = run.scenes.iter().map(|s| s.name.clone()).collect();
         let bars: Vec<(String, Vec<f64>)> = run
@@ -298,7 +326,16 @@ impl Eval {
 impl Eval {
     /// Runs one srgnav episode again with its trace and draws it over the grid the robot built.
     #[allow(clippy::too_many_arguments)]
-    fn draw_episode(&self, run: &SplitRun, models: &Models, result: &EpisodeResult, file: &str, tag: &str, config: &EvalConfig, report: &mut String) -> anyhow::Result<()> {
+    fn draw_episode(
+        &self,
+        run: &SplitRun,
+        models: &Models,
+        result: &EpisodeResult,
+        file: &str,
+        tag: &str,
+        config: &EvalConfig,
+        report: &mut String,
+    ) -> anyhow::Result<()> {
         let knowledge = models.knowledge(&run.plan.models[0]).expect("the split's models were checked");
         let episode = run.episodes.iter().find(|e| e.scene == result.scene && e.id == result.episode).expect("result of a known episode");
         let scene = run.scenes.iter().find(|s| s.name == episode.scene).expect("episode of a known scene");
@@ -306,8 +343,27 @@ impl Eval {
         let trace = traced.trace.unwrap_or_default();
         let targets: Vec<[f64; 3]> = scene.instances_of(&episode.target).map(|o| o.position.into()).collect();
         let path = self.figures.join(format!("{file}.png"));
-        let title = format!("{} episode {}: find a {} ({}, {} steps, SPL {:.2})", scene.name, episode.id, episode.target, tag, traced.outcome.steps, spl(&traced.outcome));
-        top_down(&path, &TopDown { scene, title: title.clone(), path: &trace.path, subgoals: &trace.subgoals, targets: &targets, map: trace.map.as_ref() }).map_err(anyhow::Error::msg)?;
+        let title = format!(
+            "{} episode {}: find a {} ({}, {} steps, SPL {:.2})",
+            scene.name,
+            episode.id,
+            episode.target,
+            tag,
+            traced.outcome.steps,
+            spl(&traced.outcome)
+        );
+        top_down(
+            &path,
+            &TopDown {
+                scene,
+                title: title.clone(),
+                path: &trace.path,
+                subgoals: &trace.subgoals,
+                targets: &targets,
+                map: trace.map.as_ref(),
+            },
+        )
+        .map_err(anyhow::Error::msg)?;
         writeln!(
             report,
             "**{title}.** Blue: path from the start (dot); orange: region and target subgoals in order, purple: frontier subgoals; red: target instances; \

@@ -3,6 +3,7 @@
 mod data;
 mod decide;
 mod eval;
+mod plot;
 mod train;
 mod world;
 

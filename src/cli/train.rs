@@ -1,13 +1,14 @@
 //! `srgnav train`: GCN embeddings into a model file.
 
+use super::plot::{Series, line_chart};
 use anyhow::Context;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use srgnav::model::{sha256_file, InputDigest};
-use srgnav::plot::{line_chart, Series};
+use srgnav::model::{InputDigest, sha256_file};
 use srgnav::srg::Srg;
-use srgnav::training::rcn::{train_rcn, RcnParams};
-use srgnav::training::{fit, read_jsonl, EpochRecord, FitOptions, GcnParams};
+use srgnav::training::rcn::{RcnParams, train_rcn};
+use srgnav::training::{EpochRecord, FitOptions, GcnParams, fit};
+use srgnav::trajectory::read_jsonl;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 

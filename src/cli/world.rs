@@ -1,16 +1,19 @@
 //! Commands around simulators outside srgnav (the rclpy mock world): the world file, episodes,
 //! in-process runs to compare with, results tables and episode pictures.
 
-use anyhow::{bail, Context};
+use super::plot::{TopDown, top_down};
+use anyhow::{Context, bail};
 use clap::Args;
-use srgnav::evaluation::metrics::{self, spl};
-use srgnav::evaluation::report::{metrics_table, Row};
-use srgnav::evaluation::{evaluate, make_episodes, read_episodes, read_results, write_episodes, write_results, Command, DetectorNoise, Episode, EpisodeOutcome, EpisodeSim, EvalConfig, Policy, SimParams, Summary, Trace, World};
-use srgnav::model::Model;
-use srgnav::plot::{top_down, TopDown};
-use srgnav::scene::{load_scenes, Scene};
 use serde::Deserialize;
 use serde_json::json;
+use srgnav::evaluation::metrics::{self, spl};
+use srgnav::evaluation::report::{Row, metrics_table};
+use srgnav::evaluation::{
+    Command, DetectorNoise, Episode, EpisodeOutcome, EpisodeSim, EvalConfig, Policy, SimParams, Summary, Trace, World, evaluate,
+    make_episodes, read_episodes, read_results, write_episodes, write_results,
+};
+use srgnav::model::Model;
+use srgnav::scene::{Scene, load_scenes};
 use std::io::{BufRead, Write};
 use std::path::PathBuf;
 
@@ -36,7 +39,12 @@ pub struct SimArgs {
 
 impl SimArgs {
     fn params(&self) -> anyhow::Result<SimParams> {
-        let noise = DetectorNoise { position: self.position_noise, miss_rate: self.miss_rate, false_positives: self.false_positives, seed: self.noise_seed };
+        let noise = DetectorNoise {
+            position: self.position_noise,
+            miss_rate: self.miss_rate,
+            false_positives: self.false_positives,
+            seed: self.noise_seed,
+        };
         let params = SimParams { max_steps: self.max_steps, noise, ..SimParams::default() };
         params.validate().map_err(anyhow::Error::msg)?;
         Ok(params)
@@ -103,11 +111,7 @@ fn serve<'w, 'a>(worlds: &'w [World<'a>], input: impl BufRead, mut output: impl 
                 None => error("a command with no episode started".into()),
                 Some(sim) => {
                     sim.apply(&command);
-                    if sim.running() {
-                        frame_reply(sim, &mut last_sent)
-                    } else {
-                        end_reply(episode.take().expect("checked").finish())
-                    }
+                    if sim.running() { frame_reply(sim, &mut last_sent) } else { end_reply(episode.take().expect("checked").finish()) }
                 }
             },
         };
@@ -121,7 +125,8 @@ fn serve<'w, 'a>(worlds: &'w [World<'a>], input: impl BufRead, mut output: impl 
 /// The end of an episode: its outcome, its metrics and its trace.
 fn end_reply(run: srgnav::evaluation::EpisodeRun) -> serde_json::Value {
     let o = &run.outcome;
-    let scores = json!({ "success": metrics::success(o), "spl": metrics::spl(o), "soft_spl": metrics::soft_spl(o), "dts": metrics::dts(o) });
+    let scores =
+        json!({ "success": metrics::success(o), "spl": metrics::spl(o), "soft_spl": metrics::soft_spl(o), "dts": metrics::dts(o) });
     json!({ "end": { "outcome": o, "metrics": scores, "trace": run.trace } })
 }
 
@@ -270,8 +275,22 @@ impl PlotEpisode {
         }
         let targets: Vec<[f64; 3]> = scene.instances_of(&trace.target).map(|o| o.position.into()).collect();
         let verdict = if trace.outcome.success { "success" } else { "failure" };
-        let title = format!("{} episode {}: find a {} ({verdict}, {} steps, SPL {:.2})", scene.name, trace.episode, trace.target, trace.outcome.steps, spl(&trace.outcome));
-        let picture = TopDown { scene: &scene, title, path: &trace.trace.path, subgoals: &trace.trace.subgoals, targets: &targets, map: trace.trace.map.as_ref() };
+        let title = format!(
+            "{} episode {}: find a {} ({verdict}, {} steps, SPL {:.2})",
+            scene.name,
+            trace.episode,
+            trace.target,
+            trace.outcome.steps,
+            spl(&trace.outcome)
+        );
+        let picture = TopDown {
+            scene: &scene,
+            title,
+            path: &trace.trace.path,
+            subgoals: &trace.trace.subgoals,
+            targets: &targets,
+            map: trace.trace.map.as_ref(),
+        };
         top_down(&self.output, &picture).map_err(anyhow::Error::msg)?;
         println!("{}", self.output.display());
         Ok(())
@@ -285,7 +304,7 @@ fn file_stem(path: &std::path::Path) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use srgnav::scene::generator::{generate_corpus, HousePriors};
+    use srgnav::scene::generator::{HousePriors, generate_corpus};
 
     /// The replies to `requests`, one JSON value a line.
     fn session(worlds: &[World], requests: &[String]) -> Vec<serde_json::Value> {
@@ -303,7 +322,8 @@ mod tests {
         let mut broken = episode.clone();
         broken.start_waypoint = "nowhere".into();
         let start_position = scene.nav.waypoints.iter().find(|w| w.name == episode.start_waypoint).unwrap().position;
-        let stay = json!({ "command": { "mode": "exploring", "goal": [start_position.x, start_position.y, start_position.z] } }).to_string();
+        let stay =
+            json!({ "command": { "mode": "exploring", "goal": [start_position.x, start_position.y, start_position.z] } }).to_string();
         let replies = session(&worlds, &[start(&episode), "not json".into(), stay.clone(), start(&broken), stay.clone()]);
         let first = &replies[0]["frame"];
         let cells = first["map"]["data"].as_array().expect("the first frame carries the map").len() as u64;
@@ -312,6 +332,10 @@ mod tests {
         // staying where it has looked around already changes no cell
         assert!(replies[2]["frame"].is_object() && replies[2]["frame"]["map"].is_null(), "{}", replies[2]);
         assert!(replies[3]["error"].as_str().unwrap().contains("nowhere"), "{}", replies[3]);
-        assert!(replies[4]["error"].as_str().unwrap().contains("no episode started"), "the failed start ended the episode before it: {}", replies[4]);
+        assert!(
+            replies[4]["error"].as_str().unwrap().contains("no episode started"),
+            "the failed start ended the episode before it: {}",
+            replies[4]
+        );
     }
 }

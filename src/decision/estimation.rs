@@ -8,10 +8,10 @@
 //! made a plausible home for every object. Objects sharing the argmax label form one visible
 //! region.
 
-use crate::srg::Srg;
 use super::neighbours::nearest_neighbours;
-use serde::{Deserialize, Serialize};
+use crate::srg::Srg;
 use rustc_hash::FxHashMap;
+use serde::{Deserialize, Serialize};
 
 /// A detected object in the map frame.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -155,9 +155,8 @@ impl RegionEstimator {
             return Err("the SRG has no region classes seen in a scene".into());
         }
         let objects = srg.object_labels();
-        let containing = |region: &str, object: &str| {
-            srg.regions_containing.get(region).and_then(|m| m.get(object)).copied().unwrap_or(0) as f64
-        };
+        let containing =
+            |region: &str, object: &str| srg.regions_containing.get(region).and_then(|m| m.get(object)).copied().unwrap_or(0) as f64;
         let all_regions: f64 = region_labels.iter().map(|r| srg.region_instances[r] as f64).sum();
         let mut log_likelihood = Vec::with_capacity(objects.len() * region_labels.len());
         for object in &objects {
@@ -243,10 +242,8 @@ impl RegionEstimator {
 
 /// Softmax of log-probabilities; returns the argmax (lowest index on ties) and the distribution.
 fn normalise(log_posterior: &[f64]) -> (usize, Vec<f64>) {
-    let (best, max) = log_posterior
-        .iter()
-        .enumerate()
-        .fold((0, f64::NEG_INFINITY), |(bi, bv), (i, &v)| if v > bv { (i, v) } else { (bi, bv) });
+    let (best, max) =
+        log_posterior.iter().enumerate().fold((0, f64::NEG_INFINITY), |(bi, bv), (i, &v)| if v > bv { (i, v) } else { (bi, bv) });
     let mut distribution: Vec<f64> = log_posterior.iter().map(|lp| (lp - max).exp()).collect();
     let total: f64 = distribution.iter().sum();
     distribution.iter_mut().for_each(|p| *p /= total);

@@ -3,8 +3,8 @@
 
 pub mod estimation;
 pub mod neighbours;
-pub mod rcn;
 pub mod ranking;
+pub mod rcn;
 
 pub use estimation::{Detection, Estimate, EstimatorParams, IgnoreReason, ObjectEstimate, RegionEstimator, Smoothing, VisibleRegion};
 pub use ranking::{Ranked, Ranker};

@@ -94,7 +94,14 @@ mod tests {
         points
             .iter()
             .enumerate()
-            .map(|(u, p)| tree.nearest_n_within::<SquaredEuclidean>(p, max_distance * max_distance, wanted, true).iter().map(|n| n.item as usize).filter(|&v| v != u).take(k).collect())
+            .map(|(u, p)| {
+                tree.nearest_n_within::<SquaredEuclidean>(p, max_distance * max_distance, wanted, true)
+                    .iter()
+                    .map(|n| n.item as usize)
+                    .filter(|&v| v != u)
+                    .take(k)
+                    .collect()
+            })
             .collect()
     }
 
@@ -103,7 +110,8 @@ mod tests {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         for (n, k, d) in [(2, 4, 10.0), (30, 4, 10.0), (300, 4, 3.0), (300, 8, 50.0), (100, 1, 0.5)] {
-            let points: Vec<[f64; 3]> = (0..n).map(|_| [rng.random_range(0.0..20.0), rng.random_range(0.0..15.0), rng.random_range(0.0..2.0)]).collect();
+            let points: Vec<[f64; 3]> =
+                (0..n).map(|_| [rng.random_range(0.0..20.0), rng.random_range(0.0..15.0), rng.random_range(0.0..2.0)]).collect();
             assert_eq!(sweep(&points, k, d * d), by_tree(&points, k, d), "n {n}, k {k}, d {d}");
         }
     }

@@ -2,6 +2,7 @@
 //! with the target's, highest first.
 
 use super::estimation::VisibleRegion;
+use crate::model::Model;
 use std::collections::HashMap;
 
 /// Unit-length embeddings, laid out for the region classes the estimator produces.
@@ -29,6 +30,17 @@ impl Ranker {
             region_units: region_embeddings.into_iter().map(unit).collect(),
             object_units: object_embeddings.into_iter().map(|(k, v)| (k, unit(v))).collect(),
         }
+    }
+
+    /// A ranker for `model` whose region class `i` is `labels[i]`, usually an estimator's
+    /// [`region_labels`](super::RegionEstimator::region_labels); classes the model lacks score
+    /// as a zero vector.
+    pub fn from_model(model: &Model, labels: &[String]) -> Self {
+        let by_label: HashMap<&str, &Vec<f32>> = model.region_labels.iter().map(String::as_str).zip(&model.region_embeddings).collect();
+        let zero = vec![0.0; model.embedding_dim];
+        let regions = labels.iter().map(|l| by_label.get(l.as_str()).copied().unwrap_or(&zero).clone()).collect();
+        let objects = model.object_labels.iter().cloned().zip(model.object_embeddings.iter().cloned()).collect();
+        Ranker::new(regions, objects)
     }
 
     /// Cosine similarity of every region class with `target`; `None` for an unknown target.

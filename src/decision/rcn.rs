@@ -3,9 +3,9 @@
 //! distribution over region classes out. Trained in burn (`training::rcn`), run here in plain
 //! Rust from the exported weights, so the navigator needs no burn for it either.
 
-use super::neighbours::nearest_neighbours;
 use super::Detection;
-use crate::model::{load_checked, save_checked, ModelError, ModelErrorKind};
+use super::neighbours::nearest_neighbours;
+use crate::versioned::{ModelError, ModelErrorKind, load_checked, save_checked};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::path::Path;
@@ -64,7 +64,12 @@ impl Rcn {
         let mut width = self.object_labels.len();
         for (i, layer) in self.layers.iter().enumerate() {
             if layer.inputs != width || layer.weight.len() != layer.inputs * layer.outputs || layer.bias.len() != layer.outputs {
-                return Err(format!("layer {i} does not fit: {} inputs expected, weight {}, bias {}", width, layer.weight.len(), layer.bias.len()));
+                return Err(format!(
+                    "layer {i} does not fit: {} inputs expected, weight {}, bias {}",
+                    width,
+                    layer.weight.len(),
+                    layer.bias.len()
+                ));
             }
             if layer.weight.iter().chain(&layer.bias).any(|x| !x.is_finite()) {
                 return Err(format!("layer {i} has a non-finite weight"));
@@ -150,7 +155,8 @@ impl NormalisedGraph {
             list.dedup();
         }
         let degree: Vec<f32> = adjacent.iter().map(|l| l.len() as f32).collect();
-        let rows = adjacent.iter().enumerate().map(|(i, l)| l.iter().map(|&j| (j, 1.0 / (degree[i] * degree[j]).sqrt())).collect()).collect();
+        let rows =
+            adjacent.iter().enumerate().map(|(i, l)| l.iter().map(|&j| (j, 1.0 / (degree[i] * degree[j]).sqrt())).collect()).collect();
         NormalisedGraph { rows }
     }
 }

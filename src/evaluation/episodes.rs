@@ -9,8 +9,27 @@ use std::path::{Path, PathBuf};
 
 /// The 21 Matterport3D ObjectNav target categories.
 pub const OBJECTNAV_CATEGORIES: [&str; 21] = [
-    "chair", "table", "picture", "cabinet", "cushion", "sofa", "bed", "chest_of_drawers", "plant", "sink", "toilet", "stool",
-    "towel", "tv_monitor", "shower", "bathtub", "counter", "fireplace", "gym_equipment", "seating", "clothes",
+    "chair",
+    "table",
+    "picture",
+    "cabinet",
+    "cushion",
+    "sofa",
+    "bed",
+    "chest_of_drawers",
+    "plant",
+    "sink",
+    "toilet",
+    "stool",
+    "towel",
+    "tv_monitor",
+    "shower",
+    "bathtub",
+    "counter",
+    "fireplace",
+    "gym_equipment",
+    "seating",
+    "clothes",
 ];
 
 /// One episode.
@@ -42,7 +61,7 @@ pub fn make_episodes(world: &World, count: usize, seed: u64, targets: Option<&[S
     if categories.is_empty() || waypoints.is_empty() {
         return Vec::new();
     }
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ crate::training::fnv1a(scene.name.as_bytes()));
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ crate::trajectory::fnv1a(scene.name.as_bytes()));
     let mut episodes = Vec::with_capacity(count);
     let mut tries = 0;
     while episodes.len() < count && tries < count * 50 {

@@ -3,7 +3,7 @@
 
 use crate::decision::Detection;
 use crate::navigator::RegionLabeler;
-use crate::scene::{distance_xyz as distance, Scene};
+use crate::scene::{Scene, distance_xyz as distance};
 
 /// The true region of each object, looked up in the scene: the upper bound for estimation.
 pub struct GroundTruthLabeler {
@@ -52,4 +52,3 @@ impl RegionLabeler for GroundTruthLabeler {
             .collect()
     }
 }
-

@@ -9,7 +9,7 @@
 //! grid is what the navigator gets, in process as over ROS.
 
 use crate::exploration::OccupancyGrid;
-use crate::scene::{point_in_polygon, Region, Scene};
+use crate::scene::{Region, Scene, point_in_polygon};
 use std::f64::consts::TAU;
 
 /// Cells this close to a navigation edge are free, metres: edges cross doorways and, in
@@ -73,7 +73,8 @@ impl TruthMap {
         for row in 0..height {
             for col in 0..width {
                 let c = grid.center((col, row));
-                let free = floors.iter().any(|f| point_in_polygon(f, c)) || edges.iter().any(|&(a, b)| segment_distance(c, a, b) <= EDGE_CLEARANCE);
+                let free = floors.iter().any(|f| point_in_polygon(f, c))
+                    || edges.iter().any(|&(a, b)| segment_distance(c, a, b) <= EDGE_CLEARANCE);
                 grid.set((col, row), if free { 0 } else { 100 });
             }
         }
@@ -158,10 +159,21 @@ mod tests {
 
     /// One 4 m x 3 m room at the origin, walled all round, with one waypoint in its middle.
     fn room() -> Scene {
-        let region = Region { id: 0, label: "bedroom".into(), level: 0, center: Point::new(2.0, 1.5, 0.0), bbox: Aabb { min: Point::new(0.0, 0.0, 0.0), max: Point::new(4.0, 3.0, 2.5) }, floor_polygon: None };
+        let region = Region {
+            id: 0,
+            label: "bedroom".into(),
+            level: 0,
+            center: Point::new(2.0, 1.5, 0.0),
+            bbox: Aabb { min: Point::new(0.0, 0.0, 0.0), max: Point::new(4.0, 3.0, 2.5) },
+            floor_polygon: None,
+        };
         let corners = [[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]];
         let walls = (0..4).map(|i| Wall { from: corners[i], to: corners[(i + 1) % 4] }).collect();
-        let nav = NavGraph { waypoints: vec![Waypoint { name: "w".into(), position: Point::new(2.0, 1.5, 0.0), region: 0 }], edges: vec![], visible: vec![] };
+        let nav = NavGraph {
+            waypoints: vec![Waypoint { name: "w".into(), position: Point::new(2.0, 1.5, 0.0), region: 0 }],
+            edges: vec![],
+            visible: vec![],
+        };
         Scene { name: "room".into(), source: "test".into(), regions: vec![region], objects: vec![], nav, walls }
     }
 

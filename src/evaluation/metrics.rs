@@ -54,7 +54,15 @@ pub enum EndReason {
 }
 
 impl EndReason {
-    pub const ALL: [EndReason; 7] = [EndReason::Success, EndReason::Budget, EndReason::NothingLeft, EndReason::FalseReach, EndReason::ApproachFailed, EndReason::GaveUp, EndReason::Stuck];
+    pub const ALL: [EndReason; 7] = [
+        EndReason::Success,
+        EndReason::Budget,
+        EndReason::NothingLeft,
+        EndReason::FalseReach,
+        EndReason::ApproachFailed,
+        EndReason::GaveUp,
+        EndReason::Stuck,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {

@@ -9,15 +9,17 @@ pub mod report;
 pub mod simulator;
 pub mod world;
 
-pub use episodes::{make_episodes, read_episodes, write_episodes, Episode, RecordFileError, OBJECTNAV_CATEGORIES};
+pub use episodes::{Episode, OBJECTNAV_CATEGORIES, RecordFileError, make_episodes, read_episodes, write_episodes};
 pub use ground_truth::GroundTruthLabeler;
 pub use metrics::{EndReason, EpisodeOutcome, Estimate, GoalCounts, Summary};
-pub use simulator::{run_navigator, run_oracle, run_random_actions, Command, EpisodeRun, EpisodeSim, Frame, SimError, Trace};
+pub use simulator::{Command, EpisodeRun, EpisodeSim, Frame, SimError, Trace, run_navigator, run_oracle, run_random_actions};
 pub use world::{DetectorNoise, SimParams, World};
 
-use crate::decision::{EstimatorParams, RcnLabeler, RegionEstimator};
+use crate::decision::{EstimatorParams, Ranker, RcnLabeler, RegionEstimator};
 use crate::model::Model;
-use crate::navigator::{EmbeddingChooser, FrontierOnlyChooser, Navigator, NavigatorParams, NearestChooser, RandomChooser, RegionChooser, RegionLabeler};
+use crate::navigator::{
+    EmbeddingChooser, FrontierOnlyChooser, Navigator, NavigatorParams, NearestChooser, RandomChooser, RegionChooser, RegionLabeler,
+};
 use crate::scene::Scene;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -49,7 +51,16 @@ pub enum Policy {
 }
 
 impl Policy {
-    pub const ALL: [Policy; 8] = [Policy::Srgnav, Policy::Rcn, Policy::GroundTruthRegions, Policy::Nearest, Policy::Random, Policy::Frontier, Policy::RandomActions, Policy::Oracle];
+    pub const ALL: [Policy; 8] = [
+        Policy::Srgnav,
+        Policy::Rcn,
+        Policy::GroundTruthRegions,
+        Policy::Nearest,
+        Policy::Random,
+        Policy::Frontier,
+        Policy::RandomActions,
+        Policy::Oracle,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -115,11 +126,18 @@ pub enum EvalError {
 }
 
 /// Builds the navigator a policy uses for one episode.
-fn navigator(policy: Policy, knowledge: Knowledge, estimator: &Arc<RegionEstimator>, truth: &Arc<GroundTruthLabeler>, episode: &Episode, config: &EvalConfig) -> Result<Navigator, EvalError> {
+fn navigator(
+    policy: Policy,
+    knowledge: Knowledge,
+    estimator: &Arc<RegionEstimator>,
+    truth: &Arc<GroundTruthLabeler>,
+    episode: &Episode,
+    config: &EvalConfig,
+) -> Result<Navigator, EvalError> {
     let model = knowledge.model;
     let unknown = || EvalError::UnknownTarget { episode: episode.id, scene: episode.scene.clone(), target: episode.target.clone() };
     let embedding = |labels: &[String]| -> Result<Box<dyn RegionChooser>, EvalError> {
-        Ok(Box::new(EmbeddingChooser::new(&model.ranker_for(labels), &episode.target).ok_or_else(unknown)?))
+        Ok(Box::new(EmbeddingChooser::new(&Ranker::from_model(model, labels), &episode.target).ok_or_else(unknown)?))
     };
     let (labeler, chooser): (Box<dyn RegionLabeler>, Box<dyn RegionChooser>) = match policy {
         Policy::Srgnav => (Box::new(estimator.clone()), embedding(estimator.region_labels())?),
@@ -140,14 +158,20 @@ fn navigator(policy: Policy, knowledge: Knowledge, estimator: &Arc<RegionEstimat
 }
 
 /// Runs every episode under `policy`, in parallel. Results come back in episode order.
-pub fn evaluate<'a>(knowledge: impl Into<Knowledge<'a>>, scenes: &[Scene], episodes: &[Episode], policy: Policy, config: &EvalConfig) -> Result<Vec<EpisodeResult>, EvalError> {
+pub fn evaluate<'a>(
+    knowledge: impl Into<Knowledge<'a>>,
+    scenes: &[Scene],
+    episodes: &[Episode],
+    policy: Policy,
+    config: &EvalConfig,
+) -> Result<Vec<EpisodeResult>, EvalError> {
     let knowledge = knowledge.into();
     let model = knowledge.model;
     if policy == Policy::Rcn && knowledge.rcn.is_none() {
         return Err(EvalError::NoRcn);
     }
     config.sim.validate().map_err(EvalError::Parameters)?;
-    let estimator = Arc::new(model.estimator(config.estimator.clone()).map_err(EvalError::Parameters)?);
+    let estimator = Arc::new(RegionEstimator::new(&model.srg, config.estimator.clone()).map_err(EvalError::Parameters)?);
     let by_name: HashMap<&str, &Scene> = scenes.iter().map(|s| (s.name.as_str(), s)).collect();
     for e in episodes {
         let scene = by_name.get(e.scene.as_str()).ok_or_else(|| EvalError::MissingScene { episode: e.id, scene: e.scene.clone() })?;
@@ -185,10 +209,16 @@ pub fn read_results(path: &std::path::Path) -> Result<Vec<EpisodeResult>, Record
 }
 
 /// Runs one episode with its trace, for pictures.
-pub fn trace_episode<'a>(knowledge: impl Into<Knowledge<'a>>, scene: &Scene, episode: &Episode, policy: Policy, config: &EvalConfig) -> Result<EpisodeRun, EvalError> {
+pub fn trace_episode<'a>(
+    knowledge: impl Into<Knowledge<'a>>,
+    scene: &Scene,
+    episode: &Episode,
+    policy: Policy,
+    config: &EvalConfig,
+) -> Result<EpisodeRun, EvalError> {
     let knowledge = knowledge.into();
     let model = knowledge.model;
-    let estimator = Arc::new(model.estimator(config.estimator.clone()).map_err(EvalError::Parameters)?);
+    let estimator = Arc::new(RegionEstimator::new(&model.srg, config.estimator.clone()).map_err(EvalError::Parameters)?);
     let truth = Arc::new(GroundTruthLabeler::new(scene, estimator.region_labels()));
     let world = World::new(scene, config.sim.clone());
     run_policy(policy, knowledge, &world, &estimator, &truth, episode, config, true)
@@ -196,7 +226,16 @@ pub fn trace_episode<'a>(knowledge: impl Into<Knowledge<'a>>, scene: &Scene, epi
 
 /// One episode under one policy.
 #[allow(clippy::too_many_arguments)]
-fn run_policy(policy: Policy, knowledge: Knowledge, world: &World, estimator: &Arc<RegionEstimator>, truth: &Arc<GroundTruthLabeler>, episode: &Episode, config: &EvalConfig, trace: bool) -> Result<EpisodeRun, EvalError> {
+fn run_policy(
+    policy: Policy,
+    knowledge: Knowledge,
+    world: &World,
+    estimator: &Arc<RegionEstimator>,
+    truth: &Arc<GroundTruthLabeler>,
+    episode: &Episode,
+    config: &EvalConfig,
+    trace: bool,
+) -> Result<EpisodeRun, EvalError> {
     Ok(match policy {
         Policy::Oracle => run_oracle(world, episode, trace)?,
         Policy::RandomActions => run_random_actions(world, episode, config.seed, trace)?,

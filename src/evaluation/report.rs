@@ -1,8 +1,8 @@
 //! The evaluation plan (what to compare, `config/evaluation.yaml`) and the Markdown tables of
 //! the report.
 
-use super::metrics::{Estimate, Summary};
 use super::Policy;
+use super::metrics::{Estimate, Summary};
 use crate::navigator::EstimationScope;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -110,7 +110,8 @@ pub fn cost_table(rows: &[CostRow], frames: usize, objects: usize) -> String {
         "| estimator | learns by | learning time | inference per frame | accuracy on {frames} held-out frames ({objects} objects) |\n|---|---|---:|---:|---:|\n"
     );
     for r in rows {
-        let learning = if r.learning_seconds < 1.0 { format!("{:.2} ms", r.learning_seconds * 1e3) } else { format!("{:.1} s", r.learning_seconds) };
+        let learning =
+            if r.learning_seconds < 1.0 { format!("{:.2} ms", r.learning_seconds * 1e3) } else { format!("{:.1} s", r.learning_seconds) };
         out += &format!("| {} | {} | {learning} | {:.1} µs | {:.3} |\n", r.estimator, r.learning, r.inference_micros, r.accuracy);
     }
     out
@@ -223,7 +224,9 @@ pub fn goal_table(rows: &[GoalRow]) -> String {
     out += &"---:|".repeat(EndReason::ALL.len());
     out += "\n";
     for r in rows {
-        let (regions, frontiers, targets) = r.outcomes.iter().fold((0u64, 0u64, 0u64), |(a, b, c), o| (a + u64::from(o.goals.regions), b + u64::from(o.goals.frontiers), c + u64::from(o.goals.targets)));
+        let (regions, frontiers, targets) = r.outcomes.iter().fold((0u64, 0u64, 0u64), |(a, b, c), o| {
+            (a + u64::from(o.goals.regions), b + u64::from(o.goals.frontiers), c + u64::from(o.goals.targets))
+        });
         let goals = (regions + frontiers + targets).max(1) as f64;
         let share = |n: u64| if regions + frontiers + targets == 0 { "-".to_string() } else { format!("{:.2}", n as f64 / goals) };
         out += &format!("| {} | {} | {} | {} |", r.policy, share(regions), share(frontiers), share(targets));

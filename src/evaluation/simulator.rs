@@ -12,7 +12,7 @@
 //! distance of any instance of the target; it ends unsuccessfully when the step budget is
 //! spent, or when the policy gives up or has nowhere left to go.
 
-use super::episodes::{episode_seed, Episode};
+use super::episodes::{Episode, episode_seed};
 use super::mapping::SeenCell;
 use super::metrics::{EndReason, EpisodeOutcome, GoalCounts};
 use super::world::{DetectorNoise, World};
@@ -208,8 +208,8 @@ impl<'w, 'a> Robot<'w, 'a> {
             }
             let step = remaining.min(self.params().forward_step);
             let length = planar(&point, &self.position);
-            for axis in 0..3 {
-                self.position[axis] += (point[axis] - self.position[axis]) * step / length;
+            for (coordinate, target) in self.position.iter_mut().zip(point) {
+                *coordinate += (target - *coordinate) * step / length;
             }
             self.steps += 1;
             self.travelled += step;
@@ -248,7 +248,8 @@ impl<'w, 'a> Robot<'w, 'a> {
         if self.on_leg {
             return Vec::new();
         }
-        let in_view = |bearing: f64| field.is_none_or(|(heading, half)| ((bearing - heading + TAU / 2.0).rem_euclid(TAU) - TAU / 2.0).abs() <= half);
+        let in_view =
+            |bearing: f64| field.is_none_or(|(heading, half)| ((bearing - heading + TAU / 2.0).rem_euclid(TAU) - TAU / 2.0).abs() <= half);
         let world = self.world;
         let mut changed = false;
         for &SeenCell { index, occupied, bearing, close } in world.seen_from(self.at) {
@@ -287,7 +288,11 @@ impl<'w, 'a> Robot<'w, 'a> {
             let r = self.world.params.sight_range * rng.random::<f64>().sqrt();
             let a = rng.random::<f64>() * TAU;
             let label = categories[rng.random_range(0..categories.len())].to_string();
-            out.push(Detection { label, position: [self.position[0] + r * a.cos(), self.position[1] + r * a.sin(), 0.5], confidence: None });
+            out.push(Detection {
+                label,
+                position: [self.position[0] + r * a.cos(), self.position[1] + r * a.sin(), 0.5],
+                confidence: None,
+            });
         }
         out
     }
@@ -372,7 +377,14 @@ impl<'w, 'a> EpisodeSim<'w, 'a> {
     /// What the robot senses now.
     pub fn frame(&self) -> Frame<'_> {
         let r = &self.robot;
-        Frame { position: r.position, heading: r.heading, steps: r.steps, detections: &self.detections, map: &r.map, map_revision: r.map_revision }
+        Frame {
+            position: r.position,
+            heading: r.heading,
+            steps: r.steps,
+            detections: &self.detections,
+            map: &r.map,
+            map_revision: r.map_revision,
+        }
     }
 
     /// Carries out one decision: look around, walk one edge towards the goal, take the final
@@ -456,10 +468,10 @@ impl<'w, 'a> EpisodeSim<'w, 'a> {
                 return None;
             }
         };
-        if let Some(next) = world.next_hop(robot.at, destination) {
-            if robot.walk_edge(next) {
-                self.detections = robot.view();
-            }
+        if let Some(next) = world.next_hop(robot.at, destination)
+            && robot.walk_edge(next)
+        {
+            self.detections = robot.view();
         }
         None
     }
@@ -530,7 +542,8 @@ pub fn run_random_actions(world: &World, episode: &Episode, seed: u64, trace: bo
             }
             1 => {
                 let step = world.params.forward_step;
-                let next = [robot.position[0] + step * robot.heading.cos(), robot.position[1] + step * robot.heading.sin(), robot.position[2]];
+                let next =
+                    [robot.position[0] + step * robot.heading.cos(), robot.position[1] + step * robot.heading.sin(), robot.position[2]];
                 if world.truth.free_at(next[0], next[1]) {
                     robot.position = next;
                     robot.travelled += step;

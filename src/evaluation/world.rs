@@ -2,7 +2,7 @@
 //! seen from each waypoint, and distances to success.
 
 use super::mapping::{SeenCell, TruthMap};
-use crate::scene::{objects_in_sight, planar_distance, Geodesics, Object, Scene, ShortestPaths};
+use crate::scene::{Geodesics, Object, Scene, ShortestPaths, objects_in_sight, planar_distance};
 use serde::{Deserialize, Serialize};
 use std::sync::OnceLock;
 
@@ -50,7 +50,12 @@ pub struct DetectorNoise {
 
 impl DetectorNoise {
     pub fn validate(&self) -> Result<(), String> {
-        if !(self.position >= 0.0 && self.position.is_finite() && (0.0..=1.0).contains(&self.miss_rate) && self.false_positives >= 0.0 && self.false_positives.is_finite()) {
+        if !(self.position >= 0.0
+            && self.position.is_finite()
+            && (0.0..=1.0).contains(&self.miss_rate)
+            && self.false_positives >= 0.0
+            && self.false_positives.is_finite())
+        {
             return Err(format!("detector noise: position and false_positives must be finite and >= 0, miss_rate in [0, 1]; got {self:?}"));
         }
         Ok(())
@@ -88,7 +93,14 @@ impl Default for SimParams {
 impl SimParams {
     /// Checks ranges, naming the parameter at fault.
     pub fn validate(&self) -> Result<(), String> {
-        for (name, value) in [("forward_step", self.forward_step), ("turn_step_deg", self.turn_step_deg), ("sight_range", self.sight_range), ("field_of_view_deg", self.field_of_view_deg), ("success_distance", self.success_distance), ("map_resolution", f64::from(self.map_resolution))] {
+        for (name, value) in [
+            ("forward_step", self.forward_step),
+            ("turn_step_deg", self.turn_step_deg),
+            ("sight_range", self.sight_range),
+            ("field_of_view_deg", self.field_of_view_deg),
+            ("success_distance", self.success_distance),
+            ("map_resolution", f64::from(self.map_resolution)),
+        ] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(format!("sim.{name} must be a finite number > 0, got {value}"));
             }
@@ -171,7 +183,8 @@ impl<'a> World<'a> {
                 let in_region: Vec<usize> = (0..waypoints.len()).filter(|&w| waypoints[w].region == object.region).collect();
                 let ends = if in_region.is_empty() { (0..waypoints.len()).collect() } else { in_region };
                 ends.into_iter().map(move |waypoint| SuccessEnd {
-                    distance: paths.distance[waypoint] + (planar_distance(&waypoints[waypoint].position, &object.position) - reach).max(0.0),
+                    distance: paths.distance[waypoint]
+                        + (planar_distance(&waypoints[waypoint].position, &object.position) - reach).max(0.0),
                     waypoint,
                     object,
                 })

@@ -50,7 +50,13 @@ impl Default for FrontierParams {
 
 impl FrontierParams {
     pub fn validate(&self) -> Result<(), String> {
-        for (name, value) in [("min_size", self.min_size), ("potential_scale", self.potential_scale), ("gain_scale", self.gain_scale), ("blacklist_cells", self.blacklist_cells), ("start_search_radius", self.start_search_radius)] {
+        for (name, value) in [
+            ("min_size", self.min_size),
+            ("potential_scale", self.potential_scale),
+            ("gain_scale", self.gain_scale),
+            ("blacklist_cells", self.blacklist_cells),
+            ("start_search_radius", self.start_search_radius),
+        ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(format!("frontier.{name} must be a finite number >= 0, got {value}"));
             }
@@ -69,7 +75,12 @@ impl FrontierParams {
 /// The frontiers reachable from `robot` (map x, y) over known free space, cheapest first
 /// (ties by distance, then position, so the order is deterministic). `None` when the robot is
 /// not on the grid's known free space (no free cell within `start_search_radius`).
-pub fn find_frontiers(grid: &OccupancyGrid, thresholds: &GridThresholds, params: &FrontierParams, robot: [f64; 2]) -> Option<Vec<Frontier>> {
+pub fn find_frontiers(
+    grid: &OccupancyGrid,
+    thresholds: &GridThresholds,
+    params: &FrontierParams,
+    robot: [f64; 2],
+) -> Option<Vec<Frontier>> {
     let start = nearest_free_cell(grid, thresholds, robot, params.start_search_radius)?;
     let n = grid.data.len();
     let (mut visited, mut in_frontier) = (vec![false; n], vec![false; n]);
@@ -96,7 +107,12 @@ pub fn find_frontiers(grid: &OccupancyGrid, thresholds: &GridThresholds, params:
     }
     let r = grid.resolution();
     frontiers.sort_by(|a, b| {
-        params.cost(a, r).total_cmp(&params.cost(b, r)).then(a.distance.total_cmp(&b.distance)).then(a.centroid[0].total_cmp(&b.centroid[0])).then(a.centroid[1].total_cmp(&b.centroid[1]))
+        params
+            .cost(a, r)
+            .total_cmp(&params.cost(b, r))
+            .then(a.distance.total_cmp(&b.distance))
+            .then(a.centroid[0].total_cmp(&b.centroid[0]))
+            .then(a.centroid[1].total_cmp(&b.centroid[1]))
     });
     Some(frontiers)
 }
@@ -169,11 +185,14 @@ mod tests {
         for (k, line) in rows.iter().enumerate() {
             let row = height - 1 - k as u32;
             for (col, ch) in line.chars().enumerate() {
-                g.set((col as u32, row), match ch {
-                    '#' => 100,
-                    '.' => 0,
-                    _ => -1,
-                });
+                g.set(
+                    (col as u32, row),
+                    match ch {
+                        '#' => 100,
+                        '.' => 0,
+                        _ => -1,
+                    },
+                );
             }
         }
         g
@@ -189,11 +208,7 @@ mod tests {
         // the room is columns 1..=4, rows 1..=3; the door is the gap at column 5, row 2
         let g = grid(&[
             "???????", //
-            "######?",
-            "#....#?",
-            "#.....?",
-            "#....#?",
-            "######?",
+            "######?", "#....#?", "#.....?", "#....#?", "######?",
         ]);
         let frontiers = search(&g, [2.5, 2.5]);
         assert_eq!(frontiers.len(), 1, "{frontiers:?}");
@@ -210,9 +225,7 @@ mod tests {
         // the right room borders unknown space but a wall cuts it off from the robot
         let g = grid(&[
             "#######", //
-            "#..#..?",
-            "#..#..?",
-            "#######",
+            "#..#..?", "#..#..?", "#######",
         ]);
         assert!(search(&g, [1.5, 1.5]).is_empty());
         let from_right = search(&g, [4.5, 1.5]);
@@ -226,9 +239,7 @@ mod tests {
         // five frontier cells along the top (2 m away) and one to the right (5 m away)
         let g = grid(&[
             "???????", //
-            "#.....#",
-            "#.....?",
-            "#######",
+            "#.....#", "#.....?", "#######",
         ]);
         let params = FrontierParams { min_size: 1.0, potential_scale: 3.0, gain_scale: 1.0, ..FrontierParams::default() };
         let frontiers = find_frontiers(&g, &GridThresholds::default(), &params, [1.5, 1.5]).unwrap();

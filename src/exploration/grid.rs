@@ -168,15 +168,18 @@ mod tests {
     #[test]
     fn thresholds_split_values_as_map_server_does() {
         let t = GridThresholds::default();
-        assert_eq!([-1, 0, 25, 26, 64, 65, 100].map(|v| t.state(v)), [
-            CellState::Unknown,
-            CellState::Free,
-            CellState::Free,
-            CellState::Unknown,
-            CellState::Unknown,
-            CellState::Occupied,
-            CellState::Occupied
-        ]);
+        assert_eq!(
+            [-1, 0, 25, 26, 64, 65, 100].map(|v| t.state(v)),
+            [
+                CellState::Unknown,
+                CellState::Free,
+                CellState::Free,
+                CellState::Unknown,
+                CellState::Unknown,
+                CellState::Occupied,
+                CellState::Occupied
+            ]
+        );
         assert!(GridThresholds { free_max: 70, occupied_min: 65 }.validate().is_err());
     }
 

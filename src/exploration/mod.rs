@@ -6,5 +6,5 @@
 mod frontier;
 mod grid;
 
-pub use frontier::{find_frontiers, Frontier, FrontierParams};
+pub use frontier::{Frontier, FrontierParams, find_frontiers};
 pub use grid::{Cell, CellState, GridError, GridThresholds, OccupancyGrid};

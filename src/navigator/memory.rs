@@ -95,13 +95,19 @@ impl ObjectMemory {
         }
         let key = self.cell(&detection.position);
         self.cells.entry(key).or_default().push(self.objects.len());
-        self.objects.push(Remembered { label: detection.label.clone(), position: detection.position, confidence, sightings: 1, region_belief: Vec::new() });
+        self.objects.push(Remembered {
+            label: detection.label.clone(),
+            position: detection.position,
+            confidence,
+            sightings: 1,
+            region_belief: Vec::new(),
+        });
         self.objects.len() - 1
     }
 
     fn forget_least_seen(&mut self) {
         let keep = self.capacity - (self.capacity / 10).max(1);
-        self.objects.sort_by(|a, b| b.sightings.cmp(&a.sightings));
+        self.objects.sort_by_key(|o| std::cmp::Reverse(o.sightings));
         self.objects.truncate(keep);
         self.reindex();
     }
@@ -116,10 +122,7 @@ impl ObjectMemory {
 
     /// The remembered objects as detections, for Algorithm 1.
     pub fn as_detections(&self) -> Vec<Detection> {
-        self.objects
-            .iter()
-            .map(|o| Detection { label: o.label.clone(), position: o.position, confidence: Some(o.confidence) })
-            .collect()
+        self.objects.iter().map(|o| Detection { label: o.label.clone(), position: o.position, confidence: Some(o.confidence) }).collect()
     }
 }
 

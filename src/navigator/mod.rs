@@ -21,7 +21,7 @@ pub use choosing::{Candidate, EmbeddingChooser, FrontierOnlyChooser, NearestChoo
 pub use memory::{ObjectMemory, Remembered};
 
 use crate::decision::Detection;
-use crate::exploration::{find_frontiers, Frontier, FrontierParams, GridThresholds, OccupancyGrid};
+use crate::exploration::{Frontier, FrontierParams, GridThresholds, OccupancyGrid, find_frontiers};
 use memory::planar;
 use serde::{Deserialize, Serialize};
 
@@ -113,7 +113,10 @@ impl NavigatorParams {
             return Err("memory_capacity must be at least 1".into());
         }
         if !(self.reach_margin >= 0.0 && self.reach_margin < self.success_distance) {
-            return Err(format!("reach_margin must be >= 0 and below success_distance ({}), got {}", self.success_distance, self.reach_margin));
+            return Err(format!(
+                "reach_margin must be >= 0 and below success_distance ({}), got {}",
+                self.success_distance, self.reach_margin
+            ));
         }
         if self.stall_decisions == 0 {
             return Err("stall_decisions must be at least 1".into());
@@ -232,7 +235,12 @@ const FRONTIER_KEEP: f64 = 1.0;
 const FRONTIERS_LISTED: usize = 20;
 
 impl Navigator {
-    pub fn new(target: &str, labeler: Box<dyn RegionLabeler>, chooser: Box<dyn RegionChooser>, params: NavigatorParams) -> Result<Self, String> {
+    pub fn new(
+        target: &str,
+        labeler: Box<dyn RegionLabeler>,
+        chooser: Box<dyn RegionChooser>,
+        params: NavigatorParams,
+    ) -> Result<Self, String> {
         params.validate()?;
         if target.trim().is_empty() {
             return Err("the target is empty".into());
@@ -302,7 +310,10 @@ impl Navigator {
         let given_up = decision.explanation;
         self.goal_unreachable();
         let mut decision = self.explore(robot, observation.map);
-        decision.explanation = format!("{} (gave up on the last goal after {} decisions without getting closer: {given_up})", decision.explanation, self.params.stall_decisions);
+        decision.explanation = format!(
+            "{} (gave up on the last goal after {} decisions without getting closer: {given_up})",
+            decision.explanation, self.params.stall_decisions
+        );
         decision
     }
 
@@ -386,24 +397,30 @@ impl Navigator {
         Some(if distance <= self.params.success_distance - self.params.reach_margin {
             self.decision(Mode::Reached, None, region, Vec::new(), format!("reached: a {} is {distance:.2} m away", self.target))
         } else {
-            self.decision(Mode::Approaching, Some(position), region, Vec::new(), format!("approaching the {} seen {distance:.1} m away", self.target))
+            self.decision(
+                Mode::Approaching,
+                Some(position),
+                region,
+                Vec::new(),
+                format!("approaching the {} seen {distance:.1} m away", self.target),
+            )
         })
     }
 
     fn explore(&mut self, robot: [f64; 3], map: Option<&OccupancyGrid>) -> Decision {
         let mut arrived = false;
-        if let Some(Goal::Region(goal, _)) = self.goal {
-            if planar(&goal, &robot) <= self.params.explored_radius {
-                self.explored.push(goal);
-                self.goal = None;
-                arrived = true;
-            }
+        if let Some(Goal::Region(goal, _)) = self.goal
+            && planar(&goal, &robot) <= self.params.explored_radius
+        {
+            self.explored.push(goal);
+            self.goal = None;
+            arrived = true;
         }
         let mut decision = self.choose_region(robot);
-        if decision.mode == Mode::Searching {
-            if let Some(map) = map {
-                decision = self.choose_frontier(robot, map, decision.candidates);
-            }
+        if decision.mode == Mode::Searching
+            && let Some(map) = map
+        {
+            decision = self.choose_frontier(robot, map, decision.candidates);
         }
         decision.look_around = arrived;
         decision
@@ -416,12 +433,23 @@ impl Navigator {
         let blacklist = &self.blacklist;
         let Some(found) = find_frontiers(map, &self.params.grid, &self.params.frontier, [robot[0], robot[1]]) else {
             self.goal = None;
-            return self.decision(Mode::Searching, None, None, candidates, "searching: the robot is not on the map's known free space".into());
+            return self.decision(
+                Mode::Searching,
+                None,
+                None,
+                candidates,
+                "searching: the robot is not on the map's known free space".into(),
+            );
         };
-        let mut frontiers: Vec<Frontier> = found.into_iter().filter(|f| !blacklist.iter().any(|b| (b[0] - f.centroid[0]).hypot(b[1] - f.centroid[1]) <= tolerance)).collect();
+        let mut frontiers: Vec<Frontier> = found
+            .into_iter()
+            .filter(|f| !blacklist.iter().any(|b| (b[0] - f.centroid[0]).hypot(b[1] - f.centroid[1]) <= tolerance))
+            .collect();
         let at = |f: &Frontier| [f.centroid[0], f.centroid[1], robot[2]];
         let kept = match self.goal {
-            Some(Goal::Frontier(goal)) => (0..frontiers.len()).filter(|&i| planar(&at(&frontiers[i]), &goal) <= FRONTIER_KEEP).min_by(|&a, &b| planar(&at(&frontiers[a]), &goal).total_cmp(&planar(&at(&frontiers[b]), &goal))),
+            Some(Goal::Frontier(goal)) => (0..frontiers.len())
+                .filter(|&i| planar(&at(&frontiers[i]), &goal) <= FRONTIER_KEEP)
+                .min_by(|&a, &b| planar(&at(&frontiers[a]), &goal).total_cmp(&planar(&at(&frontiers[b]), &goal))),
             _ => None,
         };
         // the one headed for first, then the cheapest
@@ -432,10 +460,24 @@ impl Navigator {
         frontiers.truncate(FRONTIERS_LISTED);
         let (chosen, why) = match (kept, frontiers.first()) {
             (Some(_), Some(f)) => (f.clone(), format!("still heading for the frontier of {} cells {:.1} m away", f.size, f.distance)),
-            (None, Some(f)) => (f.clone(), format!("no unexplored region in view: going to the cheapest of {} frontiers ({} cells, {:.1} m away)", frontiers.len(), f.size, f.distance)),
+            (None, Some(f)) => (
+                f.clone(),
+                format!(
+                    "no unexplored region in view: going to the cheapest of {} frontiers ({} cells, {:.1} m away)",
+                    frontiers.len(),
+                    f.size,
+                    f.distance
+                ),
+            ),
             (_, None) => {
                 self.goal = None;
-                return self.decision(Mode::Exhausted, None, None, candidates, "nothing left to explore: no unexplored region in view and no reachable frontier".into());
+                return self.decision(
+                    Mode::Exhausted,
+                    None,
+                    None,
+                    candidates,
+                    "nothing left to explore: no unexplored region in view and no reachable frontier".into(),
+                );
             }
         };
         let goal = at(&chosen);
@@ -447,7 +489,13 @@ impl Navigator {
 
     fn choose_region(&mut self, robot: [f64; 3]) -> Decision {
         if !self.chooser.explores_regions() {
-            return self.decision(Mode::Searching, None, None, Vec::new(), format!("searching: {} does not choose regions", self.chooser.name()));
+            return self.decision(
+                Mode::Searching,
+                None,
+                None,
+                Vec::new(),
+                format!("searching: {} does not choose regions", self.chooser.name()),
+            );
         }
         let candidates = self.unexplored_candidates();
         let scores = self.chooser.score(&candidates, robot);
@@ -526,7 +574,14 @@ impl Navigator {
         candidates
     }
 
-    fn decision(&self, mode: Mode, goal: Option<[f64; 3]>, region: Option<String>, candidates: Vec<ScoredCandidate>, explanation: String) -> Decision {
+    fn decision(
+        &self,
+        mode: Mode,
+        goal: Option<[f64; 3]>,
+        region: Option<String>,
+        candidates: Vec<ScoredCandidate>,
+        explanation: String,
+    ) -> Decision {
         Decision { mode, goal, region, candidates, frontiers: Vec::new(), look_around: false, explanation }
     }
 }
@@ -573,14 +628,17 @@ fn single_linkage(items: &[usize], position: impl Fn(usize) -> [f64; 3], distanc
         }
     }
     let mut clusters: std::collections::BTreeMap<usize, Vec<usize>> = std::collections::BTreeMap::new();
-    for local in 0..items.len() {
+    for (local, &item) in items.iter().enumerate() {
         let r = root(&mut parent, local);
-        clusters.entry(r).or_default().push(items[local]);
+        clusters.entry(r).or_default().push(item);
     }
-    let mut clusters: Vec<Vec<usize>> = clusters.into_values().map(|mut c| {
-        c.sort_unstable();
-        c
-    }).collect();
+    let mut clusters: Vec<Vec<usize>> = clusters
+        .into_values()
+        .map(|mut c| {
+            c.sort_unstable();
+            c
+        })
+        .collect();
     clusters.sort();
     clusters
 }

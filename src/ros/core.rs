@@ -2,11 +2,14 @@
 //! message gives a list of outputs to publish or log. Every malformed input is dropped with a
 //! (throttled) warning; nothing here panics on a message.
 
-use super::msgs::{ColorRgba, DetectedObjectArray, Header, Marker, MarkerArray, OccupancyGridMsg, Point, Pose, PoseStamped, Quaternion, RegionEstimate, RegionSubgoal, Time, Vector3 as Scale};
+use super::msgs::{
+    ColorRgba, DetectedObjectArray, Header, Marker, MarkerArray, OccupancyGridMsg, Point, Pose, PoseStamped, Quaternion, RegionEstimate,
+    RegionSubgoal, Time, Vector3 as Scale,
+};
 use super::params::NodeParams;
-use crate::decision::{Detection, EstimatorParams, RegionEstimator, Smoothing};
-use crate::model::Model;
+use crate::decision::{Detection, EstimatorParams, Ranker, RegionEstimator, Smoothing};
 use crate::exploration::{Frontier, OccupancyGrid};
+use crate::model::Model;
 use crate::navigator::{Decision, EmbeddingChooser, Mode, Navigator};
 use nalgebra::{Quaternion as Quat, UnitQuaternion, Vector3};
 use std::collections::HashMap;
@@ -71,7 +74,7 @@ impl NodeCore {
             smoothing: Smoothing::Background(params.smoothing_strength),
             confidence_weighting: params.confidence_weighting,
         };
-        let estimator = Arc::new(model.estimator(estimator_params)?);
+        let estimator = Arc::new(RegionEstimator::new(&model.srg, estimator_params)?);
         Ok(NodeCore {
             params,
             model,
@@ -121,9 +124,19 @@ impl NodeCore {
         let o = &msg.info.origin;
         let q = o.orientation;
         if (q.z.abs() > 1e-6 || q.x.abs() > 1e-6 || q.y.abs() > 1e-6) && q.w.abs() < 1.0 - 1e-6 {
-            return self.warn("map_rotated", "dropped a map whose origin is rotated: srgnav reads axis-aligned maps, as SLAM and map_server publish them".into(), now);
+            return self.warn(
+                "map_rotated",
+                "dropped a map whose origin is rotated: srgnav reads axis-aligned maps, as SLAM and map_server publish them".into(),
+                now,
+            );
         }
-        let grid = OccupancyGrid { resolution: msg.info.resolution, origin: [o.position.x, o.position.y], width: msg.info.width, height: msg.info.height, data: msg.data };
+        let grid = OccupancyGrid {
+            resolution: msg.info.resolution,
+            origin: [o.position.x, o.position.y],
+            width: msg.info.width,
+            height: msg.info.height,
+            data: msg.data,
+        };
         if let Err(e) = grid.validate() {
             return self.warn("map", format!("dropped a map: {e}"), now);
         }
@@ -135,7 +148,9 @@ impl NodeCore {
     /// Decides on the held frame once its inputs are there.
     fn release_held(&mut self, now: Instant) -> Vec<Output> {
         match self.held.take() {
-            Some((frame, arrived)) if now.duration_since(arrived).as_secs_f64() > self.params.pose_timeout => self.decide_or_drop(&frame, arrived, now),
+            Some((frame, arrived)) if now.duration_since(arrived).as_secs_f64() > self.params.pose_timeout => {
+                self.decide_or_drop(&frame, arrived, now)
+            }
             Some((frame, _)) if self.inputs_ready(frame.header.stamp) => self.on_detections(&frame, now),
             held => {
                 self.held = held;
@@ -173,7 +188,7 @@ impl NodeCore {
             self.target = None;
             return vec![Output::Info("target cleared: idle".into()), Output::Status("idle".into())];
         }
-        let ranker = self.model.ranker(&self.estimator);
+        let ranker = Ranker::from_model(&self.model, self.estimator.region_labels());
         let Some(chooser) = EmbeddingChooser::new(&ranker, target) else {
             self.navigator = None;
             self.target = None;
@@ -201,7 +216,8 @@ impl NodeCore {
             return self.warn("pose", "dropped a pose with a non-finite value".into(), now);
         }
         let norm = (q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w).sqrt();
-        let orientation = if norm > 1e-9 { UnitQuaternion::from_quaternion(Quat::new(q.w, q.x, q.y, q.z)) } else { UnitQuaternion::identity() };
+        let orientation =
+            if norm > 1e-9 { UnitQuaternion::from_quaternion(Quat::new(q.w, q.x, q.y, q.z)) } else { UnitQuaternion::identity() };
         let position = [p.x, p.y, p.z];
         if let Some(previous) = &self.pose {
             let moved = (position[0] - previous.position[0]).hypot(position[1] - previous.position[1]);
@@ -276,7 +292,11 @@ impl NodeCore {
         let in_robot_frame = frame == self.params.robot_frame;
         let cap = self.params.max_detections_per_message as usize;
         if msg.objects.len() > cap {
-            out.extend(self.warn("cap", format!("a detection message held {} objects; reading the first {cap} (max_detections_per_message)", msg.objects.len()), now));
+            out.extend(self.warn(
+                "cap",
+                format!("a detection message held {} objects; reading the first {cap} (max_detections_per_message)", msg.objects.len()),
+                now,
+            ));
         }
         let Some(pose) = self.pose.as_ref() else { return out };
         let (orientation, origin) = (pose.orientation, Vector3::from(pose.position));
@@ -317,11 +337,11 @@ impl NodeCore {
     /// Re-publishes the current subgoal when it has not been sent for `keepalive_period`, and
     /// decides on a held frame whose pose has not come within `pose_timeout`.
     pub fn on_tick(&mut self, now: Instant) -> Vec<Output> {
-        if let Some((_, since)) = &self.held {
-            if now.duration_since(*since).as_secs_f64() > self.params.pose_timeout {
-                let (frame, arrived) = self.held.take().expect("checked");
-                return self.decide_or_drop(&frame, arrived, now);
-            }
+        if let Some((_, since)) = &self.held
+            && now.duration_since(*since).as_secs_f64() > self.params.pose_timeout
+        {
+            let (frame, arrived) = self.held.take().expect("checked");
+            return self.decide_or_drop(&frame, arrived, now);
         }
         let due = self.last_sent.is_none_or(|t| now.duration_since(t).as_secs_f64() >= self.params.keepalive_period);
         match (&self.last, due) {
@@ -414,7 +434,10 @@ fn to_subgoal(decision: &Decision, target: &str, header: Header, navigator: &Nav
         header: header.clone(),
         target: target.to_string(),
         region: decision.region.clone().unwrap_or_default(),
-        goal: PoseStamped { header, pose: Pose { position: Point { x: goal[0], y: goal[1], z: goal[2] }, orientation: Quaternion::default() } },
+        goal: PoseStamped {
+            header,
+            pose: Pose { position: Point { x: goal[0], y: goal[1], z: goal[2] }, orientation: Quaternion::default() },
+        },
         candidates: decision
             .candidates
             .iter()
@@ -466,7 +489,8 @@ pub fn region_markers(subgoal: &RegionSubgoal) -> MarkerArray {
 /// One flat cylinder per frontier, wider for a longer one; the one headed for (the first of a
 /// decision's frontiers) is purple, the others grey. The first marker clears the previous set.
 pub fn frontier_markers(frontiers: &[Frontier], header: &Header) -> MarkerArray {
-    let mut markers = vec![Marker { header: header.clone(), ns: "srgnav_frontiers".into(), action: Marker::DELETEALL, ..Marker::default() }];
+    let mut markers =
+        vec![Marker { header: header.clone(), ns: "srgnav_frontiers".into(), action: Marker::DELETEALL, ..Marker::default() }];
     for (i, f) in frontiers.iter().enumerate() {
         let chosen = i == 0;
         let width = (0.2 + 0.05 * f.size as f64).min(2.0);

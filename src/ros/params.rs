@@ -122,7 +122,9 @@ impl Default for NodeParams {
 impl NodeParams {
     /// Checks every value, naming the parameter at fault.
     pub fn validate(&self) -> Result<(), String> {
-        let positive = |name: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { Err(format!("parameter `{name}` must be a number > 0, got {v}")) };
+        let positive = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 { Ok(()) } else { Err(format!("parameter `{name}` must be a number > 0, got {v}")) }
+        };
         if self.model_path.trim().is_empty() {
             return Err("parameter `model_path` is required (the model file from `srgnav train`)".into());
         }
@@ -137,18 +139,34 @@ impl NodeParams {
         ] {
             positive(name, v)?;
         }
-        for (name, v, min) in [("k", self.k, 0), ("max_steps", self.max_steps, 1), ("memory_capacity", self.memory_capacity, 1), ("max_detections_per_message", self.max_detections_per_message, 1), ("stall_decisions", self.stall_decisions, 1), ("free_threshold", self.free_threshold, 0), ("occupied_threshold", self.occupied_threshold, 0)] {
+        for (name, v, min) in [
+            ("k", self.k, 0),
+            ("max_steps", self.max_steps, 1),
+            ("memory_capacity", self.memory_capacity, 1),
+            ("max_detections_per_message", self.max_detections_per_message, 1),
+            ("stall_decisions", self.stall_decisions, 1),
+            ("free_threshold", self.free_threshold, 0),
+            ("occupied_threshold", self.occupied_threshold, 0),
+        ] {
             if v < min {
                 return Err(format!("parameter `{name}` must be an integer >= {min}, got {v}"));
             }
         }
         if !(self.reach_margin >= 0.0 && self.reach_margin < self.success_distance) {
-            return Err(format!("parameter `reach_margin` must be >= 0 and below success_distance ({}), got {}", self.success_distance, self.reach_margin));
+            return Err(format!(
+                "parameter `reach_margin` must be >= 0 and below success_distance ({}), got {}",
+                self.success_distance, self.reach_margin
+            ));
         }
         if self.free_threshold >= self.occupied_threshold || self.occupied_threshold > 100 {
-            return Err(format!("parameters `free_threshold` ({}) and `occupied_threshold` ({}) must satisfy free < occupied <= 100", self.free_threshold, self.occupied_threshold));
+            return Err(format!(
+                "parameters `free_threshold` ({}) and `occupied_threshold` ({}) must satisfy free < occupied <= 100",
+                self.free_threshold, self.occupied_threshold
+            ));
         }
-        for (name, v) in [("min_frontier_size", self.min_frontier_size), ("potential_scale", self.potential_scale), ("gain_scale", self.gain_scale)] {
+        for (name, v) in
+            [("min_frontier_size", self.min_frontier_size), ("potential_scale", self.potential_scale), ("gain_scale", self.gain_scale)]
+        {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(format!("parameter `{name}` must be a number >= 0, got {v}"));
             }
@@ -159,7 +177,13 @@ impl NodeParams {
         if self.pose_type != "pose_stamped" && self.pose_type != "odometry" {
             return Err(format!("parameter `pose_type` must be `pose_stamped` or `odometry`, got `{}`", self.pose_type));
         }
-        for (name, topic) in [("detections_topic", &self.detections_topic), ("pose_topic", &self.pose_topic), ("target_topic", &self.target_topic), ("goal_topic", &self.goal_topic), ("map_topic", &self.map_topic)] {
+        for (name, topic) in [
+            ("detections_topic", &self.detections_topic),
+            ("pose_topic", &self.pose_topic),
+            ("target_topic", &self.target_topic),
+            ("goal_topic", &self.goal_topic),
+            ("map_topic", &self.map_topic),
+        ] {
             if topic.trim().is_empty() {
                 return Err(format!("parameter `{name}` is empty"));
             }
@@ -178,8 +202,16 @@ impl NodeParams {
             explored_radius: self.explored_radius,
             memory_capacity: usize::try_from(self.memory_capacity).unwrap_or(usize::MAX),
             stall_decisions: u32::try_from(self.stall_decisions).unwrap_or(u32::MAX),
-            frontier: FrontierParams { min_size: self.min_frontier_size, potential_scale: self.potential_scale, gain_scale: self.gain_scale, ..FrontierParams::default() },
-            grid: GridThresholds { free_max: self.free_threshold.clamp(0, 100) as i8, occupied_min: self.occupied_threshold.clamp(0, 100) as i8 },
+            frontier: FrontierParams {
+                min_size: self.min_frontier_size,
+                potential_scale: self.potential_scale,
+                gain_scale: self.gain_scale,
+                ..FrontierParams::default()
+            },
+            grid: GridThresholds {
+                free_max: self.free_threshold.clamp(0, 100) as i8,
+                occupied_min: self.occupied_threshold.clamp(0, 100) as i8,
+            },
             ..NavigatorParams::default()
         }
     }
@@ -235,7 +267,9 @@ pub fn parse_ros_args(args: &[String]) -> Result<RosArgs, String> {
                 i += 1;
             }
             (true, other) => return Err(format!("unsupported ROS argument `{other}` (supported: --params-file, -p, -r)")),
-            (false, other) => return Err(format!("unexpected argument `{other}`: give settings as `--ros-args -p name:=value` or `--params-file FILE`")),
+            (false, other) => {
+                return Err(format!("unexpected argument `{other}`: give settings as `--ros-args -p name:=value` or `--params-file FILE`"));
+            }
         }
         i += 1;
     }
@@ -322,8 +356,20 @@ mod tests {
     #[test]
     fn ros_args_are_parsed_in_their_usual_forms() {
         let parsed = parse_ros_args(&args(&[
-            "--ros-args", "--params-file", "a.yaml", "-p", "k:=5", "--param", "map_frame:=world", "-r", "detections:=/camera/objects", "-r", "__ns:=/robot1",
-            "-r", "__node:=finder", "--",
+            "--ros-args",
+            "--params-file",
+            "a.yaml",
+            "-p",
+            "k:=5",
+            "--param",
+            "map_frame:=world",
+            "-r",
+            "detections:=/camera/objects",
+            "-r",
+            "__ns:=/robot1",
+            "-r",
+            "__node:=finder",
+            "--",
         ]))
         .unwrap();
         assert_eq!(parsed.params_files, [PathBuf::from("a.yaml")]);

@@ -3,34 +3,41 @@
 //! loop until SIGINT or SIGTERM, so DDS can announce the exit.
 
 use super::core::{NodeCore, Output};
-use super::msgs::{DetectedObjectArray, MarkerArray, OccupancyGridMsg, Odometry, PoseStamped, RegionSubgoal, StringMsg, PACKAGE};
-use super::params::{parse_ros_args, resolve_params, resolve_topic, NodeParams};
+use super::msgs::{DetectedObjectArray, MarkerArray, OccupancyGridMsg, Odometry, PACKAGE, PoseStamped, RegionSubgoal, StringMsg};
+use super::params::{NodeParams, parse_ros_args, resolve_params, resolve_topic};
 use crate::model::Model;
 use futures::stream::{LocalBoxStream, StreamExt};
 use ros2_client::qos::{Durability, History, WhenFull};
-use ros2_client::{log::LogLevel, rosout, Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile};
+use ros2_client::{Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile, log::LogLevel, rosout};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 /// Sensor streams (detections, pose): best effort and shallow. A best-effort subscription
 /// matches both reliable and best-effort publishers, and a late sample is worth less than the
 /// next one.
-const SENSOR_QOS: QosProfile = QosProfile::subscription_default().reliability_best_effort().durability(Durability::Volatile).history(History::KeepLast { depth: 5 });
+const SENSOR_QOS: QosProfile =
+    QosProfile::subscription_default().reliability_best_effort().durability(Durability::Volatile).history(History::KeepLast { depth: 5 });
 
 /// Commands (target): reliable, so a target is never lost; volatile, so it matches every publisher.
-const COMMAND_QOS: QosProfile =
-    QosProfile::subscription_default().reliability_reliable(WhenFull::DEFAULT).durability(Durability::Volatile).history(History::KeepLast { depth: 10 });
+const COMMAND_QOS: QosProfile = QosProfile::subscription_default()
+    .reliability_reliable(WhenFull::DEFAULT)
+    .durability(Durability::Volatile)
+    .history(History::KeepLast { depth: 10 });
 
 /// The map: reliable and transient local with depth 1, as slam_toolbox and map_server publish
 /// it, so the node gets the current map at once however late it starts.
-const MAP_QOS: QosProfile =
-    QosProfile::subscription_default().reliability_reliable(WhenFull::DEFAULT).durability(Durability::TransientLocal).history(History::KeepLast { depth: 1 });
+const MAP_QOS: QosProfile = QosProfile::subscription_default()
+    .reliability_reliable(WhenFull::DEFAULT)
+    .durability(Durability::TransientLocal)
+    .history(History::KeepLast { depth: 1 });
 
 /// Outputs (goal_pose, ~/subgoal, ~/status, ~/regions): reliable and transient-local with depth 1, so a
 /// late subscriber (Nav2 starting after us, RViz) gets the current goal at once; such a
 /// publisher matches volatile subscriptions too.
-const LATCHED_QOS: QosProfile =
-    QosProfile::publisher_default().reliability_reliable(WhenFull::DEFAULT).durability(Durability::TransientLocal).history(History::KeepLast { depth: 1 });
+const LATCHED_QOS: QosProfile = QosProfile::publisher_default()
+    .reliability_reliable(WhenFull::DEFAULT)
+    .durability(Durability::TransientLocal)
+    .history(History::KeepLast { depth: 1 });
 
 /// Runs the node with the process's arguments; the exit code says how it ended.
 pub fn main(args: Vec<String>) -> ExitCode {
@@ -134,7 +141,11 @@ async fn run(mut core: NodeCore, names: Names) -> Result<(), String> {
     let regions_pub = node.create_publisher::<MarkerArray>(&regions_topic, Some(LATCHED_QOS)).map_err(dds("regions"))?;
     let frontiers_pub = node.create_publisher::<MarkerArray>(&frontiers_topic, Some(LATCHED_QOS)).map_err(dds("frontiers"))?;
     // without a map the node neither subscribes to one nor waits for it
-    let map_sub = if core.params().use_map { Some(node.create_subscription::<OccupancyGridMsg>(&map_topic, Some(MAP_QOS)).map_err(dds("map"))?) } else { None };
+    let map_sub = if core.params().use_map {
+        Some(node.create_subscription::<OccupancyGridMsg>(&map_topic, Some(MAP_QOS)).map_err(dds("map"))?)
+    } else {
+        None
+    };
 
     let odometry = core.params().pose_type == "odometry";
     let (pose_stamped_sub, odometry_sub);
@@ -176,7 +187,8 @@ async fn run(mut core: NodeCore, names: Names) -> Result<(), String> {
         eprintln!("[srgnav] warn: publishing failed: {e:?}");
     }
     let mut tick = tokio::time::interval(Duration::from_millis(200));
-    let mut terminate = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).map_err(|e| format!("SIGTERM handler: {e}"))?;
+    let mut terminate =
+        tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).map_err(|e| format!("SIGTERM handler: {e}"))?;
     loop {
         let outputs = tokio::select! {
             Some(result) = detections.next() => match result {
@@ -206,8 +218,14 @@ async fn run(mut core: NodeCore, names: Names) -> Result<(), String> {
                 Output::Status(text) => status_pub.publish(StringMsg { data: text }).map_err(|e| format!("{e:?}")),
                 Output::Regions(markers) => regions_pub.publish(markers).map_err(|e| format!("{e:?}")),
                 Output::Frontiers(markers) => frontiers_pub.publish(markers).map_err(|e| format!("{e:?}")),
-                Output::Warn(text) => Ok(log(LogLevel::Warn, &text)),
-                Output::Info(text) => Ok(log(LogLevel::Info, &text)),
+                Output::Warn(text) => {
+                    let _: () = log(LogLevel::Warn, &text);
+                    Ok(())
+                }
+                Output::Info(text) => {
+                    let _: () = log(LogLevel::Info, &text);
+                    Ok(())
+                }
             };
             if let Err(e) = sent {
                 eprintln!("[srgnav] warn: publishing failed: {e}");

@@ -38,11 +38,8 @@ pub fn walls_from_floors(scene: &Scene, door_width: f64) -> Vec<Wall> {
             if length < MIN_PIECE {
                 continue;
             }
-            let mut gaps: Vec<(f64, f64)> = crossings
-                .iter()
-                .filter_map(|&(a, b)| crossing(p, q, a, b))
-                .map(|t| (t * length - half, t * length + half))
-                .collect();
+            let mut gaps: Vec<(f64, f64)> =
+                crossings.iter().filter_map(|&(a, b)| crossing(p, q, a, b)).map(|t| (t * length - half, t * length + half)).collect();
             gaps.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.total_cmp(&y.1)));
             let at = |s: f64| {
                 if s <= 0.0 {

@@ -28,7 +28,6 @@ struct FileOut<'a> {
     scene: &'a Scene,
 }
 
-
 impl Scene {
     /// The scene as the versioned JSON document.
     pub fn to_json(&self) -> String {
@@ -48,8 +47,11 @@ impl Scene {
 
     /// Reads a scene file.
     pub fn load(path: &Path) -> Result<Scene, SceneLoadError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| SceneLoadError { path: path.to_owned(), place: "file".into(), problem: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|e| SceneLoadError {
+            path: path.to_owned(),
+            place: "file".into(),
+            problem: e.to_string(),
+        })?;
         Scene::from_json(&text, path)
     }
 
@@ -64,12 +66,13 @@ pub fn load_scenes(paths: &[PathBuf]) -> Result<Vec<Scene>, SceneLoadError> {
     let mut files = Vec::new();
     for path in paths {
         if path.is_dir() {
-            let listing = std::fs::read_dir(path)
-                .map_err(|e| SceneLoadError { path: path.clone(), place: "folder".into(), problem: e.to_string() })?;
-            let mut inside: Vec<PathBuf> = listing
-                .filter_map(|entry| entry.ok().map(|e| e.path()))
-                .filter(|p| p.extension().is_some_and(|e| e == "json"))
-                .collect();
+            let listing = std::fs::read_dir(path).map_err(|e| SceneLoadError {
+                path: path.clone(),
+                place: "folder".into(),
+                problem: e.to_string(),
+            })?;
+            let mut inside: Vec<PathBuf> =
+                listing.filter_map(|entry| entry.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|e| e == "json")).collect();
             inside.sort();
             if inside.is_empty() {
                 return Err(SceneLoadError { path: path.clone(), place: "folder".into(), problem: "holds no .json scene files".into() });

@@ -91,8 +91,8 @@ impl HousePriors {
     }
 
     pub fn load(path: &Path) -> Result<HousePriors, PriorsError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| PriorsError { path: path.into(), place: "file".into(), problem: e.to_string() })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|e| PriorsError { path: path.into(), place: "file".into(), problem: e.to_string() })?;
         HousePriors::from_yaml(&text, path)
     }
 
@@ -249,15 +249,11 @@ fn plan_rooms<R: Rng>(priors: &HousePriors, room_count: usize, rng: &mut R) -> V
         }
     }
     labels.truncate(room_count.max(1));
-    let mut plan: Vec<PlannedRoom> =
-        labels.into_iter().map(|label| PlannedRoom { label, attached_to: None, beside: None }).collect();
+    let mut plan: Vec<PlannedRoom> = labels.into_iter().map(|label| PlannedRoom { label, attached_to: None, beside: None }).collect();
     for i in 1..plan.len() {
         if let Some(attachment) = layout.attached.get(&plan[i].label) {
             let free_parent = (1..plan.len()).find(|&p| {
-                p != i
-                    && plan[p].label == attachment.to
-                    && plan[p].attached_to.is_none()
-                    && !plan.iter().any(|r| r.attached_to == Some(p))
+                p != i && plan[p].label == attachment.to && plan[p].attached_to.is_none() && !plan.iter().any(|r| r.attached_to == Some(p))
             });
             if let (Some(parent), true) = (free_parent, rng.random::<f64>() < attachment.probability) {
                 plan[i].attached_to = Some(parent);
@@ -390,12 +386,7 @@ impl Layout {
     fn walls(&self) -> Vec<Wall> {
         let mut walls = Vec::new();
         for r in &self.rects {
-            let sides = [
-                (true, r.y0, r.x0, r.x1),
-                (true, r.y1, r.x0, r.x1),
-                (false, r.x0, r.y0, r.y1),
-                (false, r.x1, r.y0, r.y1),
-            ];
+            let sides = [(true, r.y0, r.x0, r.x1), (true, r.y1, r.x0, r.x1), (false, r.x0, r.y0, r.y1), (false, r.x1, r.y0, r.y1)];
             for (along_x, line, from, to) in sides {
                 let mut gaps: Vec<f64> = self
                     .doors
@@ -457,10 +448,8 @@ impl Layout {
             let position = Point::new(door.at[0], door.at[1], 0.0);
             nav.waypoints.push(Waypoint { name: format!("door_{k}"), position, region: door.rooms[0] });
             for room in door.rooms {
-                let mut nearest: Vec<(f64, usize)> = room_waypoints[room]
-                    .iter()
-                    .map(|&w| ((nav.waypoints[w].position - position).norm(), w))
-                    .collect();
+                let mut nearest: Vec<(f64, usize)> =
+                    room_waypoints[room].iter().map(|&w| ((nav.waypoints[w].position - position).norm(), w)).collect();
                 nearest.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
                 for &(_, w) in nearest.iter().take(2) {
                     nav.edges.push([door_index, w]);

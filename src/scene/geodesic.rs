@@ -1,7 +1,7 @@
 //! Geodesic (walking) distances: shortest paths on the navigation graph, plus the last
 //! straight leg from a waypoint to the object.
 
-use super::{planar_distance, Object, Scene};
+use super::{Object, Scene, planar_distance};
 use petgraph::algo::dijkstra;
 use petgraph::graph::{NodeIndex, UnGraph};
 use petgraph::visit::EdgeRef;

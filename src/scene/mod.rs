@@ -12,10 +12,10 @@ mod geodesic;
 pub mod mp3d;
 mod visibility;
 
-pub use derived_walls::{walls_from_floors, DERIVED_DOOR_WIDTH};
-pub use format::{load_scenes, SceneLoadError, SCENE_FORMAT, SCENE_FORMAT_VERSION};
+pub use derived_walls::{DERIVED_DOOR_WIDTH, walls_from_floors};
+pub use format::{SCENE_FORMAT, SCENE_FORMAT_VERSION, SceneLoadError, load_scenes};
 pub use geodesic::{GeodesicPath, Geodesics, ShortestPaths};
-pub use visibility::{objects_in_sight, WallMap};
+pub use visibility::{WallMap, objects_in_sight};
 
 use nalgebra::Point3;
 use serde::{Deserialize, Serialize};
@@ -171,7 +171,10 @@ impl Scene {
                 return fail(format!("objects[{i}].category"), "is empty".into());
             }
             if !region_ref(object.region) {
-                return fail(format!("objects[{i}].region"), format!("names region {} but the scene has {}", object.region, self.regions.len()));
+                return fail(
+                    format!("objects[{i}].region"),
+                    format!("names region {} but the scene has {}", object.region, self.regions.len()),
+                );
             }
             if !finite(&object.position) || object.size.iter().any(|s| !s.is_finite()) {
                 return fail(format!("objects[{i}]"), "has a non-finite coordinate".into());
@@ -180,7 +183,10 @@ impl Scene {
         let mut names = BTreeSet::new();
         for (i, waypoint) in self.nav.waypoints.iter().enumerate() {
             if !region_ref(waypoint.region) {
-                return fail(format!("nav.waypoints[{i}].region"), format!("names region {} but the scene has {}", waypoint.region, self.regions.len()));
+                return fail(
+                    format!("nav.waypoints[{i}].region"),
+                    format!("names region {} but the scene has {}", waypoint.region, self.regions.len()),
+                );
             }
             if !finite(&waypoint.position) {
                 return fail(format!("nav.waypoints[{i}].position"), "is not finite".into());

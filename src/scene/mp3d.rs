@@ -11,24 +11,61 @@
 //! wide): line of sight is then a ray cast against them, as in generated houses. `source` stays
 //! `mp3d:<file>`; every Matterport3D scene's walls are derived.
 
-use super::{walls_from_floors, Aabb, NavGraph, Object, Point, Region, Scene, Waypoint, DERIVED_DOOR_WIDTH};
+use super::{Aabb, DERIVED_DOOR_WIDTH, NavGraph, Object, Point, Region, Scene, Waypoint, walls_from_floors};
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 /// Object categories that are structure or catch-alls rather than things to find.
 pub const DEFAULT_SKIPPED_CATEGORIES: &[&str] = &[
-    "void", "wall", "floor", "ceiling", "door", "window", "stairs", "column", "beam", "railing", "misc",
-    "objects", "unlabeled", "board_panel",
+    "void",
+    "wall",
+    "floor",
+    "ceiling",
+    "door",
+    "window",
+    "stairs",
+    "column",
+    "beam",
+    "railing",
+    "misc",
+    "objects",
+    "unlabeled",
+    "board_panel",
 ];
 
 /// Matterport region codes and the label srgnav uses for each.
 pub const REGION_CODES: &[(char, &str)] = &[
-    ('a', "bathroom"), ('b', "bedroom"), ('c', "closet"), ('d', "dining_room"), ('e', "entryway"),
-    ('f', "family_room"), ('g', "garage"), ('h', "hallway"), ('i', "library"), ('j', "laundry_room"),
-    ('k', "kitchen"), ('l', "living_room"), ('m', "meeting_room"), ('n', "lounge"), ('o', "office"),
-    ('p', "porch"), ('r', "rec_room"), ('s', "stairs"), ('t', "toilet"), ('u', "utility_room"),
-    ('v', "tv_room"), ('w', "gym"), ('x', "outdoor"), ('y', "balcony"), ('z', "other_room"), ('B', "bar"),
-    ('C', "classroom"), ('D', "dining_booth"), ('S', "spa"), ('Z', "junk"), ('-', "unlabeled"),
+    ('a', "bathroom"),
+    ('b', "bedroom"),
+    ('c', "closet"),
+    ('d', "dining_room"),
+    ('e', "entryway"),
+    ('f', "family_room"),
+    ('g', "garage"),
+    ('h', "hallway"),
+    ('i', "library"),
+    ('j', "laundry_room"),
+    ('k', "kitchen"),
+    ('l', "living_room"),
+    ('m', "meeting_room"),
+    ('n', "lounge"),
+    ('o', "office"),
+    ('p', "porch"),
+    ('r', "rec_room"),
+    ('s', "stairs"),
+    ('t', "toilet"),
+    ('u', "utility_room"),
+    ('v', "tv_room"),
+    ('w', "gym"),
+    ('x', "outdoor"),
+    ('y', "balcony"),
+    ('z', "other_room"),
+    ('B', "bar"),
+    ('C', "classroom"),
+    ('D', "dining_booth"),
+    ('S', "spa"),
+    ('Z', "junk"),
+    ('-', "unlabeled"),
 ];
 
 /// The region label for a Matterport region code.
@@ -81,8 +118,7 @@ pub struct ImportError {
 /// Without it the scene has one waypoint per panorama and no edges.
 pub fn import(house: &Path, connectivity: Option<&Path>, options: &ImportOptions) -> Result<Import, ImportError> {
     let read = |path: &Path| {
-        std::fs::read_to_string(path)
-            .map_err(|e| ImportError { path: path.to_owned(), place: "file".into(), problem: e.to_string() })
+        std::fs::read_to_string(path).map_err(|e| ImportError { path: path.to_owned(), place: "file".into(), problem: e.to_string() })
     };
     let parsed = parse_house(&read(house)?).map_err(|(line, problem)| ImportError {
         path: house.to_owned(),
@@ -90,11 +126,9 @@ pub fn import(house: &Path, connectivity: Option<&Path>, options: &ImportOptions
         problem,
     })?;
     let links = match connectivity {
-        Some(path) => Some(parse_connectivity(&read(path)?).map_err(|(place, problem)| ImportError {
-            path: path.to_owned(),
-            place,
-            problem,
-        })?),
+        Some(path) => {
+            Some(parse_connectivity(&read(path)?).map_err(|(place, problem)| ImportError { path: path.to_owned(), place, problem })?)
+        }
         None => None,
     };
     let name = house.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
@@ -165,9 +199,10 @@ struct Row<'a> {
 
 impl Row<'_> {
     fn text(&self, i: usize) -> Result<&str, LineError> {
-        self.fields.get(i).copied().ok_or_else(|| {
-            (self.line, format!("`{}` line has {} fields, field {} is missing", self.fields[0], self.fields.len(), i + 1))
-        })
+        self.fields
+            .get(i)
+            .copied()
+            .ok_or_else(|| (self.line, format!("`{}` line has {} fields, field {} is missing", self.fields[0], self.fields.len(), i + 1)))
     }
     fn int(&self, i: usize) -> Result<i64, LineError> {
         let text = self.text(i)?;
@@ -207,9 +242,7 @@ impl Row<'_> {
         let a1 = nalgebra::Vector3::new(self.float(10)?, self.float(11)?, self.float(12)?);
         let a2 = a0.cross(&a1);
         let radii = [self.float(13)?, self.float(14)?, self.float(15)?];
-        Ok(std::array::from_fn(|axis| {
-            2.0 * (a0[axis].abs() * radii[0] + a1[axis].abs() * radii[1] + a2[axis].abs() * radii[2])
-        }))
+        Ok(std::array::from_fn(|axis| 2.0 * (a0[axis].abs() * radii[0] + a1[axis].abs() * radii[1] + a2[axis].abs() * radii[2])))
     }
 }
 
@@ -229,8 +262,8 @@ fn parse_connectivity(text: &str) -> Result<Vec<Panorama>, (String, String)> {
         unobstructed: Vec<bool>,
         visible: Vec<bool>,
     }
-    let entries: Vec<Entry> = serde_json::from_str(text)
-        .map_err(|e| (format!("line {}, column {}", e.line(), e.column()), e.to_string()))?;
+    let entries: Vec<Entry> =
+        serde_json::from_str(text).map_err(|e| (format!("line {}, column {}", e.line(), e.column()), e.to_string()))?;
     let n = entries.len();
     for (i, e) in entries.iter().enumerate() {
         if e.unobstructed.len() != n || e.visible.len() != n {
@@ -269,11 +302,13 @@ fn build_scene(
         objects.push(Object { id: objects.len(), category: category.clone(), position, size, region });
     }
 
-    let panoramas: HashMap<&str, (i64, Point)> =
-        house.panoramas.iter().map(|(n, r, p)| (n.as_str(), (*r, *p))).collect();
+    let panoramas: HashMap<&str, (i64, Point)> = house.panoramas.iter().map(|(n, r, p)| (n.as_str(), (*r, *p))).collect();
     let nav = match links {
-        Some(links) => nav_from_links(&links, &panoramas, &region_of)
-            .map_err(|problem| ImportError { path: house_path.to_owned(), place: "P lines".into(), problem })?,
+        Some(links) => nav_from_links(&links, &panoramas, &region_of).map_err(|problem| ImportError {
+            path: house_path.to_owned(),
+            place: "P lines".into(),
+            problem,
+        })?,
         None => NavGraph {
             waypoints: house
                 .panoramas
@@ -304,10 +339,11 @@ fn build_scene(
 fn attach_floor_polygons(house: &mut HouseFile) {
     for (surface, (region, is_floor)) in &house.surfaces {
         let (Ok(region), true) = (usize::try_from(*region), *is_floor) else { continue };
-        if let (Some(r), Some(vertices)) = (house.regions.get_mut(region), house.vertices.get(surface)) {
-            if r.floor_polygon.is_none() && vertices.len() >= 3 {
-                r.floor_polygon = Some(vertices.clone());
-            }
+        if let (Some(r), Some(vertices)) = (house.regions.get_mut(region), house.vertices.get(surface))
+            && r.floor_polygon.is_none()
+            && vertices.len() >= 3
+        {
+            r.floor_polygon = Some(vertices.clone());
         }
     }
 }
@@ -325,9 +361,8 @@ fn nav_from_links(
         if !pano.included {
             continue;
         }
-        let &(region, position) = panoramas
-            .get(pano.name.as_str())
-            .ok_or_else(|| format!("connectivity panorama `{}` has no P line", pano.name))?;
+        let &(region, position) =
+            panoramas.get(pano.name.as_str()).ok_or_else(|| format!("connectivity panorama `{}` has no P line", pano.name))?;
         if let Some(region) = region_of(region) {
             index_of[i] = Some(waypoints.len());
             waypoints.push(Waypoint { name: pano.name.clone(), position, region });

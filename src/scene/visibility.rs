@@ -1,6 +1,6 @@
 //! Line of sight against a scene's walls, with parry's ray casts.
 
-use super::{planar_distance, Scene, Wall};
+use super::{Scene, Wall, planar_distance};
 use parry2d::math::Vector;
 use parry2d::query::{Ray, RayCast};
 use parry2d::shape::Polyline;

@@ -1,10 +1,11 @@
 //! From an SRG and valid trajectories to a [`Model`]: pairs, held-out split, GCN training.
 
+use super::frames::held_out_scenes;
 use super::gcn::{self, TrainError};
-use super::{normalized_adjacency, training_pairs, EpochRecord, GcnParams, NodeSet, Trajectory};
+use super::{EpochRecord, GcnParams, NodeSet, normalized_adjacency, training_pairs};
 use crate::model::{InputDigest, Model, TrainingMetadata};
 use crate::srg::Srg;
-use super::frames::held_out_scenes;
+use crate::trajectory::Trajectory;
 
 /// What [`fit`] needs besides the data.
 #[derive(Clone, Debug)]

@@ -3,7 +3,7 @@
 //! on them.
 
 use crate::decision::Detection;
-use crate::scene::{objects_in_sight, Scene};
+use crate::scene::{Scene, objects_in_sight};
 use std::collections::BTreeSet;
 
 /// The objects in sight from one waypoint.
@@ -25,7 +25,11 @@ pub fn frames(scene: &Scene, sight_range: f64) -> Vec<Frame> {
             scene: scene.name.clone(),
             detections: ids
                 .iter()
-                .map(|&i| Detection { label: scene.objects[i].category.clone(), position: scene.objects[i].position.into(), confidence: None })
+                .map(|&i| Detection {
+                    label: scene.objects[i].category.clone(),
+                    position: scene.objects[i].position.into(),
+                    confidence: None,
+                })
                 .collect(),
             regions: ids.iter().map(|&i| scene.regions[scene.objects[i].region].label.clone()).collect(),
         })
@@ -33,7 +37,11 @@ pub fn frames(scene: &Scene, sight_range: f64) -> Vec<Frame> {
 }
 
 /// Share of objects whose most probable class (from `distributions`, over `labels`) is their true one.
-pub fn accuracy<'a>(frames: impl IntoIterator<Item = &'a Frame>, labels: &[String], distributions: impl Fn(&[Detection]) -> Vec<Option<Vec<f64>>>) -> f64 {
+pub fn accuracy<'a>(
+    frames: impl IntoIterator<Item = &'a Frame>,
+    labels: &[String],
+    distributions: impl Fn(&[Detection]) -> Vec<Option<Vec<f64>>>,
+) -> f64 {
     let (mut right, mut total) = (0usize, 0usize);
     for frame in frames {
         for (truth, estimate) in frame.regions.iter().zip(distributions(&frame.detections)) {
@@ -47,6 +55,7 @@ pub fn accuracy<'a>(frames: impl IntoIterator<Item = &'a Frame>, labels: &[Strin
 
 /// The scene names held out for measuring: the last `fraction` of them by name (at least one
 /// stays for training). Empty when there are fewer than two scenes or no fraction.
+#[cfg(feature = "train")]
 pub(crate) fn held_out_scenes<'a>(names: impl IntoIterator<Item = &'a str>, fraction: f64) -> BTreeSet<&'a str> {
     let names: BTreeSet<&str> = names.into_iter().collect();
     if fraction <= 0.0 || names.len() < 2 {

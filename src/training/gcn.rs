@@ -6,8 +6,8 @@
 //! against the pair's target share of positives, weighted by how often the pair was drawn.
 //! Ranking uses the same cosine, so training optimises exactly what the navigator reads.
 
-use super::pairs::{pair_similarity, Pair};
-use super::params::{EpochRecord, GcnParams};
+use super::pairs::{Pair, pair_similarity};
+use crate::model::{EpochRecord, GcnParams};
 use burn::module::Module;
 use burn::nn::{Linear, LinearConfig};
 use burn::optim::{AdamConfig, GradientsParams};

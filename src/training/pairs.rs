@@ -11,7 +11,7 @@
 //! pair's training target is positives / (positives + negatives), its weight their sum.
 
 use super::graph::NodeSet;
-use super::Trajectory;
+use crate::trajectory::Trajectory;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::BTreeMap;

@@ -3,16 +3,16 @@
 //! Frames are batched as one block-diagonal graph. The weights are exported to
 //! [`crate::decision::Rcn`], which runs without burn.
 
-use super::frames::{accuracy, frames, held_out_scenes, Frame};
-use super::gcn::{scalar, Gcn, TrainError};
+use super::frames::{Frame, accuracy, frames, held_out_scenes};
+use super::gcn::{Gcn, TrainError, scalar};
 use crate::decision::neighbours::nearest_neighbours;
 use crate::decision::rcn::{NormalisedGraph, Rcn, RcnLayer, RcnTraining};
 use crate::scene::Scene;
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::activation::log_softmax;
 use burn::tensor::{Device, Tensor, TensorData};
-use rand::seq::SliceRandom;
 use rand::SeedableRng;
+use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeSet, HashMap};
@@ -37,7 +37,17 @@ pub struct RcnParams {
 
 impl Default for RcnParams {
     fn default() -> Self {
-        RcnParams { epochs: 40, learning_rate: 0.01, hidden_dim: 64, k: 4, max_distance: 10.0, batch_frames: 64, sight_range: 6.0, held_out_fraction: 0.2, seed: 7 }
+        RcnParams {
+            epochs: 40,
+            learning_rate: 0.01,
+            hidden_dim: 64,
+            k: 4,
+            max_distance: 10.0,
+            batch_frames: 64,
+            sight_range: 6.0,
+            held_out_fraction: 0.2,
+            seed: 7,
+        }
     }
 }
 
@@ -50,8 +60,10 @@ pub fn train_rcn(scenes: &[Scene], params: &RcnParams, mut on_epoch: impl FnMut(
         return Err(TrainError::Parameter("learning_rate must be a positive number".into()));
     }
     let started = Instant::now();
-    let object_labels: Vec<String> = scenes.iter().flat_map(|s| s.objects.iter().map(|o| o.category.clone())).collect::<BTreeSet<_>>().into_iter().collect();
-    let region_labels: Vec<String> = scenes.iter().flat_map(|s| s.regions.iter().map(|r| r.label.clone())).collect::<BTreeSet<_>>().into_iter().collect();
+    let object_labels: Vec<String> =
+        scenes.iter().flat_map(|s| s.objects.iter().map(|o| o.category.clone())).collect::<BTreeSet<_>>().into_iter().collect();
+    let region_labels: Vec<String> =
+        scenes.iter().flat_map(|s| s.regions.iter().map(|r| r.label.clone())).collect::<BTreeSet<_>>().into_iter().collect();
     if object_labels.is_empty() {
         return Err(TrainError::EmptyGraph);
     }
@@ -92,7 +104,11 @@ pub fn train_rcn(scenes: &[Scene], params: &RcnParams, mut on_epoch: impl FnMut(
         .map(|layer| {
             let [inputs, outputs] = layer.weight.val().dims();
             let weight = layer.weight.val().into_data().try_into_vec::<f32>().expect("weights are f32");
-            let bias = layer.bias.as_ref().map(|b| b.val().into_data().try_into_vec::<f32>().expect("bias is f32")).unwrap_or_else(|| vec![0.0; outputs]);
+            let bias = layer
+                .bias
+                .as_ref()
+                .map(|b| b.val().into_data().try_into_vec::<f32>().expect("bias is f32"))
+                .unwrap_or_else(|| vec![0.0; outputs]);
             RcnLayer { inputs, outputs, weight, bias }
         })
         .collect();
@@ -121,7 +137,13 @@ pub fn train_rcn(scenes: &[Scene], params: &RcnParams, mut on_epoch: impl FnMut(
 
 /// A batch of frames as one graph: the block-diagonal propagation matrix, one-hot classes, and
 /// one-hot true regions.
-fn batch_tensors(batch: &[Frame], objects: &HashMap<String, usize>, regions: &HashMap<String, usize>, params: &RcnParams, device: &Device) -> (Tensor<2>, Tensor<2>, Tensor<2>) {
+fn batch_tensors(
+    batch: &[Frame],
+    objects: &HashMap<String, usize>,
+    regions: &HashMap<String, usize>,
+    params: &RcnParams,
+    device: &Device,
+) -> (Tensor<2>, Tensor<2>, Tensor<2>) {
     let n: usize = batch.iter().map(|f| f.detections.len()).sum();
     let (classes, outputs) = (objects.len(), regions.len());
     let mut adjacency = vec![0.0f32; n * n];

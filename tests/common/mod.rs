@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use srgnav::scene::{Aabb, NavGraph, Object, Point, Region, Scene};
-use srgnav::training::Trajectory;
+use srgnav::trajectory::Trajectory;
 use std::path::PathBuf;
 
 pub fn region(id: usize, label: &str, x0: f64, x1: f64) -> Region {
@@ -25,7 +25,13 @@ pub fn scene(name: &str, regions: &[&str], objects: &[(&str, usize, f64)]) -> Sc
         objects: objects
             .iter()
             .enumerate()
-            .map(|(id, &(category, region, x))| Object { id, category: category.into(), position: Point::new(x, 0.5, 0.5), size: [0.5; 3], region })
+            .map(|(id, &(category, region, x))| Object {
+                id,
+                category: category.into(),
+                position: Point::new(x, 0.5, 0.5),
+                size: [0.5; 3],
+                region,
+            })
             .collect(),
         nav: NavGraph::default(),
         walls: Vec::new(),
@@ -90,8 +96,10 @@ pub fn close(a: f64, b: f64) -> bool {
 /// A model trained quickly on `count` generated houses from `first_seed`: enough for tests
 /// that need real embeddings, not good ones.
 pub fn trained_model(first_seed: u64, count: usize, epochs: usize) -> srgnav::model::Model {
-    use srgnav::training::{fit, valid_trajectories, FitOptions, GcnParams, TrajectoryOptions};
-    let houses = srgnav::scene::generator::generate_corpus(&srgnav::scene::generator::HousePriors::builtin(), first_seed, count, (6, 12)).unwrap();
+    use srgnav::training::{FitOptions, GcnParams, fit};
+    use srgnav::trajectory::{TrajectoryOptions, valid_trajectories};
+    let houses =
+        srgnav::scene::generator::generate_corpus(&srgnav::scene::generator::HousePriors::builtin(), first_seed, count, (6, 12)).unwrap();
     let trajectories: Vec<Trajectory> = houses.iter().flat_map(|h| valid_trajectories(h, &TrajectoryOptions::default())).collect();
     let mut srg = srgnav::srg::Srg::from_scenes(&houses);
     srg.add_trajectories(&trajectories);

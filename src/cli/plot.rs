@@ -111,32 +111,35 @@ pub fn bar_chart(path: &Path, title: &str, y_label: &str, categories: &[String],
 
 /// What to draw over a scene seen from above.
 pub struct TopDown<'a> {
-    pub scene: &'a crate::scene::Scene,
+    pub scene: &'a srgnav::scene::Scene,
     pub title: String,
     /// The robot's path.
     pub path: &'a [[f64; 3]],
     /// Subgoals in the order set, with the mode that set them.
-    pub subgoals: &'a [([f64; 3], crate::navigator::Mode)],
+    pub subgoals: &'a [([f64; 3], srgnav::navigator::Mode)],
     /// Instances of the target.
     pub targets: &'a [[f64; 3]],
     /// The grid as the robot knew it, drawn under everything else.
-    pub map: Option<&'a crate::exploration::OccupancyGrid>,
+    pub map: Option<&'a srgnav::exploration::OccupancyGrid>,
 }
 
 /// Unknown cells light grey, free cells white, occupied cells dark grey.
-fn draw_grid<DB: DrawingBackend>(chart: &mut ChartContext<DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>, grid: &crate::exploration::OccupancyGrid) -> Result<(), Box<dyn std::error::Error>>
+fn draw_grid<DB: DrawingBackend>(
+    chart: &mut ChartContext<DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+    grid: &srgnav::exploration::OccupancyGrid,
+) -> Result<(), Box<dyn std::error::Error>>
 where
     DB::ErrorType: 'static,
 {
-    let thresholds = crate::exploration::GridThresholds::default();
+    let thresholds = srgnav::exploration::GridThresholds::default();
     let r = grid.resolution();
     let cells = (0..grid.height).flat_map(|row| (0..grid.width).map(move |col| (col, row)));
     chart.draw_series(cells.map(|cell| {
         let [x, y] = grid.center(cell);
         let colour = match grid.state(cell, &thresholds) {
-            crate::exploration::CellState::Unknown => RGBColor(205, 205, 205),
-            crate::exploration::CellState::Free => RGBColor(255, 255, 255),
-            crate::exploration::CellState::Occupied => RGBColor(70, 70, 70),
+            srgnav::exploration::CellState::Unknown => RGBColor(205, 205, 205),
+            srgnav::exploration::CellState::Free => RGBColor(255, 255, 255),
+            srgnav::exploration::CellState::Occupied => RGBColor(70, 70, 70),
         };
         Rectangle::new([(x - r / 2.0, y - r / 2.0), (x + r / 2.0, y + r / 2.0)], colour.filled())
     }))?;
@@ -175,11 +178,19 @@ pub fn top_down(path: &Path, picture: &TopDown) -> Result<(), String> {
         }
         for (i, r) in scene.regions.iter().enumerate() {
             let fill = Palette99::pick(i).mix(0.12);
-            chart.draw_series(std::iter::once(Rectangle::new([(r.bbox.min.x, r.bbox.min.y), (r.bbox.max.x, r.bbox.max.y)], fill.filled())))?;
-            chart.draw_series(std::iter::once(Text::new(r.label.clone(), (r.bbox.min.x + 0.15, r.bbox.max.y - 0.15), ("sans-serif", 13).into_font().color(&BLACK))))?;
+            chart.draw_series(std::iter::once(Rectangle::new(
+                [(r.bbox.min.x, r.bbox.min.y), (r.bbox.max.x, r.bbox.max.y)],
+                fill.filled(),
+            )))?;
+            chart.draw_series(std::iter::once(Text::new(
+                r.label.clone(),
+                (r.bbox.min.x + 0.15, r.bbox.max.y - 0.15),
+                ("sans-serif", 13).into_font().color(&BLACK),
+            )))?;
         }
         for w in &scene.walls {
-            chart.draw_series(std::iter::once(PathElement::new(vec![(w.from[0], w.from[1]), (w.to[0], w.to[1])], BLACK.stroke_width(2))))?;
+            chart
+                .draw_series(std::iter::once(PathElement::new(vec![(w.from[0], w.from[1]), (w.to[0], w.to[1])], BLACK.stroke_width(2))))?;
         }
         let grey = RGBColor(190, 190, 190);
         for &[a, b] in &scene.nav.edges {
@@ -191,9 +202,13 @@ pub fn top_down(path: &Path, picture: &TopDown) -> Result<(), String> {
             chart.draw_series(std::iter::once(Circle::new(xy(start), 7, BLUE.filled())))?;
         }
         for (i, (g, mode)) in picture.subgoals.iter().enumerate() {
-            let colour = if *mode == crate::navigator::Mode::Frontier { RGBColor(140, 40, 200) } else { RGBColor(230, 120, 0) };
+            let colour = if *mode == srgnav::navigator::Mode::Frontier { RGBColor(140, 40, 200) } else { RGBColor(230, 120, 0) };
             chart.draw_series(std::iter::once(Circle::new(xy(g), 6, colour.stroke_width(2))))?;
-            chart.draw_series(std::iter::once(Text::new(format!("{}", i + 1), (g[0] + 0.15, g[1] + 0.15), ("sans-serif", 14).into_font().color(&colour))))?;
+            chart.draw_series(std::iter::once(Text::new(
+                format!("{}", i + 1),
+                (g[0] + 0.15, g[1] + 0.15),
+                ("sans-serif", 14).into_font().color(&colour),
+            )))?;
         }
         for t in picture.targets {
             chart.draw_series(std::iter::once(Cross::new(xy(t), 8, RED.stroke_width(3))))?;

@@ -2,8 +2,8 @@
 //! walk to the nearest instance of each target category, as the sequence of regions passed.
 
 use crate::scene::{Geodesics, Scene};
-use rand::seq::index::sample;
 use rand::SeedableRng;
+use rand::seq::index::sample;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
@@ -45,11 +45,8 @@ impl Default for TrajectoryOptions {
 /// All valid trajectories of one scene, in a deterministic order (start, then target).
 pub fn valid_trajectories(scene: &Scene, options: &TrajectoryOptions) -> Vec<Trajectory> {
     let geodesics = Geodesics::new(scene);
-    let targets: Vec<&str> = scene
-        .object_categories()
-        .into_iter()
-        .filter(|c| options.targets.as_ref().is_none_or(|t| t.contains(*c)))
-        .collect();
+    let targets: Vec<&str> =
+        scene.object_categories().into_iter().filter(|c| options.targets.as_ref().is_none_or(|t| t.contains(*c))).collect();
     let mut out = Vec::new();
     for start in start_waypoints(scene, options) {
         let paths = geodesics.from(start);

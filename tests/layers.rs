@@ -1,0 +1,92 @@
+//! The library's layers only point down (docs/architecture.md): a module may use modules of a
+//! lower layer, never one of its own layer or above. Read from the sources, so a new upward
+//! `use` fails here before it is reviewed.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+/// Lowest first. Modules on one line are siblings and must not use each other.
+const LAYERS: &[&[&str]] = &[
+    &["versioned", "jsonl"],
+    &["scene", "exploration"],
+    &["trajectory"],
+    &["srg"],
+    &["model"],
+    &["decision"],
+    &["navigator"],
+    &["training", "evaluation", "ros"],
+];
+
+fn layer_of(module: &str) -> Option<usize> {
+    LAYERS.iter().position(|layer| layer.contains(&module))
+}
+
+/// `(file, top-level module)` for every library source file (the binaries' `cli` is above all).
+fn library_files() -> Vec<(std::path::PathBuf, String)> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    let mut pending = vec![src.clone()];
+    while let Some(dir) = pending.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                pending.push(path);
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                let relative = path.strip_prefix(&src).unwrap();
+                let first = relative.components().next().unwrap().as_os_str().to_string_lossy().trim_end_matches(".rs").to_owned();
+                if !["lib", "main", "bin", "cli"].contains(&first.as_str()) {
+                    files.push((path, first));
+                }
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+/// Modules named as `crate::<module>` in `text`.
+fn modules_used(text: &str) -> BTreeSet<String> {
+    let mut used = BTreeSet::new();
+    for (at, _) in text.match_indices("crate::") {
+        let rest = &text[at + "crate::".len()..];
+        let name: String = rest.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
+        if !name.is_empty() {
+            used.insert(name);
+        }
+    }
+    used
+}
+
+#[test]
+fn every_library_module_has_a_layer() {
+    for (path, module) in library_files() {
+        assert!(layer_of(&module).is_some(), "{} belongs to module `{module}`, which tests/layers.rs does not place", path.display());
+    }
+}
+
+#[test]
+fn library_modules_only_use_lower_layers() {
+    let mut upward = Vec::new();
+    for (path, module) in library_files() {
+        let Some(own) = layer_of(&module) else { continue };
+        let text = std::fs::read_to_string(&path).unwrap();
+        for used in modules_used(&text) {
+            if used == module {
+                continue;
+            }
+            match layer_of(&used) {
+                Some(layer) if layer < own => {}
+                Some(_) => upward.push(format!("{} (`{module}`) uses `{used}`", path.display())),
+                None => {}
+            }
+        }
+    }
+    assert!(upward.is_empty(), "uses at or above their own layer:\n{}", upward.join("\n"));
+}
+
+#[test]
+fn the_check_sees_an_upward_use() {
+    let used = modules_used("use crate::navigator::Navigator;\nlet x = crate::scene::planar_xy(a, b);");
+    assert_eq!(used, BTreeSet::from(["navigator".to_owned(), "scene".to_owned()]));
+    assert!(layer_of("navigator") > layer_of("scene"));
+}
