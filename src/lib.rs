@@ -11,6 +11,7 @@
 //! Only [`ros`], the node's adapter, knows about ROS.
 
 pub mod decision;
+pub mod error;
 pub mod evaluation;
 pub mod exploration;
 mod jsonl;

@@ -2,7 +2,7 @@
 
 mod common;
 use common::*;
-use srgnav::decision::{Detection, EstimatorParams, IgnoreReason, Ranker, RegionEstimator, Smoothing, VisibleRegion};
+use srgnav::decision::{Detection, EstimatorError, EstimatorParams, IgnoreReason, Ranker, RegionEstimator, Smoothing, VisibleRegion};
 use srgnav::srg::Srg;
 use std::collections::HashMap;
 
@@ -164,10 +164,10 @@ fn background_smoothing_gives_a_rarely_seen_region_less_of_mixed_evidence() {
 fn bad_parameters_are_refused_with_their_name() {
     let srg = Srg::from_scenes(&[scene_a()]);
     let error = RegionEstimator::new(&srg, EstimatorParams { max_distance: f64::NAN, ..Default::default() }).unwrap_err();
-    assert!(error.contains("max_distance"), "{error}");
+    assert!(matches!(&error, EstimatorError::Params(e) if e.name == "max_distance"), "{error}");
     let error = RegionEstimator::new(&srg, EstimatorParams { smoothing: Smoothing::Additive(0.0), ..Default::default() }).unwrap_err();
-    assert!(error.contains("smoothing"), "{error}");
-    assert!(RegionEstimator::new(&Srg::default(), EstimatorParams::default()).is_err());
+    assert!(matches!(&error, EstimatorError::Params(e) if e.name == "smoothing.strength"), "{error}");
+    assert_eq!(RegionEstimator::new(&Srg::default(), EstimatorParams::default()).unwrap_err(), EstimatorError::NoRegionClasses);
 }
 
 #[test]

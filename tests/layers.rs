@@ -7,7 +7,7 @@ use std::path::Path;
 
 /// Lowest first. Modules on one line are siblings and must not use each other.
 const LAYERS: &[&[&str]] = &[
-    &["versioned", "jsonl"],
+    &["versioned", "jsonl", "error"],
     &["scene", "exploration"],
     &["trajectory"],
     &["srg"],

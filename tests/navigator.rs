@@ -56,7 +56,7 @@ fn approaches_the_target_once_seen_and_reports_reaching_it() {
 fn a_reach_margin_as_large_as_the_success_distance_is_refused() {
     let params = NavigatorParams { reach_margin: 1.0, ..Default::default() };
     let error = Navigator::new("sink", Box::new(estimator()), Box::new(NearestChooser), params).err().expect("refused");
-    assert!(error.contains("reach_margin"), "{error}");
+    assert_eq!(error.name, "reach_margin", "{error}");
 }
 
 #[test]
@@ -104,8 +104,11 @@ fn memory_stays_within_capacity() {
 fn bad_parameters_and_targets_are_refused() {
     let bad = NavigatorParams { explored_radius: -1.0, ..Default::default() };
     let error = Navigator::new("sink", Box::new(estimator()), Box::new(NearestChooser), bad).err().unwrap();
-    assert!(error.contains("explored_radius"), "{error}");
-    assert!(Navigator::new(" ", Box::new(estimator()), Box::new(NearestChooser), NavigatorParams::default()).is_err());
+    assert_eq!(error.name, "explored_radius", "{error}");
+    assert_eq!(
+        Navigator::new(" ", Box::new(estimator()), Box::new(NearestChooser), NavigatorParams::default()).err().unwrap().name,
+        "target"
+    );
 }
 
 /// A 1 m grid from text rows, top row first: `#` occupied, `.` free, `?` unknown.

@@ -359,3 +359,21 @@ fn with_wait_for_map_a_frame_needs_the_pose_of_exactly_its_time() {
     assert!(subgoal(&core.on_pose(later, &pose(0.5, 1.5, 0.0), now)).is_none(), "the pose of 13 s is not its own either");
     assert!(subgoal(&core.on_tick(now + Duration::from_millis(1500))).is_none(), "dropped once pose_timeout passed");
 }
+
+#[test]
+fn outputs_are_stamped_by_the_injected_clock() {
+    fn at_noon() -> Time {
+        Time { sec: 43_200, nanosec: 5 }
+    }
+    let mut core = core().with_clock(at_noon);
+    let now = Instant::now();
+    core.on_target("sink", now);
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now);
+    // an unstamped frame is decided at the clock's time
+    let out = core.on_detections(&frame("map", &[("counter", 8.0, 0.0), ("appliances", 8.5, 0.5)]), now);
+    assert_eq!(subgoal(&out).expect("a subgoal").header.stamp, at_noon());
+    // the keep-alive re-sends the subgoal and its goal stamped now
+    let out = core.on_tick(now + Duration::from_secs(3));
+    assert_eq!(subgoal(&out).expect("kept alive").header.stamp, at_noon());
+    assert!(out.iter().any(|o| matches!(o, Output::Goal(g) if g.header.stamp == at_noon())));
+}

@@ -9,6 +9,7 @@
 //! region.
 
 use super::neighbours::nearest_neighbours;
+use crate::error::ParamError;
 use crate::srg::Srg;
 use rustc_hash::FxHashMap;
 use serde::{Deserialize, Serialize};
@@ -62,7 +63,7 @@ impl Default for Smoothing {
 }
 
 impl Smoothing {
-    fn strength(self) -> f64 {
+    pub fn strength(self) -> f64 {
         match self {
             Smoothing::Background(s) | Smoothing::Additive(s) => s,
         }
@@ -79,15 +80,9 @@ impl Smoothing {
 
 impl EstimatorParams {
     /// Checks ranges, naming the parameter at fault.
-    pub fn validate(&self) -> Result<(), String> {
-        if !(self.max_distance.is_finite() && self.max_distance >= 0.0) {
-            return Err(format!("max_distance must be a finite number >= 0, got {}", self.max_distance));
-        }
-        let strength = self.smoothing.strength();
-        if !(strength.is_finite() && strength > 0.0) {
-            return Err(format!("smoothing strength must be a finite number > 0, got {strength}"));
-        }
-        Ok(())
+    pub fn validate(&self) -> Result<(), ParamError> {
+        ParamError::check_non_negative(&[("max_distance", self.max_distance)])?;
+        ParamError::check_positive(&[("smoothing.strength", self.smoothing.strength())])
     }
 }
 
@@ -135,6 +130,15 @@ pub struct Estimate {
     pub ignored: Vec<(usize, IgnoreReason)>,
 }
 
+/// Why an estimator cannot be built.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum EstimatorError {
+    #[error(transparent)]
+    Params(#[from] ParamError),
+    #[error("the SRG has no region classes seen in a scene")]
+    NoRegionClasses,
+}
+
 /// Algorithm 1 over a fixed SRG: the smoothed log-likelihood table is built once.
 #[derive(Clone, Debug)]
 pub struct RegionEstimator {
@@ -148,11 +152,11 @@ pub struct RegionEstimator {
 impl RegionEstimator {
     /// Region classes are those the SRG saw in scenes (classes known only from paths have no
     /// `includes` evidence and are never estimated).
-    pub fn new(srg: &Srg, params: EstimatorParams) -> Result<Self, String> {
+    pub fn new(srg: &Srg, params: EstimatorParams) -> Result<Self, EstimatorError> {
         params.validate()?;
         let region_labels: Vec<String> = srg.region_instances.iter().filter(|(_, n)| **n > 0).map(|(r, _)| r.clone()).collect();
         if region_labels.is_empty() {
-            return Err("the SRG has no region classes seen in a scene".into());
+            return Err(EstimatorError::NoRegionClasses);
         }
         let objects = srg.object_labels();
         let containing =

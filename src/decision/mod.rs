@@ -6,6 +6,8 @@ pub mod neighbours;
 pub mod ranking;
 pub mod rcn;
 
-pub use estimation::{Detection, Estimate, EstimatorParams, IgnoreReason, ObjectEstimate, RegionEstimator, Smoothing, VisibleRegion};
+pub use estimation::{
+    Detection, Estimate, EstimatorError, EstimatorParams, IgnoreReason, ObjectEstimate, RegionEstimator, Smoothing, VisibleRegion,
+};
 pub use ranking::{Ranked, Ranker};
 pub use rcn::{Rcn, RcnLabeler};

@@ -15,7 +15,8 @@ pub use metrics::{EndReason, EpisodeOutcome, Estimate, GoalCounts, Summary};
 pub use simulator::{Command, EpisodeRun, EpisodeSim, Frame, SimError, Trace, run_navigator, run_oracle, run_random_actions};
 pub use world::{DetectorNoise, SimParams, World};
 
-use crate::decision::{EstimatorParams, Ranker, RcnLabeler, RegionEstimator};
+use crate::decision::{EstimatorError, EstimatorParams, Ranker, RcnLabeler, RegionEstimator};
+use crate::error::ParamError;
 use crate::model::Model;
 use crate::navigator::{
     EmbeddingChooser, FrontierOnlyChooser, Navigator, NavigatorParams, NearestChooser, RandomChooser, RegionChooser, RegionLabeler,
@@ -120,7 +121,9 @@ pub enum EvalError {
     #[error(transparent)]
     Sim(#[from] SimError),
     #[error("invalid parameters: {0}")]
-    Parameters(String),
+    Parameters(#[from] ParamError),
+    #[error(transparent)]
+    Estimator(#[from] EstimatorError),
     #[error("the rcn policy needs an RCN (srgnav train-rcn)")]
     NoRcn,
 }
@@ -154,7 +157,7 @@ fn navigator(
     let mut params = config.navigator.clone();
     params.success_distance = config.sim.success_distance;
     params.max_steps = config.sim.max_steps;
-    Navigator::new(&episode.target, labeler, chooser, params).map_err(EvalError::Parameters)
+    Ok(Navigator::new(&episode.target, labeler, chooser, params)?)
 }
 
 /// Runs every episode under `policy`, in parallel. Results come back in episode order.
@@ -170,8 +173,8 @@ pub fn evaluate<'a>(
     if policy == Policy::Rcn && knowledge.rcn.is_none() {
         return Err(EvalError::NoRcn);
     }
-    config.sim.validate().map_err(EvalError::Parameters)?;
-    let estimator = Arc::new(RegionEstimator::new(&model.srg, config.estimator.clone()).map_err(EvalError::Parameters)?);
+    config.sim.validate()?;
+    let estimator = Arc::new(RegionEstimator::new(&model.srg, config.estimator.clone())?);
     let by_name: HashMap<&str, &Scene> = scenes.iter().map(|s| (s.name.as_str(), s)).collect();
     for e in episodes {
         let scene = by_name.get(e.scene.as_str()).ok_or_else(|| EvalError::MissingScene { episode: e.id, scene: e.scene.clone() })?;
@@ -218,7 +221,7 @@ pub fn trace_episode<'a>(
 ) -> Result<EpisodeRun, EvalError> {
     let knowledge = knowledge.into();
     let model = knowledge.model;
-    let estimator = Arc::new(RegionEstimator::new(&model.srg, config.estimator.clone()).map_err(EvalError::Parameters)?);
+    let estimator = Arc::new(RegionEstimator::new(&model.srg, config.estimator.clone())?);
     let truth = Arc::new(GroundTruthLabeler::new(scene, estimator.region_labels()));
     let world = World::new(scene, config.sim.clone());
     run_policy(policy, knowledge, &world, &estimator, &truth, episode, config, true)

@@ -186,7 +186,7 @@ impl<'w, 'a> Robot<'w, 'a> {
 
     fn turn_to(&mut self, heading: f64) {
         let delta = (heading - self.heading + TAU / 2.0).rem_euclid(TAU) - TAU / 2.0;
-        let turns = (delta.abs() / self.params().turn_step_deg.to_radians() - 1e-9).ceil().max(0.0) as u32;
+        let turns = self.params().steps().turns_for(delta);
         self.steps = self.steps.saturating_add(turns).min(self.params().max_steps);
         self.heading = heading;
     }
@@ -230,7 +230,7 @@ impl<'w, 'a> Robot<'w, 'a> {
 
     /// Twelve turns on the spot: everything in sight all round.
     fn look_around(&mut self) -> Vec<Detection> {
-        let turns = (360.0 / self.params().turn_step_deg).round() as u32;
+        let turns = self.params().steps().turns_all_round();
         self.steps = self.steps.saturating_add(turns).min(self.params().max_steps);
         self.looked[self.at] = true;
         self.sense(None)

@@ -2,6 +2,8 @@
 //! seen from each waypoint, and distances to success.
 
 use super::mapping::{SeenCell, TruthMap};
+use crate::error::ParamError;
+use crate::navigator::StepModel;
 use crate::scene::{Geodesics, Object, Scene, ShortestPaths, objects_in_sight, planar_distance};
 use serde::{Deserialize, Serialize};
 use std::sync::OnceLock;
@@ -49,14 +51,15 @@ pub struct DetectorNoise {
 }
 
 impl DetectorNoise {
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ParamError> {
         if !(self.position >= 0.0
             && self.position.is_finite()
             && (0.0..=1.0).contains(&self.miss_rate)
             && self.false_positives >= 0.0
             && self.false_positives.is_finite())
         {
-            return Err(format!("detector noise: position and false_positives must be finite and >= 0, miss_rate in [0, 1]; got {self:?}"));
+            let problem = format!("position and false_positives must be finite and >= 0, miss_rate in [0, 1]; got {self:?}");
+            return Err(ParamError::new("noise", problem));
         }
         Ok(())
     }
@@ -76,9 +79,10 @@ fn default_map_resolution() -> f32 {
 
 impl Default for SimParams {
     fn default() -> Self {
+        let steps = StepModel::default();
         SimParams {
-            forward_step: 0.3,
-            turn_step_deg: 30.0,
+            forward_step: steps.forward_step,
+            turn_step_deg: steps.turn_step_deg,
             sight_range: 6.0,
             field_of_view_deg: 90.0,
             success_distance: 1.0,
@@ -91,22 +95,28 @@ impl Default for SimParams {
 }
 
 impl SimParams {
+    /// The robot's action space.
+    pub fn steps(&self) -> StepModel {
+        StepModel { forward_step: self.forward_step, turn_step_deg: self.turn_step_deg }
+    }
+
     /// Checks ranges, naming the parameter at fault.
-    pub fn validate(&self) -> Result<(), String> {
-        for (name, value) in [
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.check().map_err(|e| e.within("sim"))
+    }
+
+    fn check(&self) -> Result<(), ParamError> {
+        ParamError::check_positive(&[
             ("forward_step", self.forward_step),
             ("turn_step_deg", self.turn_step_deg),
             ("sight_range", self.sight_range),
             ("field_of_view_deg", self.field_of_view_deg),
             ("success_distance", self.success_distance),
             ("map_resolution", f64::from(self.map_resolution)),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(format!("sim.{name} must be a finite number > 0, got {value}"));
-            }
-        }
-        if !(self.approach_standoff.is_finite() && self.approach_standoff >= 0.0) || self.field_of_view_deg > 360.0 {
-            return Err("sim.approach_standoff must be >= 0 and sim.field_of_view_deg at most 360".into());
+        ])?;
+        ParamError::check_non_negative(&[("approach_standoff", self.approach_standoff)])?;
+        if self.field_of_view_deg > 360.0 {
+            return Err(ParamError::new("field_of_view_deg", format!("must be at most 360, got {}", self.field_of_view_deg)));
         }
         self.noise.validate()
     }

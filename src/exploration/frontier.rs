@@ -9,6 +9,7 @@
 //!   `potential_scale * distance * resolution - gain_scale * size * resolution`.
 
 use super::grid::{Cell, CellState, GridThresholds, OccupancyGrid};
+use crate::error::ParamError;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
@@ -49,19 +50,15 @@ impl Default for FrontierParams {
 }
 
 impl FrontierParams {
-    pub fn validate(&self) -> Result<(), String> {
-        for (name, value) in [
+    pub fn validate(&self) -> Result<(), ParamError> {
+        ParamError::check_non_negative(&[
             ("min_size", self.min_size),
             ("potential_scale", self.potential_scale),
             ("gain_scale", self.gain_scale),
             ("blacklist_cells", self.blacklist_cells),
             ("start_search_radius", self.start_search_radius),
-        ] {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(format!("frontier.{name} must be a finite number >= 0, got {value}"));
-            }
-        }
-        Ok(())
+        ])
+        .map_err(|e| e.within("frontier"))
     }
 }
 

@@ -16,11 +16,14 @@
 
 mod choosing;
 mod memory;
+mod steps;
 
 pub use choosing::{Candidate, EmbeddingChooser, FrontierOnlyChooser, NearestChooser, RandomChooser, RegionChooser, RegionLabeler};
 pub use memory::{ObjectMemory, Remembered};
+pub use steps::StepModel;
 
 use crate::decision::Detection;
+use crate::error::ParamError;
 use crate::exploration::{Frontier, FrontierParams, GridThresholds, OccupancyGrid, find_frontiers};
 use memory::planar;
 use serde::{Deserialize, Serialize};
@@ -98,31 +101,25 @@ impl Default for NavigatorParams {
 
 impl NavigatorParams {
     /// Checks ranges, naming the parameter at fault.
-    pub fn validate(&self) -> Result<(), String> {
-        for (name, value) in [
+    pub fn validate(&self) -> Result<(), ParamError> {
+        ParamError::check_positive(&[
             ("success_distance", self.success_distance),
             ("cluster_distance", self.cluster_distance),
             ("explored_radius", self.explored_radius),
             ("merge_distance", self.merge_distance),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(format!("{name} must be a finite number > 0, got {value}"));
-            }
-        }
+        ])?;
         if self.memory_capacity == 0 {
-            return Err("memory_capacity must be at least 1".into());
+            return Err(ParamError::new("memory_capacity", "must be at least 1"));
         }
         if !(self.reach_margin >= 0.0 && self.reach_margin < self.success_distance) {
-            return Err(format!(
-                "reach_margin must be >= 0 and below success_distance ({}), got {}",
-                self.success_distance, self.reach_margin
-            ));
+            let problem = format!("must be >= 0 and below success_distance ({}), got {}", self.success_distance, self.reach_margin);
+            return Err(ParamError::new("reach_margin", problem));
         }
         if self.stall_decisions == 0 {
-            return Err("stall_decisions must be at least 1".into());
+            return Err(ParamError::new("stall_decisions", "must be at least 1"));
         }
         self.frontier.validate()?;
-        self.grid.validate().map_err(|e| format!("grid: {e}"))
+        self.grid.validate().map_err(|e| ParamError::new("grid", e.to_string()))
     }
 }
 
@@ -240,10 +237,10 @@ impl Navigator {
         labeler: Box<dyn RegionLabeler>,
         chooser: Box<dyn RegionChooser>,
         params: NavigatorParams,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, ParamError> {
         params.validate()?;
         if target.trim().is_empty() {
-            return Err("the target is empty".into());
+            return Err(ParamError::new("target", "is empty"));
         }
         Ok(Navigator {
             memory: ObjectMemory::new(params.merge_distance, params.memory_capacity),

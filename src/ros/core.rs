@@ -7,10 +7,11 @@ use super::msgs::{
     RegionSubgoal, Time, Vector3 as Scale,
 };
 use super::params::NodeParams;
-use crate::decision::{Detection, EstimatorParams, Ranker, RegionEstimator, Smoothing};
+use crate::decision::{Detection, EstimatorError, Ranker, RegionEstimator};
+use crate::error::ParamError;
 use crate::exploration::{Frontier, OccupancyGrid};
 use crate::model::Model;
-use crate::navigator::{Decision, EmbeddingChooser, Mode, Navigator};
+use crate::navigator::{Decision, EmbeddingChooser, Mode, Navigator, StepModel};
 use nalgebra::{Quaternion as Quat, UnitQuaternion, Vector3};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -61,20 +62,25 @@ pub struct NodeCore {
     /// The frontiers last drawn, to redraw only on change.
     drawn_frontiers: Vec<[f64; 2]>,
     warned: HashMap<&'static str, Instant>,
+    /// The ROS time to stamp outputs with: the wall clock, or a test's.
+    clock: fn() -> Time,
+}
+
+/// Why the node cannot start with these parameters and this model.
+#[derive(Debug, thiserror::Error)]
+pub enum SetupError {
+    #[error("parameter {0}")]
+    Params(#[from] ParamError),
+    #[error(transparent)]
+    Estimator(#[from] EstimatorError),
 }
 
 const WARN_EVERY: Duration = Duration::from_secs(5);
 
 impl NodeCore {
-    pub fn new(params: NodeParams, model: Model) -> Result<Self, String> {
+    pub fn new(params: NodeParams, model: Model) -> Result<Self, SetupError> {
         params.validate()?;
-        let estimator_params = EstimatorParams {
-            k: params.k as usize,
-            max_distance: params.max_distance,
-            smoothing: Smoothing::Background(params.smoothing_strength),
-            confidence_weighting: params.confidence_weighting,
-        };
-        let estimator = Arc::new(RegionEstimator::new(&model.srg, estimator_params)?);
+        let estimator = Arc::new(RegionEstimator::new(&model.srg, params.estimator_params())?);
         Ok(NodeCore {
             params,
             model,
@@ -90,7 +96,15 @@ impl NodeCore {
             decided_stamp: Time::default(),
             drawn_frontiers: Vec::new(),
             warned: HashMap::new(),
+            clock: Time::now,
         })
+    }
+
+    /// Stamps outputs with `clock` instead of the wall clock (the node's time comes in with
+    /// each call as an `Instant`; this is the ROS time it writes in headers).
+    pub fn with_clock(mut self, clock: fn() -> Time) -> Self {
+        self.clock = clock;
+        self
     }
 
     pub fn params(&self) -> &NodeParams {
@@ -140,7 +154,7 @@ impl NodeCore {
         if let Err(e) = grid.validate() {
             return self.warn("map", format!("dropped a map: {e}"), now);
         }
-        let stamp = if msg.header.stamp == Time::default() { Time::now() } else { msg.header.stamp };
+        let stamp = if msg.header.stamp == Time::default() { (self.clock)() } else { msg.header.stamp };
         self.map = Some((stamp, grid));
         self.release_held(now)
     }
@@ -222,7 +236,7 @@ impl NodeCore {
         if let Some(previous) = &self.pose {
             let moved = (position[0] - previous.position[0]).hypot(position[1] - previous.position[1]);
             let turned = previous.orientation.angle_to(&orientation);
-            self.steps += moved / 0.3 + turned / 30f64.to_radians();
+            self.steps += StepModel::default().steps_for_motion(moved, turned);
         }
         self.pose = Some(PoseSample { stamp, position, orientation, received: now });
         self.release_held(now)
@@ -329,7 +343,7 @@ impl NodeCore {
         }
         // objects of unknown classes only: a frame like any other, in which nothing useful was seen
         self.decided_stamp = msg.header.stamp;
-        let stamp = if msg.header.stamp == Time::default() { Time::now() } else { msg.header.stamp };
+        let stamp = if msg.header.stamp == Time::default() { (self.clock)() } else { msg.header.stamp };
         out.extend(self.decide(&detections, stamp, now));
         out
     }
@@ -347,9 +361,9 @@ impl NodeCore {
         match (&self.last, due) {
             (Some(last), true) => {
                 self.last_sent = Some(now);
-                let mut out = vec![Output::Subgoal(stamped(last.clone()))];
+                let mut out = vec![Output::Subgoal(stamped(last.clone(), (self.clock)()))];
                 if [RegionSubgoal::EXPLORING, RegionSubgoal::FRONTIER, RegionSubgoal::APPROACHING].contains(&last.mode) {
-                    out.push(Output::Goal(stamped_goal(&last.goal)));
+                    out.push(Output::Goal(stamped_goal(&last.goal, (self.clock)())));
                 }
                 out
             }
@@ -509,14 +523,14 @@ pub fn frontier_markers(frontiers: &[Frontier], header: &Header) -> MarkerArray 
     MarkerArray { markers }
 }
 
-fn stamped(mut subgoal: RegionSubgoal) -> RegionSubgoal {
-    subgoal.header.stamp = Time::now();
+fn stamped(mut subgoal: RegionSubgoal, now: Time) -> RegionSubgoal {
+    subgoal.header.stamp = now;
     subgoal.goal.header.stamp = subgoal.header.stamp;
     subgoal
 }
 
-fn stamped_goal(goal: &PoseStamped) -> PoseStamped {
+fn stamped_goal(goal: &PoseStamped, now: Time) -> PoseStamped {
     let mut goal = goal.clone();
-    goal.header.stamp = Time::now();
+    goal.header.stamp = now;
     goal
 }

@@ -3,6 +3,8 @@
 //! declared once, with its default, in [`NodeParams`]; files use the ROS 2 parameter-file
 //! shape (`<node name or /**>: ros__parameters: {...}`).
 
+use crate::decision::{EstimatorParams, Smoothing};
+use crate::error::ParamError;
 use crate::exploration::{FrontierParams, GridThresholds};
 use crate::navigator::NavigatorParams;
 use serde::{Deserialize, Serialize};
@@ -81,27 +83,29 @@ pub struct NodeParams {
 
 impl Default for NodeParams {
     fn default() -> Self {
-        let (frontier, grid) = (FrontierParams::default(), GridThresholds::default());
+        // the core's settings take the core's defaults: each is written once, in its own type
+        let (estimator, navigator) = (EstimatorParams::default(), NavigatorParams::default());
+        let (frontier, grid) = (&navigator.frontier, &navigator.grid);
         NodeParams {
             model_path: String::new(),
-            k: 4,
-            max_distance: 10.0,
-            smoothing_strength: 1.0,
-            confidence_weighting: false,
+            k: estimator.k as i64,
+            max_distance: estimator.max_distance,
+            smoothing_strength: estimator.smoothing.strength(),
+            confidence_weighting: estimator.confidence_weighting,
             min_confidence: 0.0,
-            success_distance: 1.0,
-            reach_margin: 0.25,
-            max_steps: 350,
-            cluster_distance: 3.0,
-            explored_radius: 2.0,
-            memory_capacity: 2000,
+            success_distance: navigator.success_distance,
+            reach_margin: navigator.reach_margin,
+            max_steps: navigator.max_steps.into(),
+            cluster_distance: navigator.cluster_distance,
+            explored_radius: navigator.explored_radius,
+            memory_capacity: navigator.memory_capacity as i64,
             max_detections_per_message: 500,
             map_frame: "map".into(),
             robot_frame: "base_link".into(),
             pose_type: "pose_stamped".into(),
             pose_timeout: 1.0,
             keepalive_period: 2.0,
-            stall_decisions: 50,
+            stall_decisions: navigator.stall_decisions.into(),
             use_map: true,
             wait_for_map: false,
             min_frontier_size: frontier.min_size,
@@ -121,14 +125,11 @@ impl Default for NodeParams {
 
 impl NodeParams {
     /// Checks every value, naming the parameter at fault.
-    pub fn validate(&self) -> Result<(), String> {
-        let positive = |name: &str, v: f64| {
-            if v.is_finite() && v > 0.0 { Ok(()) } else { Err(format!("parameter `{name}` must be a number > 0, got {v}")) }
-        };
+    pub fn validate(&self) -> Result<(), ParamError> {
         if self.model_path.trim().is_empty() {
-            return Err("parameter `model_path` is required (the model file from `srgnav train`)".into());
+            return Err(ParamError::new("model_path", "is required (the model file from `srgnav train`)"));
         }
-        for (name, v) in [
+        ParamError::check_positive(&[
             ("max_distance", self.max_distance),
             ("smoothing_strength", self.smoothing_strength),
             ("success_distance", self.success_distance),
@@ -136,9 +137,7 @@ impl NodeParams {
             ("explored_radius", self.explored_radius),
             ("pose_timeout", self.pose_timeout),
             ("keepalive_period", self.keepalive_period),
-        ] {
-            positive(name, v)?;
-        }
+        ])?;
         for (name, v, min) in [
             ("k", self.k, 0),
             ("max_steps", self.max_steps, 1),
@@ -149,33 +148,28 @@ impl NodeParams {
             ("occupied_threshold", self.occupied_threshold, 0),
         ] {
             if v < min {
-                return Err(format!("parameter `{name}` must be an integer >= {min}, got {v}"));
+                return Err(ParamError::new(name, format!("must be an integer >= {min}, got {v}")));
             }
         }
         if !(self.reach_margin >= 0.0 && self.reach_margin < self.success_distance) {
-            return Err(format!(
-                "parameter `reach_margin` must be >= 0 and below success_distance ({}), got {}",
-                self.success_distance, self.reach_margin
-            ));
+            let problem = format!("must be >= 0 and below success_distance ({}), got {}", self.success_distance, self.reach_margin);
+            return Err(ParamError::new("reach_margin", problem));
         }
         if self.free_threshold >= self.occupied_threshold || self.occupied_threshold > 100 {
-            return Err(format!(
-                "parameters `free_threshold` ({}) and `occupied_threshold` ({}) must satisfy free < occupied <= 100",
-                self.free_threshold, self.occupied_threshold
-            ));
+            let problem =
+                format!("({}) must be below occupied_threshold ({}), which is at most 100", self.free_threshold, self.occupied_threshold);
+            return Err(ParamError::new("free_threshold", problem));
         }
-        for (name, v) in
-            [("min_frontier_size", self.min_frontier_size), ("potential_scale", self.potential_scale), ("gain_scale", self.gain_scale)]
-        {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("parameter `{name}` must be a number >= 0, got {v}"));
-            }
-        }
+        ParamError::check_non_negative(&[
+            ("min_frontier_size", self.min_frontier_size),
+            ("potential_scale", self.potential_scale),
+            ("gain_scale", self.gain_scale),
+        ])?;
         if !self.min_confidence.is_finite() {
-            return Err("parameter `min_confidence` must be a finite number".into());
+            return Err(ParamError::new("min_confidence", "must be a finite number"));
         }
         if self.pose_type != "pose_stamped" && self.pose_type != "odometry" {
-            return Err(format!("parameter `pose_type` must be `pose_stamped` or `odometry`, got `{}`", self.pose_type));
+            return Err(ParamError::new("pose_type", format!("must be `pose_stamped` or `odometry`, got `{}`", self.pose_type)));
         }
         for (name, topic) in [
             ("detections_topic", &self.detections_topic),
@@ -185,11 +179,22 @@ impl NodeParams {
             ("map_topic", &self.map_topic),
         ] {
             if topic.trim().is_empty() {
-                return Err(format!("parameter `{name}` is empty"));
+                return Err(ParamError::new(name, "is empty"));
             }
         }
         // what the checks above leave to the navigator's own (they name each parameter first)
-        self.navigator_params().validate().map_err(|e| format!("parameters: {e}"))
+        self.navigator_params().validate()
+    }
+
+    /// Algorithm 1's settings (the node smooths by the background m-estimate); valid once
+    /// [`NodeParams::validate`] has passed.
+    pub fn estimator_params(&self) -> EstimatorParams {
+        EstimatorParams {
+            k: usize::try_from(self.k).unwrap_or(0),
+            max_distance: self.max_distance,
+            smoothing: Smoothing::Background(self.smoothing_strength),
+            confidence_weighting: self.confidence_weighting,
+        }
     }
 
     /// The navigator's settings; valid once [`NodeParams::validate`] has passed.
@@ -315,7 +320,7 @@ pub fn resolve_params(args: &RosArgs, node_name: &str, full_name: &str) -> Resul
         as_params(vec![(name.clone(), value.clone())]).map_err(|e| format!("parameter `{name}` = {}: {e}", yaml_text(value)))?;
     }
     let params = as_params(values.into_iter().collect()).map_err(|e| format!("parameters: {e}"))?;
-    params.validate()?;
+    params.validate().map_err(|e| format!("parameter `{}` {}", e.name, e.problem))?;
     Ok(params)
 }
 
@@ -348,6 +353,28 @@ pub fn resolve_topic(name: &str, namespace: &str, node_name: &str, remaps: &[(St
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_node_defaults_are_the_core_defaults() {
+        let defaults = NodeParams::default();
+        assert_eq!(defaults.estimator_params(), EstimatorParams::default());
+        assert_eq!(defaults.navigator_params(), NavigatorParams::default());
+    }
+
+    /// config/srgnav.yaml promises to list every parameter with its default.
+    #[test]
+    fn the_shipped_parameter_file_lists_every_parameter_at_its_default() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/srgnav.yaml");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let doc: serde_yaml_ng::Value = serde_yaml_ng::from_str(&text).unwrap();
+        let listed = doc["srgnav"]["ros__parameters"].as_mapping().expect("srgnav: ros__parameters:").clone();
+        let from_file: NodeParams = serde_yaml_ng::from_value(serde_yaml_ng::Value::Mapping(listed.clone())).unwrap();
+        let expected = NodeParams { model_path: from_file.model_path.clone(), ..NodeParams::default() };
+        assert_eq!(from_file, expected, "config/srgnav.yaml differs from NodeParams::default()");
+        let all = serde_yaml_ng::to_value(NodeParams::default()).unwrap();
+        let missing: Vec<_> = all.as_mapping().unwrap().keys().filter(|k| !listed.contains_key(*k)).collect();
+        assert!(missing.is_empty(), "config/srgnav.yaml does not list {missing:?}");
+    }
 
     fn args(list: &[&str]) -> Vec<String> {
         list.iter().map(|s| s.to_string()).collect()

@@ -98,7 +98,7 @@ fn setup(args: &[String]) -> Result<(NodeCore, Names), (u8, String)> {
         namespace,
         node,
     };
-    let core = NodeCore::new(params, model).map_err(|e| (2, e))?;
+    let core = NodeCore::new(params, model).map_err(|e| (2, e.to_string()))?;
     Ok((core, names))
 }
 
