@@ -36,7 +36,7 @@ fn main() {
                     let estimate = estimator.estimate(&detections);
                     for o in &estimate.objects {
                         total += 1;
-                        right += usize::from(estimator.region_labels()[o.region] == house.regions[seen[o.detection].region].label);
+                        right += usize::from(o.region.label(estimator.region_labels()) == house.regions[seen[o.detection].region].label);
                     }
                 }
             }

@@ -126,8 +126,8 @@ fn decision(model: &Model, frames_out: &std::path::Path, target: &str, sizes_wan
     for &n in sizes_wanted {
         let frame = &all[..n];
         let estimate = estimator.estimate(frame);
-        let ranking: Vec<_> = ranker.rank(&scores, &estimate.regions).iter().map(|r| json!([labels[r.region], r.score])).collect();
-        let per_object: Vec<&str> = estimate.objects.iter().map(|o| labels[o.region].as_str()).collect();
+        let ranking: Vec<_> = ranker.rank(&scores, &estimate.regions).iter().map(|r| json!([r.region.label(labels), r.score])).collect();
+        let per_object: Vec<&str> = estimate.objects.iter().map(|o| o.region.label(labels)).collect();
         let reps = 200_000 / n;
         let us = median_us(reps, || {
             let estimate = estimator.estimate(std::hint::black_box(frame));

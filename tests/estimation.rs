@@ -2,7 +2,9 @@
 
 mod common;
 use common::*;
-use srgnav::decision::{Detection, EstimatorError, EstimatorParams, IgnoreReason, Ranker, RegionEstimator, Smoothing, VisibleRegion};
+use srgnav::decision::{
+    Detection, EstimatorError, EstimatorParams, IgnoreReason, Ranker, RegionClass, RegionEstimator, Smoothing, VisibleRegion,
+};
 use srgnav::srg::Srg;
 use std::collections::HashMap;
 
@@ -43,14 +45,14 @@ fn each_object_and_its_nearest_neighbour_vote_by_product_of_likelihoods() {
     let (b, h, k) = (0.625f64.powi(2), 0.25f64.powi(2), (1.0f64 / 6.0).powi(2));
     assert!((probability(&estimator, &bed.distribution, "bedroom") - b / (b + h + k)).abs() < 1e-9);
     assert!((probability(&estimator, &bed.distribution, "kitchen") - k / (b + h + k)).abs() < 1e-9);
-    assert_eq!(estimator.region_labels()[bed.region], "bedroom");
+    assert_eq!(bed.region.label(estimator.region_labels()), "bedroom");
 
     // sink + counter: bedroom 0.125², hallway 0.25², kitchen 0.5 · 2.5/3
     let sink = &estimate.objects[2];
     assert_eq!(sink.evidence, vec![2, 3]);
     let (b, h, k) = (0.125f64.powi(2), 0.25f64.powi(2), 0.5 * 2.5 / 3.0);
     assert!((probability(&estimator, &sink.distribution, "kitchen") - k / (b + h + k)).abs() < 1e-9);
-    assert_eq!(estimator.region_labels()[sink.region], "kitchen");
+    assert_eq!(sink.region.label(estimator.region_labels()), "kitchen");
 
     // the picture has no neighbour within 2 m: bedroom 0.375, hallway 0.75, kitchen 1/6
     let picture = &estimate.objects[4];
@@ -68,7 +70,7 @@ fn objects_sharing_a_label_form_one_visible_region_with_its_centroid() {
     let estimator = hand_estimator(1, false);
     let estimate = estimator.estimate(&frame());
     let regions: Vec<(&str, &[usize], [f64; 3])> =
-        estimate.regions.iter().map(|r| (estimator.region_labels()[r.region].as_str(), r.members.as_slice(), r.centroid)).collect();
+        estimate.regions.iter().map(|r| (r.region.label(estimator.region_labels()), r.members.as_slice(), r.centroid)).collect();
     assert_eq!(
         regions,
         vec![
@@ -177,7 +179,7 @@ fn ranking_orders_visible_regions_by_cosine_with_the_target() {
     let scores = ranker.target_scores("sink").unwrap();
     assert!((scores[0] - 0.0).abs() < 1e-6 && (scores[1] - 0.8).abs() < 1e-6);
     let visible = |region| VisibleRegion { region, members: vec![], centroid: [0.0; 3], confidence: 1.0 };
-    let ranked = ranker.rank(&scores, &[visible(0), visible(1)]);
+    let ranked = ranker.rank(&scores, &[visible(RegionClass(0)), visible(RegionClass(1))]);
     assert_eq!(ranked.iter().map(|r| r.visible).collect::<Vec<_>>(), vec![1, 0]);
     assert!(ranker.target_scores("spaceship").is_none());
 }

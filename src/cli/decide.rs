@@ -155,15 +155,15 @@ fn report<'a>(frame: &'a Frame, estimate: &'a Estimate, target: Option<&'a str>,
         .map(|o| ObjectOut {
             detection: o.detection,
             label: &frame.detections[o.detection].label,
-            region: &labels[o.region],
-            probability: o.distribution[o.region],
+            region: o.region.label(labels),
+            probability: o.distribution[o.region.index()],
             distribution: labels.iter().map(String::as_str).zip(o.distribution.iter().copied()).collect(),
             evidence: &o.evidence,
         })
         .collect();
     let region = |i: usize, score: Option<f64>| {
         let r = &estimate.regions[i];
-        RegionOut { region: &labels[r.region], members: &r.members, centroid: r.centroid, confidence: r.confidence, score }
+        RegionOut { region: r.region.label(labels), members: &r.members, centroid: r.centroid, confidence: r.confidence, score }
     };
     let visible_regions = match scores {
         Some(scores) => {

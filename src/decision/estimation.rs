@@ -26,6 +26,24 @@ pub struct Detection {
     pub confidence: Option<f64>,
 }
 
+/// A region class: an index into the region classes of whoever labelled the objects (the
+/// estimator's [`RegionEstimator::region_labels`], an RCN's, the ground truth's). Not a region
+/// of a scene (those are `usize` ids into `Scene::regions`) and not a GCN node.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct RegionClass(pub usize);
+
+impl RegionClass {
+    pub fn index(self) -> usize {
+        self.0
+    }
+
+    /// This class's name in `labels`, the label set it indexes.
+    pub fn label(self, labels: &[String]) -> &str {
+        labels.get(self.0).map_or("", String::as_str)
+    }
+}
+
 /// Algorithm 1's settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EstimatorParams {
@@ -100,8 +118,8 @@ pub enum IgnoreReason {
 pub struct ObjectEstimate {
     /// Index of the detection in the input.
     pub detection: usize,
-    /// Most probable region class, an index into [`RegionEstimator::region_labels`].
-    pub region: usize,
+    /// Most probable region class.
+    pub region: RegionClass,
     /// p(R | evidence) over [`RegionEstimator::region_labels`], summing to 1.
     pub distribution: Vec<f64>,
     /// Detections used as evidence: this one first, then its neighbours, nearest first.
@@ -111,8 +129,7 @@ pub struct ObjectEstimate {
 /// Detections that share a most probable region class.
 #[derive(Clone, Debug, PartialEq)]
 pub struct VisibleRegion {
-    /// Region class, an index into [`RegionEstimator::region_labels`].
-    pub region: usize,
+    pub region: RegionClass,
     /// Detection indices.
     pub members: Vec<usize>,
     /// Mean position of the members.
@@ -245,17 +262,17 @@ impl RegionEstimator {
 }
 
 /// Softmax of log-probabilities; returns the argmax (lowest index on ties) and the distribution.
-fn normalise(log_posterior: &[f64]) -> (usize, Vec<f64>) {
+fn normalise(log_posterior: &[f64]) -> (RegionClass, Vec<f64>) {
     let (best, max) =
         log_posterior.iter().enumerate().fold((0, f64::NEG_INFINITY), |(bi, bv), (i, &v)| if v > bv { (i, v) } else { (bi, bv) });
     let mut distribution: Vec<f64> = log_posterior.iter().map(|lp| (lp - max).exp()).collect();
     let total: f64 = distribution.iter().sum();
     distribution.iter_mut().for_each(|p| *p /= total);
-    (best, distribution)
+    (RegionClass(best), distribution)
 }
 
 fn group_by_region(objects: &[ObjectEstimate], detections: &[Detection]) -> Vec<VisibleRegion> {
-    let mut by_region: std::collections::BTreeMap<usize, Vec<&ObjectEstimate>> = Default::default();
+    let mut by_region: std::collections::BTreeMap<RegionClass, Vec<&ObjectEstimate>> = Default::default();
     for o in objects {
         by_region.entry(o.region).or_default().push(o);
     }
@@ -271,7 +288,7 @@ fn group_by_region(objects: &[ObjectEstimate], detections: &[Detection]) -> Vec<
             }
             VisibleRegion {
                 region,
-                confidence: members.iter().map(|m| m.distribution[region]).sum::<f64>() / n,
+                confidence: members.iter().map(|m| m.distribution[region.0]).sum::<f64>() / n,
                 members: members.iter().map(|m| m.detection).collect(),
                 centroid,
             }

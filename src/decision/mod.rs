@@ -7,7 +7,8 @@ pub mod ranking;
 pub mod rcn;
 
 pub use estimation::{
-    Detection, Estimate, EstimatorError, EstimatorParams, IgnoreReason, ObjectEstimate, RegionEstimator, Smoothing, VisibleRegion,
+    Detection, Estimate, EstimatorError, EstimatorParams, IgnoreReason, ObjectEstimate, RegionClass, RegionEstimator, Smoothing,
+    VisibleRegion,
 };
 pub use ranking::{Ranked, Ranker};
 pub use rcn::{Rcn, RcnLabeler};

@@ -1,7 +1,7 @@
 //! Ranking (method step 5): visible regions by the cosine similarity of their class embedding
 //! with the target's, highest first.
 
-use super::estimation::VisibleRegion;
+use super::estimation::{RegionClass, VisibleRegion};
 use crate::model::Model;
 use std::collections::HashMap;
 
@@ -17,8 +17,7 @@ pub struct Ranker {
 pub struct Ranked {
     /// Index into the visible regions given to [`Ranker::rank`].
     pub visible: usize,
-    /// Region class index.
-    pub region: usize,
+    pub region: RegionClass,
     /// Cosine similarity with the target, -1..1.
     pub score: f64,
 }
@@ -54,7 +53,7 @@ impl Ranker {
         let mut ranked: Vec<Ranked> = regions
             .iter()
             .enumerate()
-            .map(|(visible, r)| Ranked { visible, region: r.region, score: scores.get(r.region).copied().unwrap_or(f64::NEG_INFINITY) })
+            .map(|(visible, r)| Ranked { visible, region: r.region, score: scores.get(r.region.0).copied().unwrap_or(f64::NEG_INFINITY) })
             .collect();
         ranked.sort_by(|a, b| b.score.total_cmp(&a.score));
         ranked

@@ -1,6 +1,6 @@
 //! How candidate regions get their labels and scores: the pluggable halves of a policy.
 
-use crate::decision::{Detection, Ranker, RcnLabeler, RegionEstimator};
+use crate::decision::{Detection, Ranker, RcnLabeler, RegionClass, RegionEstimator};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -50,8 +50,8 @@ impl RegionLabeler for RcnLabeler {
 /// A candidate region as the chooser sees it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Candidate {
-    /// Region class index into the labeler's classes.
-    pub region: usize,
+    /// One of the labeler's region classes.
+    pub region: RegionClass,
     pub centroid: [f64; 3],
     /// Remembered objects in it.
     pub members: Vec<usize>,
@@ -85,7 +85,7 @@ impl EmbeddingChooser {
 
 impl RegionChooser for EmbeddingChooser {
     fn score(&mut self, candidates: &[Candidate], _robot: [f64; 3]) -> Vec<f64> {
-        candidates.iter().map(|c| self.scores.get(c.region).copied().unwrap_or(f64::NEG_INFINITY)).collect()
+        candidates.iter().map(|c| self.scores.get(c.region.0).copied().unwrap_or(f64::NEG_INFINITY)).collect()
     }
     fn name(&self) -> &'static str {
         "srg-embedding"

@@ -22,7 +22,7 @@ pub use choosing::{Candidate, EmbeddingChooser, FrontierOnlyChooser, NearestChoo
 pub use memory::{ObjectMemory, Remembered};
 pub use steps::StepModel;
 
-use crate::decision::Detection;
+use crate::decision::{Detection, RegionClass};
 use crate::error::ParamError;
 use crate::exploration::{Frontier, FrontierParams, GridThresholds, OccupancyGrid, find_frontiers};
 use memory::planar;
@@ -210,7 +210,7 @@ pub struct Navigator {
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Goal {
     /// A candidate region: its centre and class index.
-    Region([f64; 3], usize),
+    Region([f64; 3], RegionClass),
     Frontier([f64; 3]),
 }
 
@@ -503,7 +503,7 @@ impl Navigator {
         let scored: Vec<ScoredCandidate> = order
             .iter()
             .map(|&i| ScoredCandidate {
-                label: labels[candidates[i].region].clone(),
+                label: candidates[i].region.label(labels).to_owned(),
                 centroid: candidates[i].centroid,
                 score: scores[i],
                 confidence: candidates[i].confidence,
@@ -519,8 +519,8 @@ impl Navigator {
                 .min_by(|a, b| planar(&a.centroid, &goal).total_cmp(&planar(&b.centroid, &goal)));
             if let Some(c) = kept {
                 self.goal = Some(Goal::Region(c.centroid, region));
-                let why = format!("still heading for the {} ({})", labels[region], self.chooser.name());
-                return self.decision(Mode::Exploring, Some(c.centroid), Some(labels[region].clone()), scored, why);
+                let why = format!("still heading for the {} ({})", region.label(labels), self.chooser.name());
+                return self.decision(Mode::Exploring, Some(c.centroid), Some(region.label(labels).to_owned()), scored, why);
             }
             self.goal = None;
         }
@@ -531,13 +531,13 @@ impl Navigator {
         self.goal = Some(Goal::Region(chosen.centroid, chosen.region));
         let why = format!(
             "going to the {} (score {:+.3} by {}, {} objects), best of {}",
-            labels[chosen.region],
+            chosen.region.label(labels),
             scores[best],
             self.chooser.name(),
             chosen.members.len(),
             candidates.len()
         );
-        self.decision(Mode::Exploring, Some(chosen.centroid), Some(labels[chosen.region].clone()), scored, why)
+        self.decision(Mode::Exploring, Some(chosen.centroid), Some(chosen.region.label(labels).to_owned()), scored, why)
     }
 
     /// Remembered objects grouped by region class, each class split into clusters by single
@@ -565,7 +565,7 @@ impl Navigator {
                     continue;
                 }
                 let confidence = cluster.iter().map(|&m| labels[m].map_or(0.0, |(_, p)| p)).sum::<f64>() / n;
-                candidates.push(Candidate { region: class, centroid, members: cluster, confidence });
+                candidates.push(Candidate { region: RegionClass(class), centroid, members: cluster, confidence });
             }
         }
         candidates

@@ -48,6 +48,24 @@ impl Gcn {
         Gcn { layers: dims.windows(2).map(|w| LinearConfig::new(w[0], w[1]).init(device)).collect() }
     }
 
+    /// Layers whose weights are drawn from `seed`, whatever other threads train meanwhile.
+    pub(crate) fn seeded(dims: &[usize], seed: u64, device: &Device) -> Self {
+        // The backend's generator is global and weights are drawn lazily, on first use: hold
+        // the lock from seeding until every weight is drawn, or a training run in another
+        // thread can draw from the generator in between (same seed, different weights).
+        static SEEDING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+        let _seeding = SEEDING.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        device.seed(seed);
+        let gcn = Gcn::new(dims, device);
+        for layer in &gcn.layers {
+            drop(layer.weight.val());
+            if let Some(bias) = &layer.bias {
+                drop(bias.val());
+            }
+        }
+        gcn
+    }
+
     pub(crate) fn forward(&self, adjacency: Tensor<2>, features: Tensor<2>) -> Tensor<2> {
         let last = self.layers.len() - 1;
         self.layers.iter().enumerate().fold(features, |h, (i, layer)| {
@@ -111,9 +129,7 @@ pub fn train(
 ) -> Result<Trained, TrainError> {
     check_inputs(adjacency, nodes, train_pairs, held_out, params)?;
     let device = Device::flex().autodiff();
-    // Weights initialise lazily, so the seed goes right before the model is built.
-    device.seed(params.seed);
-    let mut model = Gcn::new(&[nodes, params.hidden_dim, params.hidden_dim, params.embedding_dim], &device);
+    let mut model = Gcn::seeded(&[nodes, params.hidden_dim, params.hidden_dim, params.embedding_dim], params.seed, &device);
     let mut optimizer = AdamConfig::new().init();
     let adjacency = Tensor::<2>::from_data(TensorData::new(adjacency.to_vec(), [nodes, nodes]), &device);
     let features = Tensor::<2>::eye(nodes, &device);

@@ -77,8 +77,7 @@ pub fn train_rcn(scenes: &[Scene], params: &RcnParams, mut on_epoch: impl FnMut(
     let (objects, regions) = (index(&object_labels), index(&region_labels));
 
     let device = Device::flex().autodiff();
-    device.seed(params.seed);
-    let mut model = Gcn::new(&[object_labels.len(), params.hidden_dim, params.hidden_dim, region_labels.len()], &device);
+    let mut model = Gcn::seeded(&[object_labels.len(), params.hidden_dim, params.hidden_dim, region_labels.len()], params.seed, &device);
     let mut optimizer = AdamConfig::new().init();
     let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
     let mut final_loss = f64::NAN;
