@@ -6,7 +6,8 @@ use clap::Args;
 use srgnav::decision::{Detection, EstimatorParams, Rcn, RcnLabeler, RegionEstimator};
 use srgnav::evaluation::metrics::{spl, success_within};
 use srgnav::evaluation::report::{
-    AblationRow, CostPlan, CostRow, GoalRow, Paired, Plan, Row, SplitPlan, ablation_table, cost_table, goal_table, metrics_table,
+    AblationRow, CostPlan, CostRow, GoalRow, Paired, Plan, Row, SplitPlan, ablation_table, cost_table, effort_table, goal_table,
+    metrics_table,
 };
 use srgnav::evaluation::{
     Episode, EpisodeResult, EvalConfig, Knowledge, Policy, Summary, World, evaluate, make_episodes, read_episodes, trace_episode,
@@ -204,13 +205,19 @@ impl Eval {
             .map(|((p, _), r)| GoalRow { policy: p.name().into(), outcomes: r.iter().map(|x| x.outcome.clone()).collect() })
             .collect();
         let goals = goal_table(&goal_rows);
-        println!("{} ({} scenes, {} episodes):\n{table}\n{verdicts}\n{goals}", split.name, scenes.len(), episodes.len());
+        let effort = effort_table(&goal_rows);
+        println!("{} ({} scenes, {} episodes):\n{table}\n{verdicts}\n{goals}\n{effort}", split.name, scenes.len(), episodes.len());
         writeln!(report, "## {} ({} scenes, {} episodes)\n\n{table}\n{verdicts}", split.name, scenes.len(), episodes.len())?;
         writeln!(
             report,
             "Where the goals went (shares of all goals each policy set: candidate regions, frontiers of its grid, seen targets) and how episodes ended \
              (shares of episodes; model `{}`):\n\n{goals}",
             split.models[0]
+        )?;
+        writeln!(
+            report,
+            "Where the steps and the path went (shares of all steps, and of all metres walked, by what the robot was doing; \
+             turning to face a goal counts towards that goal):\n\n{effort}"
         )?;
         let path = self.work_dir.join(format!("{}.results.jsonl", slug(&split.name)));
         let all: Vec<EpisodeResult> = results.values().flatten().cloned().collect();

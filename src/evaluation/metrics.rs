@@ -31,6 +31,9 @@ pub struct EpisodeOutcome {
     /// The goals the policy set, by kind.
     #[serde(default)]
     pub goals: GoalCounts,
+    /// Where the steps and the path went.
+    #[serde(default)]
+    pub effort: Effort,
 }
 
 /// Why an episode ended.
@@ -84,6 +87,49 @@ pub struct GoalCounts {
     pub regions: u32,
     pub frontiers: u32,
     pub targets: u32,
+}
+
+/// What the robot was doing with its steps and its path.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Activity {
+    /// Going to a candidate region.
+    Regions,
+    /// Going to a frontier of the grid.
+    Frontiers,
+    /// Approaching a seen target.
+    Approach,
+    /// Turning on the spot to see all round.
+    LookingAround,
+}
+
+impl Activity {
+    pub const ALL: [Activity; 4] = [Activity::Regions, Activity::Frontiers, Activity::Approach, Activity::LookingAround];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Activity::Regions => "to regions",
+            Activity::Frontiers => "to frontiers",
+            Activity::Approach => "approaching",
+            Activity::LookingAround => "looking around",
+        }
+    }
+}
+
+/// An episode's steps and metres, by activity (indexed as [`Activity::ALL`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Effort {
+    pub steps: [u32; 4],
+    pub metres: [f64; 4],
+}
+
+impl Effort {
+    pub fn add(&mut self, activity: Activity, steps: u32, metres: f64) {
+        let i = activity as usize;
+        self.steps[i] += steps;
+        self.metres[i] += metres;
+    }
 }
 
 pub fn success(o: &EpisodeOutcome) -> f64 {

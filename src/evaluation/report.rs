@@ -239,3 +239,37 @@ pub fn goal_table(rows: &[GoalRow]) -> String {
     }
     out
 }
+
+/// Shares of all steps, and of all path length, that each policy spent on each activity
+/// (random-actions books none: it has no goals).
+pub fn effort_table(rows: &[GoalRow]) -> String {
+    use super::metrics::Activity;
+    let mut out = String::from("| policy |");
+    for activity in Activity::ALL {
+        out += &format!(" steps {} |", activity.name());
+    }
+    for activity in Activity::ALL.iter().filter(|a| **a != Activity::LookingAround) {
+        out += &format!(" path {} |", activity.name());
+    }
+    out += &format!("\n|---|{}\n", "---:|".repeat(2 * Activity::ALL.len() - 1));
+    for r in rows {
+        let (mut steps, mut metres) = ([0u64; 4], [0f64; 4]);
+        for o in &r.outcomes {
+            for i in 0..4 {
+                steps[i] += u64::from(o.effort.steps[i]);
+                metres[i] += o.effort.metres[i];
+            }
+        }
+        let (all_steps, all_metres) = (steps.iter().sum::<u64>(), metres.iter().sum::<f64>());
+        let share = |part: f64, whole: f64| if whole > 0.0 { format!("{:.2}", part / whole) } else { "-".into() };
+        out += &format!("| {} |", r.policy);
+        for s in steps {
+            out += &format!(" {} |", share(s as f64, all_steps as f64));
+        }
+        for m in &metres[..3] {
+            out += &format!(" {} |", share(*m, all_metres));
+        }
+        out += "\n";
+    }
+    out
+}

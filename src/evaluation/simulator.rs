@@ -14,7 +14,7 @@
 
 use super::episodes::{Episode, episode_seed};
 use super::mapping::SeenCell;
-use super::metrics::{EndReason, EpisodeOutcome, GoalCounts};
+use super::metrics::{Activity, Effort, EndReason, EpisodeOutcome, GoalCounts};
 use super::world::{DetectorNoise, World};
 use crate::decision::Detection;
 use crate::exploration::OccupancyGrid;
@@ -101,6 +101,8 @@ struct Robot<'w, 'a> {
     /// Radians, counter-clockwise from +x.
     heading: f64,
     steps: u32,
+    /// Of `steps`, those spent looking around.
+    looking_steps: u32,
     travelled: f64,
     /// Off the graph, on the straight leg to a target.
     on_leg: bool,
@@ -146,6 +148,7 @@ impl<'w, 'a> Robot<'w, 'a> {
             position: scene.nav.waypoints[start].position.into(),
             heading: episode.start_heading_deg.to_radians(),
             steps: 0,
+            looking_steps: 0,
             travelled: 0.0,
             on_leg: false,
             targets,
@@ -231,7 +234,9 @@ impl<'w, 'a> Robot<'w, 'a> {
     /// Twelve turns on the spot: everything in sight all round.
     fn look_around(&mut self) -> Vec<Detection> {
         let turns = self.params().steps().turns_all_round();
+        let before = self.steps;
         self.steps = self.steps.saturating_add(turns).min(self.params().max_steps);
+        self.looking_steps += self.steps - before;
         self.looked[self.at] = true;
         self.sense(None)
     }
@@ -297,7 +302,7 @@ impl<'w, 'a> Robot<'w, 'a> {
         out
     }
 
-    fn outcome(&self, target: &str, ended: EndReason, goals: GoalCounts) -> EpisodeOutcome {
+    fn outcome(&self, target: &str, ended: EndReason, goals: GoalCounts, effort: Effort) -> EpisodeOutcome {
         let world = self.world;
         let shortest_from = |w: usize| world.distance_to_success(world.paths_from(w), target);
         let distance_to_success = if self.success_step.is_some() {
@@ -325,6 +330,7 @@ impl<'w, 'a> Robot<'w, 'a> {
             success_step: self.success_step,
             ended: Some(ended),
             goals,
+            effort,
         }
     }
 }
@@ -358,6 +364,7 @@ pub struct EpisodeSim<'w, 'a> {
     ended: Option<EndReason>,
     last_goal: Option<([f64; 3], Mode)>,
     goals: GoalCounts,
+    effort: Effort,
     /// Decisions in a row that changed nothing.
     idle: u32,
 }
@@ -367,7 +374,18 @@ impl<'w, 'a> EpisodeSim<'w, 'a> {
     pub fn start(world: &'w World<'a>, episode: &Episode, trace: bool) -> Result<Self, SimError> {
         let mut robot = Robot::new(world, episode, trace)?;
         let detections = robot.look_around();
-        Ok(EpisodeSim { robot, episode: episode.clone(), detections, ended: None, last_goal: None, goals: GoalCounts::default(), idle: 0 })
+        let mut effort = Effort::default();
+        effort.add(Activity::LookingAround, robot.looking_steps, 0.0);
+        Ok(EpisodeSim {
+            robot,
+            episode: episode.clone(),
+            detections,
+            ended: None,
+            last_goal: None,
+            goals: GoalCounts::default(),
+            effort,
+            idle: 0,
+        })
     }
 
     pub fn running(&self) -> bool {
@@ -395,11 +413,13 @@ impl<'w, 'a> EpisodeSim<'w, 'a> {
         }
         self.count_goal(command);
         let before = (self.robot.at, self.robot.steps, self.robot.on_leg);
+        let (looked, travelled) = (self.robot.looking_steps, self.robot.travelled);
         self.detections = Vec::new();
         if let Some(reason) = self.act(command) {
             self.ended = Some(reason);
         }
         let after = (self.robot.at, self.robot.steps, self.robot.on_leg);
+        self.count_effort(command, after.1 - before.1, self.robot.looking_steps - looked, self.robot.travelled - travelled);
         self.idle = if after == before { self.idle + 1 } else { 0 };
         if self.idle >= PATIENCE && self.ended.is_none() {
             self.ended = Some(EndReason::Stuck);
@@ -423,6 +443,19 @@ impl<'w, 'a> EpisodeSim<'w, 'a> {
         if let Some(t) = self.robot.trace.as_mut() {
             t.subgoals.push((goal, command.mode));
         }
+    }
+
+    /// Books a decision's steps and metres: looking around as such, the rest to the goal's kind.
+    fn count_effort(&mut self, command: &Command, steps: u32, looking: u32, metres: f64) {
+        self.effort.add(Activity::LookingAround, looking, 0.0);
+        let activity = match command.mode {
+            Mode::Exploring => Activity::Regions,
+            Mode::Frontier => Activity::Frontiers,
+            Mode::Approaching => Activity::Approach,
+            // no goal: nothing but looking around moves the robot
+            _ => Activity::LookingAround,
+        };
+        self.effort.add(activity, steps - looking, metres);
     }
 
     /// Moves or senses as the command asks; the reason when it ends the episode.
@@ -478,7 +511,7 @@ impl<'w, 'a> EpisodeSim<'w, 'a> {
 
     /// The outcome, and the trace when it was asked for.
     pub fn finish(self) -> EpisodeRun {
-        let mut outcome = self.robot.outcome(&self.episode.target, self.ended.unwrap_or(EndReason::Budget), self.goals);
+        let mut outcome = self.robot.outcome(&self.episode.target, self.ended.unwrap_or(EndReason::Budget), self.goals, self.effort);
         outcome.shortest = self.episode.shortest_distance;
         let Robot { map, mut trace, .. } = self.robot;
         if let Some(t) = trace.as_mut() {
@@ -515,7 +548,10 @@ pub fn run_oracle(world: &World, episode: &Episode, trace: bool) -> Result<Episo
             robot.forward_to(best.object.position.into(), reach);
         }
     }
-    let mut outcome = robot.outcome(&episode.target, EndReason::NothingLeft, GoalCounts::default());
+    // the oracle only approaches: every step and metre goes to the target
+    let mut effort = Effort::default();
+    effort.add(Activity::Approach, robot.steps, robot.travelled);
+    let mut outcome = robot.outcome(&episode.target, EndReason::NothingLeft, GoalCounts::default(), effort);
     outcome.shortest = episode.shortest_distance;
     Ok(EpisodeRun { outcome, trace: robot.trace })
 }
@@ -559,7 +595,7 @@ pub fn run_random_actions(world: &World, episode: &Episode, seed: u64, trace: bo
     }
     // the distance to success is measured from the waypoint nearest where it stopped
     robot.at = nearest_waypoint(world, robot.at, &robot.position);
-    let mut outcome = robot.outcome(&episode.target, ended, GoalCounts::default());
+    let mut outcome = robot.outcome(&episode.target, ended, GoalCounts::default(), Effort::default());
     outcome.shortest = episode.shortest_distance;
     Ok(EpisodeRun { outcome, trace: robot.trace })
 }
