@@ -5,7 +5,7 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use srgnav::decision::{Detection, EstimatorParams, Ranker, RegionEstimator};
-use srgnav::scene::generator::{HousePriors, generate_corpus};
+use srgnav::scene::generator::{HousePriors, LayoutKind, generate_corpus};
 use srgnav::srg::Srg;
 use std::collections::HashMap;
 use std::hint::black_box;
@@ -13,7 +13,7 @@ use std::hint::black_box;
 /// SRG from 40 generated houses; frames drawn from a held-out house's objects, jittered.
 fn setup() -> (RegionEstimator, Ranker, Vec<Detection>) {
     let priors = HousePriors::builtin();
-    let houses = generate_corpus(&priors, 1, 40, (6, 14)).unwrap();
+    let houses = generate_corpus(&priors, 1, 40, (6, 14), LayoutKind::Hub).unwrap();
     let srg = Srg::from_scenes(&houses);
     let estimator = RegionEstimator::new(&srg, EstimatorParams::default()).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(3);
@@ -21,7 +21,7 @@ fn setup() -> (RegionEstimator, Ranker, Vec<Detection>) {
     let regions = estimator.region_labels().iter().map(|_| embedding(&mut rng)).collect();
     let objects: HashMap<String, Vec<f32>> = srg.object_labels().into_iter().map(|o| (o, embedding(&mut rng))).collect();
     let ranker = Ranker::new(regions, objects);
-    let test = &generate_corpus(&priors, 9_000, 1, (12, 12)).unwrap()[0];
+    let test = &generate_corpus(&priors, 9_000, 1, (12, 12), LayoutKind::Hub).unwrap()[0];
     let detections = (0..1000)
         .map(|i| {
             let o = &test.objects[i % test.objects.len()];

@@ -3,20 +3,20 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use srgnav::evaluation::{EvalConfig, Policy, World, evaluate, make_episodes};
-use srgnav::scene::generator::{HousePriors, generate_corpus};
+use srgnav::scene::generator::{HousePriors, LayoutKind, generate_corpus};
 use srgnav::srg::Srg;
 use srgnav::training::{FitOptions, GcnParams, fit};
 use srgnav::trajectory::{TrajectoryOptions, valid_trajectories};
 
 fn evaluator(c: &mut Criterion) {
     let priors = HousePriors::builtin();
-    let train = generate_corpus(&priors, 1, 20, (6, 14)).unwrap();
+    let train = generate_corpus(&priors, 1, 20, (6, 14), LayoutKind::Hub).unwrap();
     let trajectories: Vec<_> = train.iter().flat_map(|h| valid_trajectories(h, &TrajectoryOptions::default())).collect();
     let mut srg = Srg::from_scenes(&train);
     srg.add_trajectories(&trajectories);
     let options = FitOptions { params: GcnParams { epochs: 100, ..Default::default() }, held_out_fraction: 0.0, inputs: vec![] };
     let model = fit(&srg, &trajectories, &options, |_| {}).unwrap().model;
-    let test = generate_corpus(&priors, 50_000, 10, (10, 10)).unwrap();
+    let test = generate_corpus(&priors, 50_000, 10, (10, 10), LayoutKind::Hub).unwrap();
     let config = EvalConfig::default();
     let episodes: Vec<_> = test
         .iter()

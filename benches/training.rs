@@ -1,14 +1,14 @@
 //! GCN training cost: epochs per second on the SRG of 40 generated houses (41 nodes).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use srgnav::scene::generator::{HousePriors, generate_corpus};
+use srgnav::scene::generator::{HousePriors, LayoutKind, generate_corpus};
 use srgnav::srg::Srg;
 use srgnav::training::gcn::train;
 use srgnav::training::{GcnParams, NodeSet, normalized_adjacency, training_pairs};
 use srgnav::trajectory::{TrajectoryOptions, valid_trajectories};
 
 fn training(c: &mut Criterion) {
-    let houses = generate_corpus(&HousePriors::builtin(), 1, 40, (6, 14)).unwrap();
+    let houses = generate_corpus(&HousePriors::builtin(), 1, 40, (6, 14), LayoutKind::Hub).unwrap();
     let trajectories: Vec<_> = houses.iter().flat_map(|h| valid_trajectories(h, &TrajectoryOptions::default())).collect();
     let mut srg = Srg::from_scenes(&houses);
     srg.add_trajectories(&trajectories);

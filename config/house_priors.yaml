@@ -211,3 +211,29 @@ layout:
   # Rooms placed beside another along the hub, with a door between them too.
   beside:
     dining_room: kitchen
+
+# How the `home` layout (the default) puts a house together (see docs/house-generator.md).
+# Like the rest of this file, a stated assumption: the usual zoning of single-level homes,
+# a public zone of living, dining and kitchen (often open plan) near the entrance, service
+# rooms off the kitchen, and a private wing of bedrooms and bathrooms along a corridor. It
+# decides where rooms go, not what they hold; the object priors above are the same for both
+# layouts. Further rooms are drawn with `layout.extra`'s weights and caps, and closets and
+# en-suite bathrooms open off bedrooms as `layout.attached` says.
+home:
+  # Rooms every house has besides its corridors; the first starts the public row.
+  always: [living_room, kitchen, bedroom, bathroom]
+  # The public row, in this order along it (the rooms the house has).
+  public: [living_room, dining_room, kitchen]
+  # Chance that two neighbouring public rooms open into each other across their shared
+  # wall rather than through a door.
+  open_plan: 0.6
+  # Rooms that open off another room when the house has it; otherwise off a corridor.
+  off:
+    family_room: living_room
+    tv_room: living_room
+    entryway: living_room
+    toilet: entryway
+    laundry_room: kitchen
+    garage: kitchen
+  # Rooms along one corridor before a second corridor continues it.
+  rooms_per_corridor: 8

@@ -4,14 +4,14 @@
 //!     cargo run --release --example estimation_accuracy
 
 use srgnav::decision::{Detection, EstimatorParams, RegionEstimator, Smoothing};
-use srgnav::scene::generator::{HousePriors, generate_corpus};
+use srgnav::scene::generator::{HousePriors, LayoutKind, generate_corpus};
 use srgnav::scene::{WallMap, planar_distance};
 use srgnav::srg::Srg;
 
 fn main() {
     let priors = HousePriors::builtin();
-    let train = generate_corpus(&priors, 1, 40, (6, 14)).expect("valid range");
-    let test = generate_corpus(&priors, 10_001, 20, (6, 14)).expect("valid range");
+    let train = generate_corpus(&priors, 1, 40, (6, 14), LayoutKind::Hub).expect("valid range");
+    let test = generate_corpus(&priors, 10_001, 20, (6, 14), LayoutKind::Hub).expect("valid range");
     let srg = Srg::from_scenes(&train);
     for smoothing in [Smoothing::Background(1.0), Smoothing::Background(0.1), Smoothing::Additive(0.5), Smoothing::Additive(0.01)] {
         for (k, d) in [(4, 10.0), (4, 7.0), (7, 10.0)] {

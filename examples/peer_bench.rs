@@ -15,7 +15,7 @@ use srgnav::decision::neighbours::nearest_neighbours;
 use srgnav::decision::{Detection, EstimatorParams, Ranker, RegionEstimator};
 use srgnav::model::Model;
 use srgnav::navigator::{EmbeddingChooser, Navigator, NavigatorParams, Observation};
-use srgnav::scene::generator::{HousePriors, generate_corpus};
+use srgnav::scene::generator::{HousePriors, LayoutKind, generate_corpus};
 use srgnav::srg::Srg;
 use srgnav::training::{GcnParams, NodeSet, Pair, gcn, held_out_split, normalized_adjacency, pruned_adjacency, training_pairs};
 use srgnav::trajectory::{Trajectory, read_jsonl};
@@ -99,7 +99,7 @@ fn median_us(reps: usize, mut f: impl FnMut()) -> f64 {
 /// Detections of a house the models never saw (seed 9,000), jittered, `count` of them; more
 /// than the house holds are laid out as copies of it side by side, 40 m apart.
 fn detections(count: usize, seed: u64) -> Vec<Detection> {
-    let house = &generate_corpus(&HousePriors::builtin(), 9_000, 1, (12, 12)).expect("the built-in priors generate")[0];
+    let house = &generate_corpus(&HousePriors::builtin(), 9_000, 1, (12, 12), LayoutKind::Hub).expect("the built-in priors generate")[0];
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     (0..count)
         .map(|i| {

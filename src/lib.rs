@@ -24,10 +24,11 @@
 //!
 //! ```
 //! use srgnav::decision::{Detection, EstimatorParams, RegionEstimator};
+//! use srgnav::scene::generator::LayoutKind;
 //! use srgnav::scene::{generate_corpus, HousePriors};
 //! use srgnav::srg::Srg;
 //!
-//! let houses = generate_corpus(&HousePriors::builtin(), 1, 10, (6, 9)).unwrap();
+//! let houses = generate_corpus(&HousePriors::builtin(), 1, 10, (6, 12), LayoutKind::Home).unwrap();
 //! let estimator = RegionEstimator::new(&Srg::from_scenes(&houses), EstimatorParams::default()).unwrap();
 //! let seen = |label: &str, x: f64| Detection { label: label.into(), position: [x, 0.0, 0.0], confidence: None };
 //! let estimate = estimator.estimate(&[seen("bed", 0.0), seen("chest_of_drawers", 0.5), seen("toilet", 30.0)]);
@@ -65,10 +66,11 @@
 //! use srgnav::decision::{EstimatorParams, RegionEstimator};
 //! use srgnav::evaluation::{make_episodes, run_navigator, SimParams, World};
 //! use srgnav::navigator::{Navigator, NavigatorParams, NearestChooser};
+//! use srgnav::scene::generator::LayoutKind;
 //! use srgnav::scene::{generate_house, HousePriors};
 //! use srgnav::srg::Srg;
 //!
-//! let house = generate_house(&HousePriors::builtin(), 3, (6, 9)).unwrap();
+//! let house = generate_house(&HousePriors::builtin(), 3, (6, 12), LayoutKind::Home).unwrap();
 //! let estimator = RegionEstimator::new(&Srg::from_scenes([&house]), EstimatorParams::default()).unwrap();
 //! let world = World::new(&house, SimParams::default());
 //! for episode in make_episodes(&world, 3, 1, None, |_| true) {

@@ -94,7 +94,11 @@ fn bad_inputs_name_the_file_and_the_problem() {
     assert!(error.contains("none.json"), "{error}");
 
     let error = fails(&["generate", "--count", "1", "--min-rooms", "2", "--out-dir", p(dir.path())]);
-    assert!(error.contains("4 to 20 rooms"), "{error}");
+    assert!(error.contains("home layout builds houses of 6 to 24 rooms"), "{error}");
+    let error = fails(&["generate", "--layout", "hub", "--count", "1", "--max-rooms", "22", "--out-dir", p(dir.path())]);
+    assert!(error.contains("hub layout builds houses of 4 to 20 rooms"), "{error}");
+    let error = fails(&["generate", "--layout", "maze", "--out-dir", p(dir.path())]);
+    assert!(error.contains("unknown layout `maze`"), "{error}");
 }
 
 #[test]

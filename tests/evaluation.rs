@@ -8,7 +8,7 @@ use srgnav::evaluation::{
     run_navigator, run_oracle, write_episodes,
 };
 use srgnav::navigator::{Navigator, NavigatorParams, NearestChooser};
-use srgnav::scene::generator::{HousePriors, generate_corpus};
+use srgnav::scene::generator::{HousePriors, LayoutKind, generate_corpus};
 use srgnav::scene::{NavGraph, Point, Scene, Waypoint};
 use srgnav::srg::Srg;
 
@@ -86,7 +86,7 @@ fn the_navigator_finds_a_target_out_of_sight_at_the_start() {
 fn policies_on_generated_houses_behave_as_their_definitions_say() {
     let priors = HousePriors::builtin();
     let model = common::trained_model(1, 15, 60);
-    let test = generate_corpus(&priors, 7_000, 3, (6, 12)).unwrap();
+    let test = generate_corpus(&priors, 7_000, 3, (6, 12), LayoutKind::Hub).unwrap();
     let config = EvalConfig::default();
     let episodes: Vec<Episode> = test
         .iter()
@@ -115,8 +115,11 @@ fn policies_on_generated_houses_behave_as_their_definitions_say() {
 #[test]
 fn every_navigator_episode_says_why_it_ended_and_which_goals_it_set() {
     use srgnav::evaluation::EndReason;
-    let (model, test, config) =
-        (common::trained_model(1, 8, 30), generate_corpus(&HousePriors::builtin(), 300, 2, (6, 10)).unwrap(), EvalConfig::default());
+    let (model, test, config) = (
+        common::trained_model(1, 8, 30),
+        generate_corpus(&HousePriors::builtin(), 300, 2, (6, 10), LayoutKind::Hub).unwrap(),
+        EvalConfig::default(),
+    );
     let episodes: Vec<_> = test
         .iter()
         .flat_map(|s| make_episodes(&World::new(s, config.sim.clone()), 10, 3, None, |c| model.object_labels.iter().any(|l| l == c)))
@@ -129,11 +132,21 @@ fn every_navigator_episode_says_why_it_ended_and_which_goals_it_set() {
         assert!(o.ended.is_some());
     }
     assert!(frontier.iter().map(|r| r.outcome.goals.frontiers).sum::<u32>() > 0, "frontier explores");
+    // every step and metre is booked to exactly one activity
+    let srgnav = evaluate(&model, &test, &episodes, Policy::Srgnav, &config).unwrap();
+    for o in frontier.iter().chain(&srgnav).map(|r| &r.outcome) {
+        assert_eq!(o.effort.steps.iter().sum::<u32>(), o.steps, "{o:?}");
+        assert!((o.effort.metres.iter().sum::<f64>() - o.travelled).abs() < 1e-6, "{o:?}");
+        assert_eq!(o.effort.metres[3], 0.0, "looking around walks nowhere");
+        assert!(o.effort.steps[3] >= 12, "every episode starts with a look-around");
+    }
+    assert_eq!(frontier.iter().map(|r| r.outcome.effort.steps[0]).sum::<u32>(), 0, "frontier walks to no region");
+    assert!(srgnav.iter().map(|r| r.outcome.effort.steps[0]).sum::<u32>() > 0, "srgnav walks to regions");
 }
 
 #[test]
 fn episodes_are_seeded_valid_and_round_trip() {
-    let scene = &generate_corpus(&HousePriors::builtin(), 11, 1, (8, 8)).unwrap()[0];
+    let scene = &generate_corpus(&HousePriors::builtin(), 11, 1, (8, 8), LayoutKind::Hub).unwrap()[0];
     let world = World::new(scene, SimParams::default());
     let a = make_episodes(&world, 30, 5, None, |_| true);
     assert_eq!(a, make_episodes(&world, 30, 5, None, |_| true));
@@ -154,7 +167,7 @@ fn episodes_are_seeded_valid_and_round_trip() {
 #[test]
 fn bad_inputs_are_refused_with_what_is_wrong() {
     let priors = HousePriors::builtin();
-    let houses = generate_corpus(&priors, 1, 4, (6, 8)).unwrap();
+    let houses = generate_corpus(&priors, 1, 4, (6, 8), LayoutKind::Hub).unwrap();
     let model = common::trained_model(1, 4, 60);
     let config = EvalConfig::default();
     let mut e = make_episodes(&World::new(&houses[0], config.sim.clone()), 1, 1, None, |_| true).remove(0);

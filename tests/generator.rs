@@ -1,20 +1,44 @@
 //! The house generator: deterministic, plausible, and geometrically sound.
 
-use srgnav::scene::generator::{DEFAULT_PRIORS_YAML, HousePriors, generate_corpus, generate_house};
+use srgnav::scene::generator::{DEFAULT_PRIORS_YAML, HousePriors, LayoutKind, generate_corpus, generate_house};
 use srgnav::scene::{Geodesics, Scene, WallMap};
 use std::path::Path;
 
 fn corpus() -> Vec<Scene> {
-    generate_corpus(&HousePriors::builtin(), 100, 30, (4, 20)).unwrap()
+    generate_corpus(&HousePriors::builtin(), 100, 30, (4, 20), LayoutKind::Hub).unwrap()
+}
+
+/// Home houses over the whole room range.
+fn home_corpus() -> Vec<Scene> {
+    generate_corpus(&HousePriors::builtin(), 100, 40, (6, 24), LayoutKind::Home).unwrap()
+}
+
+fn neighbours(house: &Scene, region: usize) -> Vec<&str> {
+    let mut next: Vec<&str> = house
+        .region_adjacency()
+        .into_iter()
+        .filter_map(|(a, b)| {
+            if a == region {
+                Some(b)
+            } else if b == region {
+                Some(a)
+            } else {
+                None
+            }
+        })
+        .map(|n| house.regions[n].label.as_str())
+        .collect();
+    next.sort_unstable();
+    next
 }
 
 #[test]
 fn same_seed_same_house_other_seed_other_house() {
     let priors = HousePriors::builtin();
-    let a = generate_house(&priors, 42, (6, 12)).unwrap();
-    let b = generate_house(&priors, 42, (6, 12)).unwrap();
+    let a = generate_house(&priors, 42, (6, 12), LayoutKind::Hub).unwrap();
+    let b = generate_house(&priors, 42, (6, 12), LayoutKind::Hub).unwrap();
     assert_eq!(a.to_json(), b.to_json());
-    let c = generate_house(&priors, 43, (6, 12)).unwrap();
+    let c = generate_house(&priors, 43, (6, 12), LayoutKind::Hub).unwrap();
     assert_ne!(a.to_json(), c.to_json());
 }
 
@@ -37,7 +61,7 @@ fn houses_are_valid_and_within_the_room_range() {
 
 #[test]
 fn every_room_is_reachable_and_no_path_crosses_a_wall() {
-    for house in corpus() {
+    for house in corpus().into_iter().chain(home_corpus()) {
         let reach = Geodesics::new(&house).from(0);
         assert!(reach.distance.iter().all(|d| d.is_finite()), "{}: a waypoint is unreachable", house.name);
         for region in &house.regions {
@@ -53,7 +77,7 @@ fn every_room_is_reachable_and_no_path_crosses_a_wall() {
 
 #[test]
 fn walls_block_the_view_between_rooms() {
-    let house = generate_house(&HousePriors::builtin(), 7, (6, 6)).unwrap();
+    let house = generate_house(&HousePriors::builtin(), 7, (6, 6), LayoutKind::Hub).unwrap();
     let walls = WallMap::new(&house.walls);
     let center = |r: usize| [house.regions[r].center.x, house.regions[r].center.y];
     // rooms 1.. open off the hub; two of them never see each other centre to centre
@@ -116,9 +140,86 @@ fn shipped_priors_load_and_bad_priors_name_the_place() {
 #[test]
 fn room_counts_outside_4_to_20_are_refused() {
     let priors = HousePriors::builtin();
-    assert!(generate_house(&priors, 1, (3, 8)).is_err());
-    assert!(generate_house(&priors, 1, (8, 21)).is_err());
-    assert!(generate_house(&priors, 1, (9, 8)).is_err());
-    let big = generate_house(&priors, 1, (20, 20)).unwrap();
+    assert!(generate_house(&priors, 1, (3, 8), LayoutKind::Hub).is_err());
+    assert!(generate_house(&priors, 1, (8, 21), LayoutKind::Hub).is_err());
+    assert!(generate_house(&priors, 1, (9, 8), LayoutKind::Hub).is_err());
+    let big = generate_house(&priors, 1, (20, 20), LayoutKind::Hub).unwrap();
     assert_eq!(big.regions.len(), 20);
+}
+
+#[test]
+fn home_houses_are_valid_with_exactly_the_rooms_drawn() {
+    let priors = HousePriors::builtin();
+    for rooms in [6, 9, 13, 18, 24] {
+        for seed in 0..5 {
+            let house = generate_house(&priors, seed, (rooms, rooms), LayoutKind::Home).unwrap();
+            house.validate().unwrap();
+            assert_eq!(house.regions.len(), rooms, "{}", house.name);
+            assert!(house.name.starts_with("home_"));
+            for o in &house.objects {
+                assert!(house.regions[o.region].bbox.contains_xy(&o.position), "{}: object {} outside its room", house.name, o.id);
+            }
+            // rooms are rectangles that never overlap
+            for a in &house.regions {
+                for b in house.regions.iter().filter(|b| b.id > a.id) {
+                    let overlap_x = a.bbox.max.x.min(b.bbox.max.x) - a.bbox.min.x.max(b.bbox.min.x);
+                    let overlap_y = a.bbox.max.y.min(b.bbox.max.y) - a.bbox.min.y.max(b.bbox.min.y);
+                    assert!(overlap_x <= 1e-9 || overlap_y <= 1e-9, "{}: rooms {} and {} overlap", house.name, a.id, b.id);
+                }
+            }
+        }
+    }
+    assert!(generate_house(&priors, 1, (5, 8), LayoutKind::Home).is_err());
+    assert!(generate_house(&priors, 1, (8, 25), LayoutKind::Home).is_err());
+}
+
+#[test]
+fn home_houses_have_a_public_zone_corridors_and_rooms_off_rooms() {
+    let (mut open_plan, mut two_corridors, mut off_rooms, mut bedrooms_on_corridors, mut bedrooms) = (0, 0, 0, 0, 0);
+    for house in home_corpus() {
+        let labels: Vec<&str> = house.regions.iter().map(|r| r.label.as_str()).collect();
+        for always in ["living_room", "kitchen", "bedroom", "bathroom", "hallway"] {
+            assert!(labels.contains(&always), "{} lacks a {always}", house.name);
+        }
+        let walls = WallMap::new(&house.walls);
+        let centre = |r: &srgnav::scene::Region| [r.center.x, r.center.y];
+        for region in &house.regions {
+            let next = neighbours(&house, region.id);
+            match region.label.as_str() {
+                "kitchen" => assert!(next.contains(&"dining_room") || next.contains(&"living_room"), "{}: kitchen by {next:?}", house.name),
+                "bedroom" => {
+                    bedrooms += 1;
+                    bedrooms_on_corridors += usize::from(next.contains(&"hallway"));
+                }
+                "hallway" => two_corridors += usize::from(next.contains(&"hallway")),
+                "laundry_room" | "garage" | "family_room" | "entryway" | "closet" => {
+                    off_rooms += usize::from(!next.contains(&"hallway"));
+                }
+                "dining_room" => {
+                    // an open-plan neighbour is in sight from the dining room's centre
+                    let seen = house
+                        .regions
+                        .iter()
+                        .any(|o| ["living_room", "kitchen"].contains(&o.label.as_str()) && walls.clear(centre(region), centre(o)));
+                    open_plan += usize::from(seen);
+                }
+                _ => {}
+            }
+        }
+    }
+    assert!(bedrooms_on_corridors == bedrooms, "every bedroom opens onto a corridor ({bedrooms_on_corridors} of {bedrooms})");
+    assert!(open_plan > 0, "some public zones are open plan");
+    assert!(two_corridors > 0, "large houses have corridors in a row");
+    assert!(off_rooms > 20, "rooms open off other rooms ({off_rooms})");
+}
+
+#[test]
+fn the_hub_layout_still_builds_the_houses_it_always_built() {
+    // SHA-256 of `generate_house(builtin, 100000, (6, 14), Hub).to_json()`, the first held-out
+    // house of docs/results.md as generated before the home layout existed
+    let house = generate_house(&HousePriors::builtin(), 100_000, (6, 14), LayoutKind::Hub).unwrap();
+    assert_eq!(house.name, "house_100000");
+    use sha2::{Digest, Sha256};
+    let digest: String = Sha256::digest(house.to_json().as_bytes()).iter().map(|b| format!("{b:02x}")).collect();
+    assert_eq!(digest, "7a9c368d0e3969f7c80617a1c72daf5f61ea677e924d6def00209208de6950d0");
 }

@@ -2,13 +2,13 @@
 
 use srgnav::decision::Rcn;
 use srgnav::model::ModelErrorKind;
-use srgnav::scene::generator::{HousePriors, generate_corpus};
+use srgnav::scene::generator::{HousePriors, LayoutKind, generate_corpus};
 use srgnav::training::frames::{accuracy, frames};
 use srgnav::training::rcn::{RcnParams, train_rcn};
 use std::collections::HashMap;
 
 fn trained() -> (Rcn, Vec<srgnav::scene::Scene>) {
-    let houses = generate_corpus(&HousePriors::builtin(), 300, 10, (6, 10)).unwrap();
+    let houses = generate_corpus(&HousePriors::builtin(), 300, 10, (6, 10), LayoutKind::Hub).unwrap();
     let params = RcnParams { epochs: 15, held_out_fraction: 0.3, ..RcnParams::default() };
     (train_rcn(&houses, &params, |_, _| {}).unwrap(), houses)
 }

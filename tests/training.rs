@@ -1,12 +1,12 @@
 //! GCN training: it separates held-out positive from negative pairs, reproducibly.
 
-use srgnav::scene::generator::{HousePriors, generate_corpus};
+use srgnav::scene::generator::{HousePriors, LayoutKind, generate_corpus};
 use srgnav::srg::Srg;
 use srgnav::training::{FitOptions, GcnParams, fit};
 use srgnav::trajectory::{Trajectory, TrajectoryOptions, valid_trajectories};
 
 fn data() -> (Srg, Vec<Trajectory>) {
-    let houses = generate_corpus(&HousePriors::builtin(), 500, 12, (6, 12)).unwrap();
+    let houses = generate_corpus(&HousePriors::builtin(), 500, 12, (6, 12), LayoutKind::Hub).unwrap();
     let options = TrajectoryOptions { starts_per_region: Some(2), ..Default::default() };
     let trajectories: Vec<Trajectory> = houses.iter().flat_map(|h| valid_trajectories(h, &options)).collect();
     let mut srg = Srg::from_scenes(&houses);

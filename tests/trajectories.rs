@@ -148,7 +148,13 @@ fn shortest_walks_match_brute_force_on_random_graphs() {
 
 #[test]
 fn starts_are_drawn_per_region_reproducibly_and_files_round_trip() {
-    let scene = srgnav::scene::generator::generate_house(&srgnav::scene::generator::HousePriors::builtin(), 3, (6, 8)).unwrap();
+    let scene = srgnav::scene::generator::generate_house(
+        &srgnav::scene::generator::HousePriors::builtin(),
+        3,
+        (6, 8),
+        srgnav::scene::generator::LayoutKind::Hub,
+    )
+    .unwrap();
     let options = TrajectoryOptions { starts_per_region: Some(2), seed: 9, ..Default::default() };
     let a = valid_trajectories(&scene, &options);
     assert_eq!(a, valid_trajectories(&scene, &options));

@@ -7,26 +7,37 @@ use srgnav::scene::{Scene, load_scenes, mp3d};
 use srgnav::srg::Srg;
 use srgnav::trajectory::{TrajectoryOptions, read_jsonl, valid_trajectories, write_jsonl};
 use std::collections::BTreeSet;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-/// Import a Matterport3D scene (.house file, optional connectivity JSON) as a scene file.
+/// Import Matterport3D scenes (.house files with their connectivity JSON) as scene files: one
+/// scene with `--house`, or a whole download with `--scans`.
 ///
 /// Region codes become region labels (a -> bathroom, b -> bedroom, ...); object categories are
 /// the C lines' mpcat40 names; structural categories are skipped. The navigation graph comes
 /// from the connectivity file's `unobstructed` links between `included` panoramas.
+///
+/// With `--scans DIR --connectivity-dir DIR -o OUT_DIR`, every DIR/<id>/house_segmentations/<id>.house
+/// is imported, in sorted order, with <connectivity-dir>/<id>_connectivity.json, to OUT_DIR/<id>.json.
+/// A scene that fails is named with its reason and skipped; the exit status is non-zero if any was.
 #[derive(Args, Debug)]
 pub struct ImportMp3d {
     /// The scene's .house file.
-    #[arg(long)]
-    house: PathBuf,
+    #[arg(long, required_unless_present = "scans", conflicts_with = "scans")]
+    house: Option<PathBuf>,
     /// The Matterport3D Simulator's <scan>_connectivity.json for the same scene.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "scans")]
     connectivity: Option<PathBuf>,
+    /// Matterport3D's scans/ folder, holding <id>/house_segmentations/<id>.house: import every scene in it.
+    #[arg(long, requires = "connectivity_dir")]
+    scans: Option<PathBuf>,
+    /// The Matterport3D Simulator's connectivity/ folder, holding <id>_connectivity.json (with --scans).
+    #[arg(long, requires = "scans", conflicts_with = "house")]
+    connectivity_dir: Option<PathBuf>,
     /// Object categories to skip, comma-separated (default: structure and catch-alls, see
     /// docs/scene-format.md). Give an empty string to keep every category.
     #[arg(long, value_delimiter = ',')]
     skip: Option<Vec<String>>,
-    /// Where to write the scene file.
+    /// Where to write the scene file; with --scans, the folder for the scene files (created if missing).
     #[arg(short, long)]
     output: PathBuf,
 }
@@ -37,29 +48,105 @@ impl ImportMp3d {
         if let Some(skip) = self.skip {
             options.skipped_categories = skip.into_iter().filter(|s| !s.is_empty()).collect();
         }
-        let import = mp3d::import(&self.house, self.connectivity.as_deref(), &options)?;
-        let scene = &import.scene;
-        save_scene(scene, &self.output)?;
-        let skipped: usize = import.skipped_objects.values().sum();
-        println!(
-            "{}: {} level(s), {} regions, {} objects ({} skipped by category, {} without category or region), \
-             {} panoramas, {} waypoints, {} edges -> {}",
-            scene.name,
-            import.levels,
-            scene.regions.len(),
-            scene.objects.len(),
-            skipped,
-            import.unassigned_objects,
-            import.panoramas,
-            scene.nav.waypoints.len(),
-            scene.nav.edges.len(),
-            self.output.display()
-        );
-        Ok(())
+        match (&self.house, &self.scans, &self.connectivity_dir) {
+            (Some(house), _, _) => {
+                println!("{}", import_scene(house, self.connectivity.as_deref(), &options, &self.output)?);
+                Ok(())
+            }
+            (None, Some(scans), Some(connectivity_dir)) => import_scans(scans, connectivity_dir, &options, &self.output),
+            // clap's required_unless_present and requires rule this out
+            _ => bail!("give --house, or --scans with --connectivity-dir"),
+        }
     }
 }
 
-/// Generate seeded houses (scene files house_<seed>.json) from per-region priors.
+/// Imports one scene to `output` and returns the line that describes it.
+fn import_scene(house: &Path, connectivity: Option<&Path>, options: &mp3d::ImportOptions, output: &Path) -> anyhow::Result<String> {
+    let import = mp3d::import(house, connectivity, options)?;
+    let scene = &import.scene;
+    save_scene(scene, output)?;
+    let skipped: usize = import.skipped_objects.values().sum();
+    Ok(format!(
+        "{}: {} level(s), {} regions, {} objects ({} skipped by category, {} without category or region), \
+         {} panoramas, {} waypoints, {} edges -> {}",
+        scene.name,
+        import.levels,
+        scene.regions.len(),
+        scene.objects.len(),
+        skipped,
+        import.unassigned_objects,
+        import.panoramas,
+        scene.nav.waypoints.len(),
+        scene.nav.edges.len(),
+        output.display()
+    ))
+}
+
+/// The batch form: imports every scan, skipping (and naming) the ones that fail, so one bad
+/// scene does not cost the rest; fails at the end if any was skipped, so scripts notice.
+fn import_scans(scans: &Path, connectivity_dir: &Path, options: &mp3d::ImportOptions, out_dir: &Path) -> anyhow::Result<()> {
+    let found = find_scans(scans)?;
+    if found.is_empty() {
+        bail!("imported 0 of 0 scenes: no <id>/house_segmentations/<id>.house under {}", scans.display());
+    }
+    std::fs::create_dir_all(out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
+    let mut skipped = Vec::new();
+    for (id, house) in &found {
+        match import_scan(id, house, connectivity_dir, options, out_dir) {
+            Ok(line) => println!("{line}"),
+            Err(error) => {
+                let reason = format!("{error:#}");
+                eprintln!("{id}: skipped: {reason}");
+                skipped.push((id.as_str(), reason));
+            }
+        }
+    }
+    let summary = batch_summary(found.len(), &skipped);
+    if !skipped.is_empty() {
+        bail!(summary);
+    }
+    println!("{summary}");
+    Ok(())
+}
+
+/// The scan ids under `scans` that have `<id>/house_segmentations/<id>.house`, sorted, with that path.
+fn find_scans(scans: &Path) -> anyhow::Result<Vec<(String, PathBuf)>> {
+    let listing = std::fs::read_dir(scans).with_context(|| format!("reading {}", scans.display()))?;
+    let mut found = Vec::new();
+    for entry in listing {
+        let entry = entry.with_context(|| format!("reading {}", scans.display()))?;
+        let id = entry.file_name().to_string_lossy().into_owned();
+        let house = entry.path().join("house_segmentations").join(format!("{id}.house"));
+        if house.is_file() {
+            found.push((id, house));
+        }
+    }
+    found.sort();
+    Ok(found)
+}
+
+/// One scan of the batch: its connectivity file is required, since without it the scene would
+/// have no navigation edges and so no trajectories to train on.
+fn import_scan(id: &str, house: &Path, connectivity_dir: &Path, options: &mp3d::ImportOptions, out_dir: &Path) -> anyhow::Result<String> {
+    let connectivity = connectivity_dir.join(format!("{id}_connectivity.json"));
+    if !connectivity.is_file() {
+        bail!("no connectivity file {}", connectivity.display());
+    }
+    import_scene(house, Some(&connectivity), options, &out_dir.join(format!("{id}.json")))
+}
+
+/// `imported N of M scenes; skipped K: id1 (reason), id2 (reason)`.
+fn batch_summary(total: usize, skipped: &[(&str, String)]) -> String {
+    let mut summary = format!("imported {} of {total} scenes; skipped {}", total - skipped.len(), skipped.len());
+    if !skipped.is_empty() {
+        let named: Vec<String> = skipped.iter().map(|(id, reason)| format!("{id} ({reason})")).collect();
+        summary.push_str(&format!(": {}", named.join(", ")));
+    }
+    summary
+}
+
+/// Generate seeded houses (scene files home_<seed>.json, or house_<seed>.json in the hub
+/// layout) from per-region priors.
 #[derive(Args, Debug)]
 pub struct Generate {
     /// Seed of the first house; house i has seed `seed + i`.
@@ -68,10 +155,14 @@ pub struct Generate {
     /// How many houses.
     #[arg(long, default_value_t = 40)]
     count: usize,
-    /// Fewest rooms per house, hub included (4..=20).
+    /// `home`: a public zone, rooms off rooms and corridors (6..=24 rooms); `hub`: every room
+    /// off one hallway or living room (4..=20 rooms), the layout of earlier results.
+    #[arg(long, default_value = "home")]
+    layout: generator::LayoutKind,
+    /// Fewest rooms per house, corridors and hub included.
     #[arg(long, default_value_t = 6)]
     min_rooms: usize,
-    /// Most rooms per house (4..=20).
+    /// Most rooms per house.
     #[arg(long, default_value_t = 14)]
     max_rooms: usize,
     /// Priors YAML (default: the shipped config/house_priors.yaml).
@@ -89,7 +180,7 @@ impl Generate {
             None => HousePriors::builtin(),
         };
         std::fs::create_dir_all(&self.out_dir).with_context(|| format!("creating {}", self.out_dir.display()))?;
-        let houses = generator::generate_corpus(&priors, self.seed, self.count, (self.min_rooms, self.max_rooms))?;
+        let houses = generator::generate_corpus(&priors, self.seed, self.count, (self.min_rooms, self.max_rooms), self.layout)?;
         let (mut rooms, mut objects) = (0, 0);
         for house in &houses {
             save_scene(house, &self.out_dir.join(format!("{}.json", house.name)))?;
@@ -189,6 +280,6 @@ impl LearnSrg {
     }
 }
 
-fn save_scene(scene: &Scene, path: &std::path::Path) -> anyhow::Result<()> {
+fn save_scene(scene: &Scene, path: &Path) -> anyhow::Result<()> {
     scene.save(path).with_context(|| format!("writing {}", path.display()))
 }

@@ -41,6 +41,7 @@ enum Command {
     RunEpisodes(world::RunEpisodes),
     Summarize(world::Summarize),
     PlotEpisode(world::PlotEpisode),
+    PlotScene(world::PlotScene),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<()> {
@@ -61,5 +62,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::RunEpisodes(c) => c.run(),
         Command::Summarize(c) => c.run(),
         Command::PlotEpisode(c) => c.run(),
+        Command::PlotScene(c) => c.run(),
     }
 }

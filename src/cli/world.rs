@@ -297,6 +297,26 @@ impl PlotEpisode {
     }
 }
 
+/// Draw a scene from above: its rooms, walls and navigation graph.
+#[derive(Args, Debug)]
+pub struct PlotScene {
+    #[arg(long)]
+    scene: PathBuf,
+    #[arg(short, long)]
+    output: PathBuf,
+}
+
+impl PlotScene {
+    pub fn run(self) -> anyhow::Result<()> {
+        let scene = Scene::load(&self.scene)?;
+        let title = format!("{}: {} rooms, {} objects", scene.name, scene.regions.len(), scene.objects.len());
+        let picture = TopDown { scene: &scene, title, path: &[], subgoals: &[], targets: &[], map: None };
+        top_down(&self.output, &picture).map_err(anyhow::Error::msg)?;
+        println!("{}", self.output.display());
+        Ok(())
+    }
+}
+
 fn file_stem(path: &std::path::Path) -> String {
     path.file_stem().map_or_else(|| path.display().to_string(), |s| s.to_string_lossy().into_owned())
 }
@@ -304,7 +324,7 @@ fn file_stem(path: &std::path::Path) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use srgnav::scene::generator::{HousePriors, generate_corpus};
+    use srgnav::scene::generator::{HousePriors, LayoutKind, generate_corpus};
 
     /// The replies to `requests`, one JSON value a line.
     fn session(worlds: &[World], requests: &[String]) -> Vec<serde_json::Value> {
@@ -315,7 +335,7 @@ mod tests {
 
     #[test]
     fn sim_serve_names_bad_lines_drops_the_episode_a_failed_start_replaces_and_sends_the_map_only_on_change() {
-        let scene = generate_corpus(&HousePriors::builtin(), 900, 1, (6, 6)).unwrap().remove(0);
+        let scene = generate_corpus(&HousePriors::builtin(), 900, 1, (6, 6), LayoutKind::Hub).unwrap().remove(0);
         let worlds = vec![World::new(&scene, SimParams::default())];
         let episode = make_episodes(&worlds[0], 1, 1, None, |_| true).remove(0);
         let start = |e: &Episode| json!({ "start": e }).to_string();

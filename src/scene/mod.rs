@@ -14,7 +14,7 @@ mod visibility;
 
 pub use derived_walls::{DERIVED_DOOR_WIDTH, walls_from_floors};
 pub use format::{SCENE_FORMAT, SCENE_FORMAT_VERSION, SceneLoadError, load_scenes};
-pub use generator::{HousePriors, generate_corpus, generate_house};
+pub use generator::{HousePriors, LayoutKind, generate_corpus, generate_house};
 pub use geodesic::{GeodesicPath, Geodesics, ShortestPaths};
 pub use visibility::{WallMap, objects_in_sight};
 

@@ -98,8 +98,14 @@ pub fn close(a: f64, b: f64) -> bool {
 pub fn trained_model(first_seed: u64, count: usize, epochs: usize) -> srgnav::model::Model {
     use srgnav::training::{FitOptions, GcnParams, fit};
     use srgnav::trajectory::{TrajectoryOptions, valid_trajectories};
-    let houses =
-        srgnav::scene::generator::generate_corpus(&srgnav::scene::generator::HousePriors::builtin(), first_seed, count, (6, 12)).unwrap();
+    let houses = srgnav::scene::generator::generate_corpus(
+        &srgnav::scene::generator::HousePriors::builtin(),
+        first_seed,
+        count,
+        (6, 12),
+        srgnav::scene::generator::LayoutKind::Hub,
+    )
+    .unwrap();
     let trajectories: Vec<Trajectory> = houses.iter().flat_map(|h| valid_trajectories(h, &TrajectoryOptions::default())).collect();
     let mut srg = srgnav::srg::Srg::from_scenes(&houses);
     srg.add_trajectories(&trajectories);

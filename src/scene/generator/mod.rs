@@ -1,28 +1,68 @@
-//! Seeded generator of plausible single-level homes.
+//! Seeded generator of plausible single-level homes, in two layouts ([`LayoutKind`]):
 //!
-//! A hub (a hallway or a living room) runs along x; rooms open off both of its long sides;
-//! some rooms open off another room instead (a closet or en-suite bathroom off a bedroom) or
-//! sit beside their partner with a door between (a dining room beside the kitchen). Objects
-//! are drawn from the per-region priors in `config/house_priors.yaml`. Every room is a
-//! rectangle with walls on all sides and door gaps in them; the navigation graph is a grid in
-//! each room joined through waypoints in the doors. See `docs/house-generator.md`.
+//! - `home` (the default): an open-plan public zone of living room, dining room and kitchen,
+//!   rooms that open off those, and bedrooms and bathrooms along corridors ([`home`]);
+//! - `hub`, the first layout: every room opens off one hallway or living room ([`hub`]).
+//!
+//! Objects are drawn from the per-region priors in `config/house_priors.yaml`. Every room is
+//! a rectangle with walls on all sides and gaps in them (doors, or wide open-plan openings);
+//! the navigation graph is a grid in each room joined through waypoints in the gaps. See
+//! `docs/house-generator.md`.
+
+mod home;
+mod hub;
 
 use super::{Aabb, NavGraph, Object, Point, Region, Scene, Wall, Waypoint};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The priors file shipped in `config/`, built in so the generator works without it.
-pub const DEFAULT_PRIORS_YAML: &str = include_str!("../../config/house_priors.yaml");
+pub const DEFAULT_PRIORS_YAML: &str = include_str!("../../../config/house_priors.yaml");
 
 const DOOR_WIDTH: f64 = 0.9;
 const WALL_HEIGHT: f64 = 2.5;
 const GRID_SPACING: f64 = 1.0;
 const GRID_INSET: f64 = 0.5;
-/// Rooms per house the generator supports, hub included.
-pub const ROOM_RANGE: (usize, usize) = (4, 20);
+/// How the rooms of a house are arranged.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LayoutKind {
+    /// Public zone, rooms off rooms, corridors.
+    #[default]
+    Home,
+    /// Every room off one hub: the first layout, kept to reproduce earlier results.
+    Hub,
+}
+
+impl LayoutKind {
+    pub const ALL: [LayoutKind; 2] = [LayoutKind::Home, LayoutKind::Hub];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            LayoutKind::Home => "home",
+            LayoutKind::Hub => "hub",
+        }
+    }
+
+    /// Rooms per house this layout builds, corridors and hub included.
+    pub fn room_range(self) -> (usize, usize) {
+        match self {
+            LayoutKind::Home => (6, 24),
+            LayoutKind::Hub => (4, 20),
+        }
+    }
+}
+
+impl std::str::FromStr for LayoutKind {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        LayoutKind::ALL.into_iter().find(|k| k.name() == s).ok_or_else(|| format!("unknown layout `{s}` (expected `home` or `hub`)"))
+    }
+}
 
 /// Object and layout priors (`config/house_priors.yaml`).
 #[derive(Clone, Debug, Deserialize)]
@@ -32,6 +72,24 @@ pub struct HousePriors {
     pub object_sizes: BTreeMap<String, [f64; 3]>,
     pub regions: BTreeMap<String, RegionPrior>,
     pub layout: LayoutPrior,
+    /// The `home` layout's zones.
+    pub home: HomePrior,
+}
+
+/// How the `home` layout puts a house together.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HomePrior {
+    /// Rooms every house has (the first is the public row's first room).
+    pub always: Vec<String>,
+    /// The public row, in order along it.
+    pub public: Vec<String>,
+    /// Chance that two neighbouring public rooms open into each other (open plan).
+    pub open_plan: f64,
+    /// Rooms that open off another room, when the house has that room.
+    pub off: BTreeMap<String, String>,
+    /// Rooms along one corridor before another corridor continues it.
+    pub rooms_per_corridor: usize,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -165,53 +223,71 @@ impl HousePriors {
             known(format!("layout.beside.{label}"), label)?;
             known(format!("layout.beside.{label}"), partner)?;
         }
+        self.check_home(known)
+    }
+
+    fn check_home(&self, known: impl Fn(String, &str) -> Result<(), (String, String)>) -> Result<(), (String, String)> {
+        let home = &self.home;
+        known("home (corridors are hallways)".into(), "hallway")?;
+        for label in home.always.iter().chain(&home.public) {
+            known("home.always / home.public".into(), label)?;
+        }
+        match (home.public.first(), home.always.first()) {
+            (Some(first), Some(always)) if first == always => {}
+            _ => return Err(("home.always".into(), "must start with the first room of home.public".into())),
+        }
+        if !(0.0..=1.0).contains(&home.open_plan) {
+            return Err(("home.open_plan".into(), "must be within 0..1".into()));
+        }
+        for (label, parent) in &home.off {
+            known(format!("home.off.{label}"), label)?;
+            known(format!("home.off.{label}"), parent)?;
+        }
+        if home.rooms_per_corridor == 0 {
+            return Err(("home.rooms_per_corridor".into(), "must be at least 1".into()));
+        }
         Ok(())
     }
 }
 
-/// A room count outside [`ROOM_RANGE`].
+/// A room count outside the layout's [`LayoutKind::room_range`].
 #[derive(Debug, thiserror::Error)]
-#[error("rooms {min}..={max}: the generator builds houses of {} to {} rooms, with min <= max", ROOM_RANGE.0, ROOM_RANGE.1)]
+#[error("rooms {min}..={max}: the {} layout builds houses of {} to {} rooms, with min <= max", layout.name(), layout.room_range().0, layout.room_range().1)]
 pub struct RoomRangeError {
     pub min: usize,
     pub max: usize,
+    pub layout: LayoutKind,
 }
 
-/// Generates one house from `seed`, with a room count (hub included) drawn from `rooms`.
-/// The same priors, seed and range always give the same house.
-pub fn generate_house(priors: &HousePriors, seed: u64, rooms: (usize, usize)) -> Result<Scene, RoomRangeError> {
+/// Generates one house from `seed` in `layout`, with a room count (corridors and hub
+/// included) drawn from `rooms`. The same priors, seed, range and layout always give the same
+/// house. Hub houses are named `house_<seed>`, as they always were; home houses `home_<seed>`.
+pub fn generate_house(priors: &HousePriors, seed: u64, rooms: (usize, usize), layout: LayoutKind) -> Result<Scene, RoomRangeError> {
     let (min, max) = rooms;
-    if min < ROOM_RANGE.0 || max > ROOM_RANGE.1 || min > max {
-        return Err(RoomRangeError { min, max });
+    let (lo, hi) = layout.room_range();
+    if min < lo || max > hi || min > max {
+        return Err(RoomRangeError { min, max, layout });
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let room_count = rng.random_range(min..=max);
-    let plan = plan_rooms(priors, room_count, &mut rng);
-    let layout = lay_out(priors, &plan, &mut rng);
-    let mut scene = Scene {
-        name: format!("house_{seed:06}"),
-        source: format!("generated:seed={seed}"),
-        regions: layout.regions(),
-        objects: Vec::new(),
-        nav: layout.nav_graph(),
-        walls: layout.walls(),
+    // hub houses keep the names and sources they always had, so earlier results reproduce
+    let (name, source, rooms) = match layout {
+        LayoutKind::Hub => {
+            let plan = hub::plan_rooms(priors, room_count, &mut rng);
+            (format!("house_{seed:06}"), format!("generated:seed={seed}"), hub::lay_out(priors, &plan, &mut rng))
+        }
+        LayoutKind::Home => {
+            (format!("home_{seed:06}"), format!("generated:layout=home,seed={seed}"), home::lay_out(priors, room_count, &mut rng))
+        }
     };
+    let layout = rooms;
+    let mut scene = Scene { name, source, regions: layout.regions(), objects: Vec::new(), nav: layout.nav_graph(), walls: layout.walls() };
     scene.objects = place_objects(priors, &layout, &mut rng);
     debug_assert!(scene.validate().is_ok());
     Ok(scene)
 }
 
-/// A room to build: its label and how it connects.
-#[derive(Clone, Debug)]
-struct PlannedRoom {
-    label: String,
-    /// Opens off this room (an index into the plan) instead of the hub.
-    attached_to: Option<usize>,
-    /// Placed right after this room along the hub, with a door between them.
-    beside: Option<usize>,
-}
-
-fn pick_weighted<'a, R: Rng>(rng: &mut R, options: &[(&'a str, f64)]) -> Option<&'a str> {
+pub(super) fn pick_weighted<'a, R: Rng>(rng: &mut R, options: &[(&'a str, f64)]) -> Option<&'a str> {
     let total: f64 = options.iter().map(|(_, w)| w).sum();
     if total <= 0.0 {
         return None;
@@ -224,53 +300,6 @@ fn pick_weighted<'a, R: Rng>(rng: &mut R, options: &[(&'a str, f64)]) -> Option<
         draw -= weight;
     }
     options.last().map(|(l, _)| *l)
-}
-
-/// The room list: index 0 is the hub, then the fixed rooms, then weighted extras.
-fn plan_rooms<R: Rng>(priors: &HousePriors, room_count: usize, rng: &mut R) -> Vec<PlannedRoom> {
-    let layout = &priors.layout;
-    let hubs: Vec<(&str, f64)> = layout.hub.iter().map(|(l, w)| (l.as_str(), *w)).collect();
-    let hub = pick_weighted(rng, &hubs).expect("checked: a hub has positive weight");
-    let mut labels = vec![hub.to_owned()];
-    labels.extend(layout.always.iter().cloned());
-    while labels.len() < room_count {
-        let count = |label: &str| labels.iter().filter(|l| l.as_str() == label).count();
-        let extras_so_far = |label: &str| count(label) - layout.always.iter().filter(|a| *a == label).count();
-        // The hub is never repeated: a second hallway or living room would be just more hub.
-        let options: Vec<(&str, f64)> = layout
-            .extra
-            .iter()
-            .filter(|(label, extra)| label.as_str() != hub && extras_so_far(label) < extra.max)
-            .map(|(label, extra)| (label.as_str(), extra.weight))
-            .collect();
-        match pick_weighted(rng, &options) {
-            Some(label) => labels.push(label.to_owned()),
-            None => break,
-        }
-    }
-    labels.truncate(room_count.max(1));
-    let mut plan: Vec<PlannedRoom> = labels.into_iter().map(|label| PlannedRoom { label, attached_to: None, beside: None }).collect();
-    for i in 1..plan.len() {
-        if let Some(attachment) = layout.attached.get(&plan[i].label) {
-            let free_parent = (1..plan.len()).find(|&p| {
-                p != i && plan[p].label == attachment.to && plan[p].attached_to.is_none() && !plan.iter().any(|r| r.attached_to == Some(p))
-            });
-            if let (Some(parent), true) = (free_parent, rng.random::<f64>() < attachment.probability) {
-                plan[i].attached_to = Some(parent);
-            }
-        }
-    }
-    for i in 1..plan.len() {
-        let Some(partner_label) = layout.beside.get(&plan[i].label) else { continue };
-        if plan[i].attached_to.is_some() {
-            continue;
-        }
-        let partner = (1..plan.len()).find(|&p| {
-            p != i && &plan[p].label == partner_label && plan[p].attached_to.is_none() && !plan.iter().any(|r| r.beside == Some(p))
-        });
-        plan[i].beside = partner;
-    }
-    plan
 }
 
 /// An axis-aligned room rectangle.
@@ -293,8 +322,25 @@ impl Rect {
 struct Door {
     at: [f64; 2],
     wall_along_x: bool,
+    /// The gap's width: [`DOOR_WIDTH`] for a door, more for an open-plan opening.
+    width: f64,
     /// The room entered through the door (it owns the door waypoint) and the room it opens from.
     rooms: [usize; 2],
+}
+
+impl Door {
+    /// Where the navigation graph crosses the gap: its centre for a door, about every
+    /// [`GRID_SPACING`] along an opening, clear of its ends.
+    fn crossings(&self) -> Vec<[f64; 2]> {
+        let usable = self.width - DOOR_WIDTH;
+        let count = if usable <= 0.0 { 1 } else { 1 + (usable / GRID_SPACING).round() as usize };
+        (0..count)
+            .map(|j| {
+                let offset = if count == 1 { 0.0 } else { -usable / 2.0 + usable * j as f64 / (count - 1) as f64 };
+                if self.wall_along_x { [self.at[0] + offset, self.at[1]] } else { [self.at[0], self.at[1] + offset] }
+            })
+            .collect()
+    }
 }
 
 struct Layout {
@@ -305,61 +351,6 @@ struct Layout {
 
 fn draw<R: Rng>(rng: &mut R, [lo, hi]: [f64; 2]) -> f64 {
     if hi > lo { rng.random_range(lo..=hi) } else { lo }
-}
-
-/// Places the rooms: primaries along the hub's two long sides (always on the shorter side),
-/// attached rooms beyond their parent, partners right after each other.
-fn lay_out<R: Rng>(priors: &HousePriors, plan: &[PlannedRoom], rng: &mut R) -> Layout {
-    let size = |label: &str| priors.regions[label].size;
-    let hub_depth = draw(rng, size(&plan[0].label)[1]);
-    let mut rects = vec![Rect { x0: 0.0, y0: 0.0, x1: 0.0, y1: hub_depth }; plan.len()];
-    let mut doors = Vec::new();
-    let mut cursor = [0.0_f64; 2]; // x reached on the top (0) and bottom (1) side
-    let mut side_of = vec![0usize; plan.len()];
-    let primaries: Vec<usize> = (1..plan.len()).filter(|&i| plan[i].attached_to.is_none() && plan[i].beside.is_none()).collect();
-    for &first in &primaries {
-        let group: Vec<usize> = std::iter::once(first).chain((1..plan.len()).filter(|&j| plan[j].beside == Some(first))).collect();
-        let side = if cursor[0] <= cursor[1] { 0 } else { 1 };
-        for (k, &room) in group.iter().enumerate() {
-            let [width_range, depth_range] = size(&plan[room].label);
-            let (width, depth) = (draw(rng, width_range), draw(rng, depth_range));
-            let x0 = cursor[side];
-            rects[room] = if side == 0 {
-                Rect { x0, x1: x0 + width, y0: hub_depth, y1: hub_depth + depth }
-            } else {
-                Rect { x0, x1: x0 + width, y0: -depth, y1: 0.0 }
-            };
-            side_of[room] = side;
-            cursor[side] += width;
-            let door_x = draw(rng, [x0 + DOOR_WIDTH, x0 + width - DOOR_WIDTH]);
-            let wall_y = if side == 0 { hub_depth } else { 0.0 };
-            doors.push(Door { at: [door_x, wall_y], wall_along_x: true, rooms: [room, 0] });
-            if k > 0 {
-                let previous = rects[group[k - 1]];
-                let here = rects[room];
-                let (lo, hi) = if side == 0 { (here.y0, here.y1.min(previous.y1)) } else { (here.y0.max(previous.y0), here.y1) };
-                doors.push(Door { at: [x0, (lo + hi) / 2.0], wall_along_x: false, rooms: [room, group[k - 1]] });
-            }
-        }
-    }
-    for child in 1..plan.len() {
-        let Some(parent) = plan[child].attached_to else { continue };
-        let [width_range, depth_range] = size(&plan[child].label);
-        let p = rects[parent];
-        let width = draw(rng, width_range).min(p.x1 - p.x0);
-        let depth = draw(rng, depth_range);
-        let (rect, wall_y) = if side_of[parent] == 0 {
-            (Rect { x0: p.x0, x1: p.x0 + width, y0: p.y1, y1: p.y1 + depth }, p.y1)
-        } else {
-            (Rect { x0: p.x0, x1: p.x0 + width, y0: p.y0 - depth, y1: p.y0 }, p.y0)
-        };
-        rects[child] = rect;
-        let door_x = if width >= 2.0 * DOOR_WIDTH { draw(rng, [rect.x0 + DOOR_WIDTH, rect.x1 - DOOR_WIDTH]) } else { rect.center()[0] };
-        doors.push(Door { at: [door_x, wall_y], wall_along_x: true, rooms: [child, parent] });
-    }
-    let hub_min_length = size(&plan[0].label)[0][0];
-    rects[0].x1 = cursor[0].max(cursor[1]).max(hub_min_length);
-    Layout { labels: plan.iter().map(|p| p.label.clone()).collect(), rects, doors }
 }
 
 impl Layout {
@@ -388,19 +379,19 @@ impl Layout {
         for r in &self.rects {
             let sides = [(true, r.y0, r.x0, r.x1), (true, r.y1, r.x0, r.x1), (false, r.x0, r.y0, r.y1), (false, r.x1, r.y0, r.y1)];
             for (along_x, line, from, to) in sides {
-                let mut gaps: Vec<f64> = self
+                let mut gaps: Vec<(f64, f64)> = self
                     .doors
                     .iter()
                     .filter(|d| d.wall_along_x == along_x)
-                    .map(|d| if along_x { (d.at[1], d.at[0]) } else { (d.at[0], d.at[1]) })
-                    .filter(|(on, along)| (on - line).abs() < 1e-9 && *along > from && *along < to)
-                    .map(|(_, along)| along)
+                    .map(|d| if along_x { (d.at[1], d.at[0], d.width) } else { (d.at[0], d.at[1], d.width) })
+                    .filter(|(on, along, _)| (on - line).abs() < 1e-9 && *along > from && *along < to)
+                    .map(|(_, along, width)| (along, width))
                     .collect();
-                gaps.sort_by(f64::total_cmp);
+                gaps.sort_by(|a, b| a.0.total_cmp(&b.0));
                 let mut start = from;
                 let point = |along: f64| if along_x { [along, line] } else { [line, along] };
-                for gap in gaps {
-                    let (gap_start, gap_end) = (gap - DOOR_WIDTH / 2.0, gap + DOOR_WIDTH / 2.0);
+                for (gap, width) in gaps {
+                    let (gap_start, gap_end) = (gap - width / 2.0, gap + width / 2.0);
                     if gap_start > start {
                         walls.push(Wall { from: point(start), to: point(gap_start) });
                     }
@@ -444,15 +435,19 @@ impl Layout {
             room_waypoints.push((first..nav.waypoints.len()).collect());
         }
         for (k, door) in self.doors.iter().enumerate() {
-            let door_index = nav.waypoints.len();
-            let position = Point::new(door.at[0], door.at[1], 0.0);
-            nav.waypoints.push(Waypoint { name: format!("door_{k}"), position, region: door.rooms[0] });
-            for room in door.rooms {
-                let mut nearest: Vec<(f64, usize)> =
-                    room_waypoints[room].iter().map(|&w| ((nav.waypoints[w].position - position).norm(), w)).collect();
-                nearest.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-                for &(_, w) in nearest.iter().take(2) {
-                    nav.edges.push([door_index, w]);
+            let crossings = door.crossings();
+            for (j, at) in crossings.iter().enumerate() {
+                let door_index = nav.waypoints.len();
+                let position = Point::new(at[0], at[1], 0.0);
+                let name = if crossings.len() == 1 { format!("door_{k}") } else { format!("door_{k}_{j}") };
+                nav.waypoints.push(Waypoint { name, position, region: door.rooms[0] });
+                for room in door.rooms {
+                    let mut nearest: Vec<(f64, usize)> =
+                        room_waypoints[room].iter().map(|&w| ((nav.waypoints[w].position - position).norm(), w)).collect();
+                    nearest.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                    for &(_, w) in nearest.iter().take(2) {
+                        nav.edges.push([door_index, w]);
+                    }
                 }
             }
         }
@@ -500,6 +495,12 @@ fn place_objects<R: Rng>(priors: &HousePriors, layout: &Layout, rng: &mut R) -> 
 }
 
 /// Generates `count` houses with seeds `first_seed`, `first_seed + 1`, ...
-pub fn generate_corpus(priors: &HousePriors, first_seed: u64, count: usize, rooms: (usize, usize)) -> Result<Vec<Scene>, RoomRangeError> {
-    (0..count as u64).map(|i| generate_house(priors, first_seed + i, rooms)).collect()
+pub fn generate_corpus(
+    priors: &HousePriors,
+    first_seed: u64,
+    count: usize,
+    rooms: (usize, usize),
+    layout: LayoutKind,
+) -> Result<Vec<Scene>, RoomRangeError> {
+    (0..count as u64).map(|i| generate_house(priors, first_seed + i, rooms, layout)).collect()
 }
