@@ -3,7 +3,8 @@
 # Every parameter is listed with its default (src/ros/params.rs says what each does).
 srgnav:
   ros__parameters:
-    model_path: models/default_model.json   # from `srgnav train`
+    model_path: models/default_model.json   # from `srgnav train` and `srgnav tune`
+    policy: srgnav                           # or paper: the visible region most like the target
     # Algorithm 1
     k: 4
     max_distance: 10.0

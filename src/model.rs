@@ -27,6 +27,47 @@ pub struct Model {
     /// One row per entry of `object_labels`.
     pub object_embeddings: Vec<Vec<f32>>,
     pub training: TrainingMetadata,
+    /// How srgnav's choice reads the embeddings, learned on training scenes by `srgnav tune`
+    /// (absent until tuned: the choice then uses [`ChoiceParams::default`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub choice: Option<ChoiceFit>,
+}
+
+/// How srgnav weighs goals (the navigator's `UtilityChooser` reads these).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ChoiceParams {
+    /// The GCN's probability that a region class leads to the target, sigmoid(temperature *
+    /// cosine), is raised to this power: how far apart the gains of goals in rooms of different
+    /// classes are.
+    pub sharpness: f64,
+    /// Metres added to every goal's path length, so that the nearest goal does not win on
+    /// distance alone.
+    pub standoff: f64,
+}
+
+impl Default for ChoiceParams {
+    /// Untuned: the GCN's probabilities as they are, and a metre of standoff.
+    fn default() -> Self {
+        ChoiceParams { sharpness: 1.0, standoff: 1.0 }
+    }
+}
+
+/// [`ChoiceParams`] as `srgnav tune` found them, and where.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ChoiceFit {
+    pub params: ChoiceParams,
+    /// Training scenes and episodes the candidates were compared on.
+    pub scenes: usize,
+    pub episodes: usize,
+    /// The SPL the chosen parameters reached on them.
+    pub spl: f64,
+}
+
+impl Model {
+    /// The choice's parameters: as tuned, or the defaults.
+    pub fn choice_params(&self) -> ChoiceParams {
+        self.choice.as_ref().map(|c| c.params).unwrap_or_default()
+    }
 }
 
 /// Where a model came from, enough to reproduce it.
@@ -79,6 +120,12 @@ impl Model {
         {
             if labels.len() != rows.len() {
                 return Err(format!("{} {what} labels but {} {what} embeddings", labels.len(), rows.len()));
+            }
+            if let Some(fit) = &self.choice {
+                let ChoiceParams { sharpness, standoff } = fit.params;
+                if !(sharpness.is_finite() && sharpness >= 0.0 && standoff.is_finite() && standoff > 0.0) {
+                    return Err(format!("choice: sharpness must be >= 0 and standoff > 0, got {sharpness} and {standoff}"));
+                }
             }
             for (label, row) in labels.iter().zip(rows) {
                 if row.len() != self.embedding_dim {

@@ -133,15 +133,18 @@ fn every_navigator_episode_says_why_it_ended_and_which_goals_it_set() {
     }
     assert!(frontier.iter().map(|r| r.outcome.goals.frontiers).sum::<u32>() > 0, "frontier explores");
     // every step and metre is booked to exactly one activity
+    let paper = evaluate(&model, &test, &episodes, Policy::Paper, &config).unwrap();
     let srgnav = evaluate(&model, &test, &episodes, Policy::Srgnav, &config).unwrap();
-    for o in frontier.iter().chain(&srgnav).map(|r| &r.outcome) {
+    for o in frontier.iter().chain(&paper).chain(&srgnav).map(|r| &r.outcome) {
         assert_eq!(o.effort.steps.iter().sum::<u32>(), o.steps, "{o:?}");
         assert!((o.effort.metres.iter().sum::<f64>() - o.travelled).abs() < 1e-6, "{o:?}");
         assert_eq!(o.effort.metres[3], 0.0, "looking around walks nowhere");
         assert!(o.effort.steps[3] >= 12, "every episode starts with a look-around");
     }
     assert_eq!(frontier.iter().map(|r| r.outcome.effort.steps[0]).sum::<u32>(), 0, "frontier walks to no region");
-    assert!(srgnav.iter().map(|r| r.outcome.effort.steps[0]).sum::<u32>() > 0, "srgnav walks to regions");
+    assert!(paper.iter().map(|r| r.outcome.effort.steps[0]).sum::<u32>() > 0, "the paper's rule walks to regions");
+    assert_eq!(srgnav.iter().map(|r| r.outcome.effort.steps[0]).sum::<u32>(), 0, "srgnav's goals are frontiers");
+    assert!(srgnav.iter().map(|r| r.outcome.effort.steps[1]).sum::<u32>() > 0);
 }
 
 #[test]

@@ -29,6 +29,7 @@ fn model() -> Model {
             first_epoch: record(0),
             last_epoch: record(3),
         },
+        choice: None,
     }
 }
 

@@ -231,3 +231,44 @@ fn a_robot_off_the_maps_free_space_is_searching_not_exhausted() {
     let d = nav.decide(&Observation { position: [40.0, 40.0, 0.0], detections: &[], steps: 0, map: Some(&map) });
     assert_eq!(d.mode, Mode::Searching, "{}", d.explanation);
 }
+
+/// A utility navigator for `target` over the test estimator's classes (bedroom, hallway,
+/// kitchen), whose embeddings say that kitchens lead to sinks and nothing else does.
+fn utility_navigator(target: &str) -> Navigator {
+    use srgnav::decision::Ranker;
+    use srgnav::model::ChoiceParams;
+    use srgnav::navigator::UtilityChooser;
+    let estimator = estimator();
+    assert_eq!(estimator.region_labels(), ["bedroom", "hallway", "kitchen"]);
+    let ranker = Ranker::new(
+        vec![vec![0.0, 1.0], vec![0.0, 1.0], vec![1.0, 0.0]],
+        std::collections::HashMap::from([("sink".to_string(), vec![1.0, 0.0])]),
+    );
+    let chooser = UtilityChooser::new(&ranker, target, 5.0, &[1.0, 1.0, 1.0], false, ChoiceParams { sharpness: 8.0, standoff: 1.0 });
+    let params =
+        NavigatorParams { frontier: srgnav::exploration::FrontierParams { min_size: 1.0, ..Default::default() }, ..Default::default() };
+    Navigator::new(target, Box::new(estimator), Box::new(chooser), params).unwrap()
+}
+
+#[test]
+fn the_prior_sends_the_robot_to_the_far_frontier_by_a_kitchen_and_without_one_frontier_exploration_chooses() {
+    let map = corridor();
+    // a counter (kitchen) by the east end, 6 m away; a chair and a picture (bedroom) by the west end, 2 m away
+    let frame = [seen("counter", 7.5, 1.5), seen("chair", 0.8, 1.5), seen("picture", 1.0, 1.5)];
+    let mut nav = utility_navigator("sink");
+    let d = nav.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, map: Some(&map) });
+    assert_eq!(d.mode, Mode::Frontier, "{}", d.explanation);
+    // goals are frontiers' nearest cells
+    assert_eq!(d.goal, Some([8.5, 1.5, 0.0]), "{}", d.explanation);
+    // a target the embeddings know nothing of: every gain equal, explore_lite's cheapest frontier
+    let mut blind = utility_navigator("spaceship");
+    let d = blind.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, map: Some(&map) });
+    assert_eq!(d.mode, Mode::Frontier, "{}", d.explanation);
+    assert_eq!(d.goal, Some([0.5, 1.5, 0.0]), "{}", d.explanation);
+    let params =
+        NavigatorParams { frontier: srgnav::exploration::FrontierParams { min_size: 1.0, ..Default::default() }, ..Default::default() };
+    let only_frontiers = Box::new(srgnav::navigator::FrontierOnlyChooser);
+    let mut frontier = Navigator::new("spaceship", Box::new(estimator()), only_frontiers, params).unwrap();
+    let explore_lite = frontier.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, map: Some(&map) });
+    assert_eq!(d.goal, explore_lite.goal);
+}

@@ -80,11 +80,16 @@ fn robot_frame_detections_are_moved_to_the_map_with_the_latest_pose() {
 
 #[test]
 fn bad_messages_are_dropped_with_warnings_and_work_stays_bounded() {
-    let mut core = core();
     let now = Instant::now();
     let warned = |out: &[Output]| out.iter().any(|o| matches!(o, Output::Warn(_)));
-    assert!(warned(&core.on_target("unicorn", now)), "unknown target");
-    assert!(core.on_detections(&frame("map", &[("sink", 0.0, 0.0)]), now).is_empty(), "idle after an unknown target");
+    let params = NodeParams { model_path: "unused.json".into(), policy: "paper".into(), ..NodeParams::default() };
+    let mut paper = NodeCore::new(params, common::trained_model(1, 8, 30)).unwrap();
+    assert!(warned(&paper.on_target("unicorn", now)), "the paper's rule needs a target the model knows");
+    assert!(paper.on_detections(&frame("map", &[("sink", 0.0, 0.0)]), now).is_empty(), "idle after an unknown target");
+    // srgnav explores for a target the model does not know, by frontiers
+    let mut core = core();
+    let out = core.on_target("unicorn", now);
+    assert!(!warned(&out) && out.iter().any(|o| matches!(o, Output::Info(s) if s.contains("does not know"))), "{out:?}");
     core.on_target("sink", now);
     assert!(core.on_detections(&frame("map", &[("counter", 1.0, 1.0)]), now).is_empty(), "no pose yet: the frame waits for one");
     assert!(warned(&core.on_tick(now + Duration::from_secs(2))), "none came within pose_timeout: dropped");

@@ -5,6 +5,7 @@ mod decide;
 mod eval;
 mod plot;
 mod train;
+mod tune;
 mod world;
 
 use clap::{Parser, Subcommand};
@@ -33,6 +34,7 @@ enum Command {
     Train(train::Train),
     #[cfg(feature = "train")]
     TrainRcn(train::TrainRcn),
+    Tune(tune::Tune),
     Estimate(decide::EstimateCmd),
     Rank(decide::RankCmd),
     Eval(eval::Eval),
@@ -54,6 +56,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Train(c) => c.run(),
         #[cfg(feature = "train")]
         Command::TrainRcn(c) => c.run(),
+        Command::Tune(c) => c.run(),
         Command::Estimate(c) => c.run(),
         Command::Rank(c) => c.run(),
         Command::Eval(c) => c.run(),

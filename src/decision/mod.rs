@@ -5,6 +5,7 @@ pub mod estimation;
 pub mod neighbours;
 pub mod ranking;
 pub mod rcn;
+pub mod rooms;
 
 pub use estimation::{
     Detection, Estimate, EstimatorError, EstimatorParams, IgnoreReason, ObjectEstimate, RegionClass, RegionEstimator, Smoothing,
@@ -12,3 +13,4 @@ pub use estimation::{
 };
 pub use ranking::{Ranked, Ranker};
 pub use rcn::{Rcn, RcnLabeler};
+pub use rooms::{NaiveBayes, Room, RoomEstimator, RoomModel, RoomParams};

@@ -7,6 +7,7 @@ pub mod mapping;
 pub mod metrics;
 pub mod report;
 pub mod simulator;
+pub mod tune;
 pub mod world;
 
 pub use episodes::{Episode, OBJECTNAV_CATEGORIES, RecordFileError, make_episodes, read_episodes, write_episodes};
@@ -20,6 +21,7 @@ use crate::error::ParamError;
 use crate::model::Model;
 use crate::navigator::{
     EmbeddingChooser, FrontierOnlyChooser, Navigator, NavigatorParams, NearestChooser, RandomChooser, RegionChooser, RegionLabeler,
+    UtilityChooser,
 };
 use crate::scene::Scene;
 use rayon::prelude::*;
@@ -31,8 +33,19 @@ use std::sync::Arc;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Policy {
-    /// SRG region estimation and GCN embedding ranking: the method.
+    /// srgnav's choice: the frontier with the highest probability that the target is found
+    /// through it per metre of path ([`UtilityChooser`]); the context of a frontier is what
+    /// Algorithm 1 says of the objects near it.
     Srgnav,
+    /// srgnav's choice with candidate regions as goals too, weighed the same way.
+    SrgnavRegions,
+    /// srgnav's explorer with semantics ignored: the nearest frontier by path length, goals at
+    /// the frontier's nearest cell. srgnav minus this is what the semantic prior adds.
+    NearestFrontier,
+    /// The paper's rule: SRG region estimation (Algorithm 1), then the visible region whose
+    /// embedding is most similar to the target's; frontiers only when no region is left.
+    Paper,
+
     /// True region labels, ranked by the embeddings: the ceiling of better estimation.
     GroundTruthRegions,
     /// The nearest unexplored visible region: greedy, frontier-like.
@@ -52,8 +65,11 @@ pub enum Policy {
 }
 
 impl Policy {
-    pub const ALL: [Policy; 8] = [
+    pub const ALL: [Policy; 11] = [
         Policy::Srgnav,
+        Policy::Paper,
+        Policy::SrgnavRegions,
+        Policy::NearestFrontier,
         Policy::Rcn,
         Policy::GroundTruthRegions,
         Policy::Nearest,
@@ -66,6 +82,9 @@ impl Policy {
     pub fn name(self) -> &'static str {
         match self {
             Policy::Srgnav => "srgnav",
+            Policy::Paper => "paper",
+            Policy::SrgnavRegions => "srgnav-regions",
+            Policy::NearestFrontier => "nearest-frontier",
             Policy::GroundTruthRegions => "ground-truth-regions",
             Policy::Nearest => "nearest",
             Policy::Random => "random",
@@ -143,7 +162,12 @@ fn navigator(
         Ok(Box::new(EmbeddingChooser::new(&Ranker::from_model(model, labels), &episode.target).ok_or_else(unknown)?))
     };
     let (labeler, chooser): (Box<dyn RegionLabeler>, Box<dyn RegionChooser>) = match policy {
-        Policy::Srgnav => (Box::new(estimator.clone()), embedding(estimator.region_labels())?),
+        Policy::Paper => (Box::new(estimator.clone()), embedding(estimator.region_labels())?),
+        Policy::Srgnav | Policy::SrgnavRegions => {
+            let regions = policy == Policy::SrgnavRegions;
+            let chooser = UtilityChooser::from_model(model, estimator.region_labels(), &episode.target, regions);
+            (Box::new(estimator.clone()), Box::new(chooser))
+        }
         Policy::GroundTruthRegions => (Box::new(truth.clone()), embedding(truth.region_labels())?),
         Policy::Rcn => {
             let rcn = knowledge.rcn.ok_or(EvalError::NoRcn)?;
@@ -152,6 +176,7 @@ fn navigator(
         Policy::Nearest => (Box::new(estimator.clone()), Box::new(NearestChooser)),
         Policy::Random => (Box::new(estimator.clone()), Box::new(RandomChooser::new(episodes::episode_seed(config.seed, episode.id)))),
         Policy::Frontier => (Box::new(estimator.clone()), Box::new(FrontierOnlyChooser)),
+        Policy::NearestFrontier => (Box::new(estimator.clone()), Box::new(UtilityChooser::blind(model.choice_params().standoff))),
         Policy::Oracle | Policy::RandomActions => unreachable!("{} needs no navigator", policy.name()),
     };
     let mut params = config.navigator.clone();

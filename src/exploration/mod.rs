@@ -5,6 +5,8 @@
 
 mod frontier;
 mod grid;
+mod paths;
 
 pub use frontier::{Frontier, FrontierParams, find_frontiers};
 pub use grid::{Cell, CellState, GridError, GridThresholds, OccupancyGrid};
+pub use paths::PathLengths;

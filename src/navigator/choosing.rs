@@ -1,6 +1,7 @@
 //! How candidate regions get their labels and scores: the pluggable halves of a policy.
 
 use crate::decision::{Detection, Ranker, RcnLabeler, RegionClass, RegionEstimator};
+use crate::model::{ChoiceParams, Model};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -57,6 +58,28 @@ pub struct Candidate {
     pub members: Vec<usize>,
     /// Mean probability the members give the class.
     pub confidence: f64,
+    /// The members' mean distribution over the labeler's region classes.
+    pub distribution: Vec<f64>,
+}
+
+/// A goal as a chooser that weighs regions against frontiers sees it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GoalOption {
+    pub kind: GoalKind,
+    /// Path length over the known map, metres.
+    pub cost: f64,
+    /// What is known of the room the goal lies in or opens from: a distribution over the
+    /// labeler's region classes; `None` when nothing is seen near it.
+    pub context: Option<Vec<f64>>,
+}
+
+/// Which goal an option is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GoalKind {
+    /// A candidate region, by its index among the candidates.
+    Region(usize),
+    /// A frontier, by its index among the reachable frontiers.
+    Frontier(usize),
 }
 
 /// Scores candidates; the navigator goes to the highest score (nearest on ties).
@@ -68,6 +91,16 @@ pub trait RegionChooser: Send {
     /// to frontier exploration.
     fn explores_regions(&self) -> bool {
         true
+    }
+    /// Whether regions and frontiers are weighed together ([`RegionChooser::score_goals`]);
+    /// otherwise frontiers are explored only when no candidate region is left.
+    fn weighs_frontiers(&self) -> bool {
+        false
+    }
+    /// Scores every goal option, higher first; `None` when what this chooser knows tells the
+    /// options apart no better than chance, so the choice falls back to frontier exploration.
+    fn score_goals(&mut self, _options: &[GoalOption]) -> Option<Vec<f64>> {
+        None
     }
 }
 
@@ -137,5 +170,176 @@ impl RegionChooser for FrontierOnlyChooser {
     }
     fn explores_regions(&self) -> bool {
         false
+    }
+}
+
+/// Expected gain per cost over regions and frontiers together: srgnav's own choice.
+///
+/// The gain of a goal is the probability that the target is found through it. For each region
+/// class it is the GCN's own reading of its embeddings, sigmoid(temperature * cosine(region,
+/// target)): the probability the GCN was trained to give that the class lies on a valid path
+/// to the target (docs/method.md §3). A goal's gain averages that over what is known of its
+/// room (its context distribution); a goal with nothing seen near it gets the average over
+/// the class prior, and is sharpened by the learned [`ChoiceParams::sharpness`]. The cost is
+/// its path length over the known map, plus [`ChoiceParams::standoff`] metres. When every gain is equal (an
+/// unknown target, a model that knows nothing) the choice falls back to frontier exploration.
+pub struct UtilityChooser {
+    /// Per region class of the labeler, the probability that the target is found through it.
+    lead: Vec<f64>,
+    /// The lead averaged over the class prior: the gain of a goal with no context.
+    prior_gain: f64,
+    /// Whether candidate regions are goals, or only frontiers (scored by their context).
+    regions: bool,
+    standoff: f64,
+    /// Semantics ignored: every gain equal, the nearest frontier by path length chosen (an
+    /// ablation, so no fallback to explore_lite's rule).
+    blind: bool,
+}
+
+impl UtilityChooser {
+    /// `ranker` aligned with the labeler's region classes, the model's training temperature, and
+    /// the labeler's class prior (region counts; normalised here). An unknown target knows
+    /// nothing: every gain is equal and every choice falls back to frontier exploration.
+    pub fn new(ranker: &Ranker, target: &str, temperature: f64, class_prior: &[f64], regions: bool, params: ChoiceParams) -> Self {
+        let classes = class_prior.len();
+        let lead: Vec<f64> = match ranker.target_scores(target) {
+            Some(cosines) => cosines.iter().map(|c| (1.0 / (1.0 + (-temperature * c).exp())).powf(params.sharpness)).collect(),
+            None => vec![0.5; classes],
+        };
+        let total: f64 = class_prior.iter().sum();
+        let prior_gain = if total > 0.0 {
+            lead.iter().zip(class_prior).map(|(l, p)| l * p / total).sum()
+        } else {
+            lead.iter().sum::<f64>() / lead.len().max(1) as f64
+        };
+        UtilityChooser { lead, prior_gain, regions, standoff: params.standoff, blind: false }
+    }
+
+    /// srgnav's choice for `target` with `model`'s embeddings, class prior (the SRG's region
+    /// counts), training temperature and tuned [`ChoiceParams`], over the labeler's region
+    /// classes `labels`.
+    pub fn from_model(model: &Model, labels: &[String], target: &str, regions: bool) -> Self {
+        let prior: Vec<f64> = labels.iter().map(|l| model.srg.region_instances.get(l).copied().unwrap_or(0) as f64).collect();
+        let ranker = Ranker::from_model(model, labels);
+        UtilityChooser::new(&ranker, target, model.training.parameters.temperature, &prior, regions, model.choice_params())
+    }
+
+    /// The same choice with semantics ignored: the nearest frontier by path length (plus
+    /// `standoff`), goals at their nearest cell. It measures what the semantics add.
+    pub fn blind(standoff: f64) -> Self {
+        UtilityChooser { lead: Vec::new(), prior_gain: 1.0, regions: false, standoff, blind: true }
+    }
+
+    /// The probability that the target is found through a goal of this context.
+    pub fn gain(&self, context: Option<&[f64]>) -> f64 {
+        if self.blind {
+            return self.prior_gain;
+        }
+        match context {
+            Some(q) if !q.is_empty() => q.iter().zip(&self.lead).map(|(p, l)| p * l).sum(),
+            _ => self.prior_gain,
+        }
+    }
+}
+
+impl RegionChooser for UtilityChooser {
+    fn score(&mut self, candidates: &[Candidate], _robot: [f64; 3]) -> Vec<f64> {
+        candidates.iter().map(|c| self.gain(Some(&c.distribution))).collect()
+    }
+    fn name(&self) -> &'static str {
+        match (self.blind, self.regions) {
+            (true, _) => "nearest-frontier",
+            (false, true) => "utility over regions and frontiers",
+            (false, false) => "utility over frontiers",
+        }
+    }
+    fn weighs_frontiers(&self) -> bool {
+        true
+    }
+    fn score_goals(&mut self, options: &[GoalOption]) -> Option<Vec<f64>> {
+        let gains: Vec<f64> = options.iter().map(|o| self.gain(o.context.as_deref())).collect();
+        let (lo, hi) = gains.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), g| (lo.min(*g), hi.max(*g)));
+        // NaN gains (none here) would count as telling nothing apart
+        let apart = hi - lo > 1e-9;
+        if !self.blind && !apart {
+            return None;
+        }
+        let scores = options
+            .iter()
+            .zip(gains)
+            .map(|(o, gain)| match o.kind {
+                GoalKind::Region(_) if !self.regions => f64::NEG_INFINITY,
+                _ => gain / (o.cost.max(0.0) + self.standoff),
+            })
+            .collect();
+        Some(scores)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::HashMap;
+
+    /// Two region classes, 0 and 1; the target's embedding is class 0's, orthogonal to 1's.
+    fn chooser(params: ChoiceParams) -> UtilityChooser {
+        let ranker = Ranker::new(vec![vec![1.0, 0.0], vec![0.0, 1.0]], HashMap::from([("sink".to_string(), vec![1.0, 0.0])]));
+        // temperature 2: lead 0 = sigmoid(2), lead 1 = sigmoid(0) = 0.5
+        UtilityChooser::new(&ranker, "sink", 2.0, &[1.0, 3.0], true, params)
+    }
+
+    fn option(kind: GoalKind, cost: f64, context: Option<Vec<f64>>) -> GoalOption {
+        GoalOption { kind, cost, context }
+    }
+
+    #[test]
+    fn gains_are_the_gcn_probabilities_over_what_is_known_and_the_prior_otherwise() {
+        let c = chooser(ChoiceParams { sharpness: 1.0, standoff: 1.0 });
+        let lead0 = 1.0 / (1.0 + (-2.0f64).exp());
+        assert!((c.gain(Some(&[1.0, 0.0])) - lead0).abs() < 1e-12);
+        assert!((c.gain(Some(&[0.5, 0.5])) - (0.5 * lead0 + 0.25)).abs() < 1e-12);
+        // no context: the prior is 1:3 over the two classes
+        assert!((c.gain(None) - (0.25 * lead0 + 0.75 * 0.5)).abs() < 1e-12);
+        // sharpness 2 squares each class's probability
+        let sharp = chooser(ChoiceParams { sharpness: 2.0, standoff: 1.0 });
+        assert!((sharp.gain(Some(&[0.0, 1.0])) - 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_near_likely_region_beats_a_far_one_of_equal_likelihood_and_likelihood_can_beat_distance() {
+        let mut c = chooser(ChoiceParams { sharpness: 1.0, standoff: 1.0 });
+        let kitchen = Some(vec![1.0, 0.0]);
+        let options = [option(GoalKind::Region(0), 9.0, kitchen.clone()), option(GoalKind::Region(1), 1.0, kitchen.clone())];
+        let scores =
+            c.score_goals(&[options[0].clone(), options[1].clone(), option(GoalKind::Frontier(0), 1.0, Some(vec![0.0, 1.0]))]).unwrap();
+        let lead0 = 1.0 / (1.0 + (-2.0f64).exp());
+        // gain per metre of path plus the 1 m standoff
+        assert!((scores[0] - lead0 / 10.0).abs() < 1e-12 && (scores[1] - lead0 / 2.0).abs() < 1e-12);
+        assert!(scores[1] > scores[0], "the near one of two equally likely regions");
+        // the frontier by an unlikely room, as near as the near region: 0.5 / 2
+        assert!((scores[2] - 0.25).abs() < 1e-12);
+        assert!(scores[1] > scores[2], "{scores:?}");
+        // sharper gains let a likely goal 3 m away beat an unlikely one at 1 m:
+        // 0.88^8 / 4 = 0.090 against 0.5^8 / 2 = 0.002
+        let mut sharp = chooser(ChoiceParams { sharpness: 8.0, standoff: 1.0 });
+        let scores = sharp
+            .score_goals(&[option(GoalKind::Frontier(0), 3.0, kitchen), option(GoalKind::Frontier(1), 1.0, Some(vec![0.0, 1.0]))])
+            .unwrap();
+        assert!(scores[0] > scores[1], "{scores:?}");
+    }
+
+    #[test]
+    fn with_every_gain_equal_the_choice_falls_back_to_frontier_exploration() {
+        let mut c = chooser(ChoiceParams::default());
+        let same = Some(vec![0.5, 0.5]);
+        assert_eq!(c.score_goals(&[option(GoalKind::Frontier(0), 1.0, same.clone()), option(GoalKind::Frontier(1), 5.0, same)]), None);
+        // an unknown target: every class equally likely to lead to it
+        let ranker = Ranker::new(vec![vec![1.0, 0.0], vec![0.0, 1.0]], HashMap::new());
+        let mut unknown = UtilityChooser::new(&ranker, "spaceship", 2.0, &[1.0, 3.0], false, ChoiceParams::default());
+        let options = [option(GoalKind::Frontier(0), 1.0, Some(vec![1.0, 0.0])), option(GoalKind::Frontier(1), 5.0, Some(vec![0.0, 1.0]))];
+        assert_eq!(unknown.score_goals(&options), None);
+        // blind, by design, never falls back: nearest first
+        let scores = UtilityChooser::blind(1.0).score_goals(&options).unwrap();
+        assert!(scores[0] > scores[1]);
     }
 }

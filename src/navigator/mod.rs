@@ -18,13 +18,16 @@ mod choosing;
 mod memory;
 mod steps;
 
-pub use choosing::{Candidate, EmbeddingChooser, FrontierOnlyChooser, NearestChooser, RandomChooser, RegionChooser, RegionLabeler};
+pub use choosing::{
+    Candidate, EmbeddingChooser, FrontierOnlyChooser, GoalKind, GoalOption, NearestChooser, RandomChooser, RegionChooser, RegionLabeler,
+    UtilityChooser,
+};
 pub use memory::{ObjectMemory, Remembered};
 pub use steps::StepModel;
 
 use crate::decision::{Detection, RegionClass};
 use crate::error::ParamError;
-use crate::exploration::{Frontier, FrontierParams, GridThresholds, OccupancyGrid, find_frontiers};
+use crate::exploration::{Frontier, FrontierParams, GridThresholds, OccupancyGrid, PathLengths, find_frontiers};
 use memory::planar;
 use serde::{Deserialize, Serialize};
 
@@ -230,6 +233,14 @@ const SAME_GOAL: f64 = 0.25;
 const FRONTIER_KEEP: f64 = 1.0;
 /// Frontiers listed in a decision, at most.
 const FRONTIERS_LISTED: usize = 20;
+/// Remembered objects this close to a frontier tell what room it opens from, metres.
+const CONTEXT_RADIUS: f64 = 3.0;
+/// A region's path length is taken to the free cell nearest its centre within this, metres.
+const REGION_REACH: f64 = 1.0;
+/// A frontier's path length is taken to the free cell nearest its nearest cell within this.
+const FRONTIER_REACH: f64 = 0.5;
+/// A goal with no known free path to it costs its straight-line distance times this.
+const UNMAPPED_DETOUR: f64 = 1.5;
 
 impl Navigator {
     pub fn new(
@@ -413,7 +424,10 @@ impl Navigator {
             self.goal = None;
             arrived = true;
         }
-        let mut decision = self.choose_region(robot);
+        let mut decision = match map {
+            Some(map) if self.chooser.weighs_frontiers() => self.choose_weighted(robot, map),
+            _ => self.choose_region(robot),
+        };
         if decision.mode == Mode::Searching
             && let Some(map) = map
         {
@@ -423,12 +437,118 @@ impl Navigator {
         decision
     }
 
+    /// Regions and frontiers weighed together by the chooser ([`RegionChooser::score_goals`]),
+    /// each at its path length over the known map. When the chooser cannot tell the goals
+    /// apart, frontier exploration chooses.
+    fn choose_weighted(&mut self, robot: [f64; 3], map: &OccupancyGrid) -> Decision {
+        let candidates = self.unexplored_candidates();
+        let Some(frontiers) = self.reachable_frontiers(robot, map) else {
+            return self.choose_region(robot); // off the known free space: regions alone, as without a grid
+        };
+        let paths = PathLengths::from(map, &self.params.grid, [robot[0], robot[1]], self.params.frontier.start_search_radius);
+        let cost = |point: [f64; 2], reach: f64, straight: f64| {
+            paths.as_ref().and_then(|p| p.to(point, reach)).unwrap_or(UNMAPPED_DETOUR * straight)
+        };
+        let mut options: Vec<GoalOption> = candidates
+            .iter()
+            .enumerate()
+            .map(|(i, c)| GoalOption {
+                kind: GoalKind::Region(i),
+                cost: cost([c.centroid[0], c.centroid[1]], REGION_REACH, planar(&c.centroid, &robot)),
+                context: Some(c.distribution.clone()),
+            })
+            .collect();
+        options.extend(frontiers.iter().enumerate().map(|(i, f)| GoalOption {
+            kind: GoalKind::Frontier(i),
+            cost: cost(f.nearest, FRONTIER_REACH.max(1.5 * map.resolution()), f.distance),
+            context: self.context_near(f.centroid),
+        }));
+        let Some(scores) = self.chooser.score_goals(&options) else {
+            // nothing tells the goals apart: explore_lite's choice
+            let unscored = vec![f64::NAN; candidates.len()];
+            let scored = self.scored(&candidates, &best_first(&candidates, &unscored, robot), &unscored);
+            let decision = self.choose_frontier(robot, map, scored);
+            return if decision.mode == Mode::Exhausted && !candidates.is_empty() { self.choose_region(robot) } else { decision };
+        };
+        let region_scores = &scores[..candidates.len()];
+        let scored = self.scored(&candidates, &best_first(&candidates, region_scores, robot), region_scores);
+        // chosen afresh at every decision: what the last step revealed moves the scores (keeping
+        // a goal until it is gone measured worse, docs/results.md)
+        let best = (0..options.len())
+            .filter(|&i| scores[i].is_finite())
+            .max_by(|&a, &b| scores[a].total_cmp(&scores[b]).then(options[b].cost.total_cmp(&options[a].cost)));
+        let Some(best) = best else {
+            self.goal = None;
+            return self.decision(
+                Mode::Exhausted,
+                None,
+                None,
+                scored,
+                "nothing left to explore: no unexplored region in view and no reachable frontier".into(),
+            );
+        };
+        let labels = self.labeler.region_labels();
+        let why = |what: String| {
+            format!(
+                "going to {what} (score {:.3} over {:.1} m by {}, best of {})",
+                scores[best],
+                options[best].cost,
+                self.chooser.name(),
+                options.len()
+            )
+        };
+        match options[best].kind {
+            GoalKind::Region(i) => {
+                let c = &candidates[i];
+                self.goal = Some(Goal::Region(c.centroid, c.region));
+                let label = c.region.label(labels).to_owned();
+                let explanation = why(format!("the {label}"));
+                self.decision(Mode::Exploring, Some(c.centroid), Some(label), scored, explanation)
+            }
+            GoalKind::Frontier(i) => {
+                // its nearest cell, not its centre: the unknown space beyond it comes into view
+                // from there, and the walk on into a dead end is saved (explore_lite goes to the
+                // centre; the `frontier` policy still does)
+                let f = &frontiers[i];
+                let goal = [f.nearest[0], f.nearest[1], robot[2]];
+                self.goal = Some(Goal::Frontier(goal));
+                let explanation = why(format!("the frontier of {} cells", f.size));
+                let mut listed = frontiers.clone();
+                let chosen = listed.remove(i);
+                listed.insert(0, chosen);
+                listed.truncate(FRONTIERS_LISTED);
+                let mut decision = self.decision(Mode::Frontier, Some(goal), None, scored, explanation);
+                decision.frontiers = listed;
+                decision
+            }
+        }
+    }
+
+    /// The mean region-class distribution of the remembered objects near `point`; `None` when
+    /// none with a belief is that close.
+    fn context_near(&self, point: [f64; 2]) -> Option<Vec<f64>> {
+        let mut sum: Vec<f64> = Vec::new();
+        let mut count = 0usize;
+        for o in self.memory.objects() {
+            if o.region_belief.is_empty() || (o.position[0] - point[0]).hypot(o.position[1] - point[1]) > CONTEXT_RADIUS {
+                continue;
+            }
+            let q = normalised(&o.region_belief);
+            if sum.is_empty() {
+                sum = vec![0.0; q.len()];
+            }
+            if q.len() == sum.len() {
+                sum.iter_mut().zip(&q).for_each(|(s, p)| *s += p);
+                count += 1;
+            }
+        }
+        (count > 0).then(|| sum.into_iter().map(|s| s / count as f64).collect())
+    }
+
     /// The cheapest reachable frontier not given up on; the current frontier goal while a
     /// frontier is still there.
     fn choose_frontier(&mut self, robot: [f64; 3], map: &OccupancyGrid, candidates: Vec<ScoredCandidate>) -> Decision {
-        let tolerance = self.params.frontier.blacklist_cells * map.resolution();
-        let blacklist = &self.blacklist;
-        let Some(found) = find_frontiers(map, &self.params.grid, &self.params.frontier, [robot[0], robot[1]]) else {
+        let Some(mut frontiers) = self.reachable_frontiers(robot, map) else {
             self.goal = None;
             return self.decision(
                 Mode::Searching,
@@ -438,10 +558,6 @@ impl Navigator {
                 "searching: the robot is not on the map's known free space".into(),
             );
         };
-        let mut frontiers: Vec<Frontier> = found
-            .into_iter()
-            .filter(|f| !blacklist.iter().any(|b| (b[0] - f.centroid[0]).hypot(b[1] - f.centroid[1]) <= tolerance))
-            .collect();
         let at = |f: &Frontier| [f.centroid[0], f.centroid[1], robot[2]];
         let kept = match self.goal {
             Some(Goal::Frontier(goal)) => (0..frontiers.len())
@@ -484,6 +600,30 @@ impl Navigator {
         decision
     }
 
+    /// The frontiers reachable from the robot over known free space that were not given up on,
+    /// cheapest first; `None` when the robot is not on the known free space.
+    fn reachable_frontiers(&self, robot: [f64; 3], map: &OccupancyGrid) -> Option<Vec<Frontier>> {
+        let tolerance = self.params.frontier.blacklist_cells * map.resolution();
+        let found = find_frontiers(map, &self.params.grid, &self.params.frontier, [robot[0], robot[1]])?;
+        let blacklisted = |f: &Frontier| self.blacklist.iter().any(|b| (b[0] - f.centroid[0]).hypot(b[1] - f.centroid[1]) <= tolerance);
+        Some(found.into_iter().filter(|f| !blacklisted(f)).collect())
+    }
+
+    /// Candidates with their scores, in `order`, for the decision.
+    fn scored(&self, candidates: &[Candidate], order: &[usize], scores: &[f64]) -> Vec<ScoredCandidate> {
+        let labels = self.labeler.region_labels();
+        order
+            .iter()
+            .map(|&i| ScoredCandidate {
+                label: candidates[i].region.label(labels).to_owned(),
+                centroid: candidates[i].centroid,
+                score: scores[i],
+                confidence: candidates[i].confidence,
+                members: candidates[i].members.clone(),
+            })
+            .collect()
+    }
+
     fn choose_region(&mut self, robot: [f64; 3]) -> Decision {
         if !self.chooser.explores_regions() {
             return self.decision(
@@ -496,20 +636,9 @@ impl Navigator {
         }
         let candidates = self.unexplored_candidates();
         let scores = self.chooser.score(&candidates, robot);
-        let distances: Vec<f64> = candidates.iter().map(|c| planar(&c.centroid, &robot)).collect();
-        let mut order: Vec<usize> = (0..candidates.len()).collect();
-        order.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]).then(distances[a].total_cmp(&distances[b])));
+        let order = best_first(&candidates, &scores, robot);
+        let scored = self.scored(&candidates, &order, &scores);
         let labels = self.labeler.region_labels();
-        let scored: Vec<ScoredCandidate> = order
-            .iter()
-            .map(|&i| ScoredCandidate {
-                label: candidates[i].region.label(labels).to_owned(),
-                centroid: candidates[i].centroid,
-                score: scores[i],
-                confidence: candidates[i].confidence,
-                members: candidates[i].members.clone(),
-            })
-            .collect();
         // keep the current goal while a candidate of its class is still there (its centre may
         // drift as more of the region is seen)
         if let Some(Goal::Region(goal, region)) = self.goal {
@@ -565,7 +694,13 @@ impl Navigator {
                     continue;
                 }
                 let confidence = cluster.iter().map(|&m| labels[m].map_or(0.0, |(_, p)| p)).sum::<f64>() / n;
-                candidates.push(Candidate { region: RegionClass(class), centroid, members: cluster, confidence });
+                let mut distribution: Vec<f64> = Vec::new();
+                for &m in &cluster {
+                    let q = normalised(&objects[m].region_belief);
+                    distribution.resize(q.len(), 0.0);
+                    distribution.iter_mut().zip(q).for_each(|(d, p)| *d += p / n);
+                }
+                candidates.push(Candidate { region: RegionClass(class), centroid, members: cluster, confidence, distribution });
             }
         }
         candidates
@@ -581,6 +716,22 @@ impl Navigator {
     ) -> Decision {
         Decision { mode, goal, region, candidates, frontiers: Vec::new(), look_around: false, explanation }
     }
+}
+
+/// Candidate indices by score, highest first, the nearest first on ties.
+fn best_first(candidates: &[Candidate], scores: &[f64], robot: [f64; 3]) -> Vec<usize> {
+    let distances: Vec<f64> = candidates.iter().map(|c| planar(&c.centroid, &robot)).collect();
+    let mut order: Vec<usize> = (0..candidates.len()).collect();
+    order.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]).then(distances[a].total_cmp(&distances[b])));
+    order
+}
+
+/// A log-belief as probabilities.
+fn normalised(belief: &[f64]) -> Vec<f64> {
+    let max = belief.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let weights: Vec<f64> = belief.iter().map(|v| (v - max).exp()).collect();
+    let total: f64 = weights.iter().sum();
+    weights.into_iter().map(|w| w / total).collect()
 }
 
 /// The most likely class of a log-belief and its normalised probability.

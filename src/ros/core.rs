@@ -11,7 +11,7 @@ use crate::decision::{Detection, EstimatorError, Ranker, RegionEstimator};
 use crate::error::ParamError;
 use crate::exploration::{Frontier, OccupancyGrid};
 use crate::model::Model;
-use crate::navigator::{Decision, EmbeddingChooser, Mode, Navigator, StepModel};
+use crate::navigator::{Decision, EmbeddingChooser, Mode, Navigator, RegionChooser, StepModel, UtilityChooser};
 use nalgebra::{Quaternion as Quat, UnitQuaternion, Vector3};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -202,19 +202,31 @@ impl NodeCore {
             self.target = None;
             return vec![Output::Info("target cleared: idle".into()), Output::Status("idle".into())];
         }
-        let ranker = Ranker::from_model(&self.model, self.estimator.region_labels());
-        let Some(chooser) = EmbeddingChooser::new(&ranker, target) else {
-            self.navigator = None;
-            self.target = None;
-            let known = self.model.object_labels.join(", ");
-            return self.warn("target", format!("unknown target `{target}`: the model knows {known}; staying idle"), now);
+        let labels = self.estimator.region_labels();
+        let chooser: Box<dyn RegionChooser> = match self.params.policy.as_str() {
+            // a target the model does not know is sought by frontier exploration
+            "srgnav" => Box::new(UtilityChooser::from_model(&self.model, labels, target, false)),
+            _ => match EmbeddingChooser::new(&Ranker::from_model(&self.model, labels), target) {
+                Some(chooser) => Box::new(chooser),
+                None => {
+                    self.navigator = None;
+                    self.target = None;
+                    let known = self.model.object_labels.join(", ");
+                    return self.warn("target", format!("unknown target `{target}`: the model knows {known}; staying idle"), now);
+                }
+            },
         };
-        match Navigator::new(target, Box::new(self.estimator.clone()), Box::new(chooser), self.params.navigator_params()) {
+        match Navigator::new(target, Box::new(self.estimator.clone()), chooser, self.params.navigator_params()) {
             Ok(navigator) => {
                 self.navigator = Some(navigator);
                 self.target = Some(target.to_string());
                 // the first decision waits for the episode's first pose and frame
-                vec![Output::Info(format!("new episode: find a {target}")), Output::Status(format!("searching for a {target}"))]
+                let mut out =
+                    vec![Output::Info(format!("new episode: find a {target}")), Output::Status(format!("searching for a {target}"))];
+                if !self.model.object_labels.iter().any(|l| l == target) {
+                    out.push(Output::Info(format!("the model does not know `{target}`: exploring for it by frontiers")));
+                }
+                out
             }
             Err(e) => self.warn("target", format!("cannot start an episode for `{target}`: {e}"), now),
         }

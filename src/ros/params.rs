@@ -17,6 +17,10 @@ use std::path::PathBuf;
 pub struct NodeParams {
     /// Model file from `srgnav train` (required).
     pub model_path: String,
+    /// How goals are chosen: `srgnav` (the frontier most likely to lead to the target per
+    /// metre, learned by `srgnav tune`; a target the model does not know is explored for) or
+    /// `paper` (the visible region most similar to the target, as in the paper).
+    pub policy: String,
     /// Algorithm 1: neighbours used as evidence, and how far they may be (m).
     pub k: i64,
     pub max_distance: f64,
@@ -88,6 +92,7 @@ impl Default for NodeParams {
         let (frontier, grid) = (&navigator.frontier, &navigator.grid);
         NodeParams {
             model_path: String::new(),
+            policy: "srgnav".into(),
             k: estimator.k as i64,
             max_distance: estimator.max_distance,
             smoothing_strength: estimator.smoothing.strength(),
@@ -167,6 +172,9 @@ impl NodeParams {
         ])?;
         if !self.min_confidence.is_finite() {
             return Err(ParamError::new("min_confidence", "must be a finite number"));
+        }
+        if self.policy != "srgnav" && self.policy != "paper" {
+            return Err(ParamError::new("policy", format!("must be `srgnav` or `paper`, got `{}`", self.policy)));
         }
         if self.pose_type != "pose_stamped" && self.pose_type != "odometry" {
             return Err(ParamError::new("pose_type", format!("must be `pose_stamped` or `odometry`, got `{}`", self.pose_type)));

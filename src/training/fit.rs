@@ -58,6 +58,7 @@ pub fn fit(srg: &Srg, trajectories: &[Trajectory], options: &FitOptions, on_epoc
             first_epoch: trained.initial,
             last_epoch: history.last().cloned().expect("at least one epoch"),
         },
+        choice: None,
     };
     Ok(Fitted { model, history })
 }

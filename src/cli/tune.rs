@@ -1,0 +1,61 @@
+//! `srgnav tune`: learn how srgnav's choice reads the embeddings, on training scenes.
+
+use anyhow::Context;
+use clap::Args;
+use srgnav::evaluation::tune::tune_choice;
+use srgnav::evaluation::{EvalConfig, World, make_episodes};
+use srgnav::model::Model;
+use srgnav::scene::load_scenes;
+use std::path::PathBuf;
+
+/// Learn srgnav's choice on training scenes and write it into the model file.
+///
+/// Runs srgnav on episodes of the given (training) scenes for every candidate sharpness and
+/// standoff (docs/method.md, "Choosing a goal"), prints each one's SPL, and records the best
+/// in the model, which the evaluator and srgnav_node then use. Never give it test scenes.
+#[derive(Args, Debug)]
+pub struct Tune {
+    /// Model file from `srgnav train`.
+    #[arg(long)]
+    model: PathBuf,
+    /// Training scene files or folders (those the model was trained on).
+    #[arg(long, required = true, num_args = 1..)]
+    scenes: Vec<PathBuf>,
+    /// Episodes per scene.
+    #[arg(long, default_value_t = 20)]
+    episodes_per_scene: usize,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Where to write the tuned model (default: over `--model`).
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+}
+
+impl Tune {
+    pub fn run(self) -> anyhow::Result<()> {
+        let mut model = Model::load(&self.model)?;
+        let scenes = load_scenes(&self.scenes)?;
+        let config = EvalConfig::default();
+        let known = |c: &str| model.object_labels.iter().any(|l| l == c);
+        let episodes: Vec<_> = scenes
+            .iter()
+            .flat_map(|s| make_episodes(&World::new(s, config.sim.clone()), self.episodes_per_scene, self.seed, None, known))
+            .collect();
+        anyhow::ensure!(!episodes.is_empty(), "no episode could be made on the scenes given (no target the model knows?)");
+        let (fit, candidates) = tune_choice(&model, &scenes, &episodes, &config)?;
+        println!("| sharpness | standoff (m) | Success | SPL |\n|---:|---:|---|---|");
+        for c in &candidates {
+            let (s, p) = (&c.summary.success, &c.summary.spl);
+            println!("| {} | {} | {:.3} ± {:.3} | {:.3} ± {:.3} |", c.params.sharpness, c.params.standoff, s.mean, s.ci95, p.mean, p.ci95);
+        }
+        println!(
+            "chose sharpness {} and standoff {} m: SPL {:.3} on {} episodes of {} training scenes",
+            fit.params.sharpness, fit.params.standoff, fit.spl, fit.episodes, fit.scenes
+        );
+        model.choice = Some(fit);
+        let output = self.output.unwrap_or(self.model);
+        model.save(&output).with_context(|| format!("writing {}", output.display()))?;
+        println!("-> {}", output.display());
+        Ok(())
+    }
+}

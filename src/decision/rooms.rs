@@ -1,0 +1,329 @@
+//! Region estimation beyond Algorithm 1: objects grouped into room hypotheses, each with one
+//! posterior over region classes from all of its objects.
+//!
+//! - **Rooms**: single linkage of the objects closer than `link_distance`, where a link is
+//!   kept only if nothing blocks the straight line between the two (the caller says what
+//!   blocks: occupied cells of the robot's grid, or a scene's walls).
+//! - **Posterior**: log p(R) + τ Σ_c [log π(c | R) + (n_c − 1) log ρ(c | R)], over the classes
+//!   c present in the room with n_c instances. π is the chance that a room of class R holds a
+//!   c at all (the SRG's region counts, smoothed towards the share of all regions that hold c,
+//!   as Algorithm 1 smooths); ρ the chance of one more instance once one is there, from the
+//!   mean instance count the SRG keeps (`object_instances`), so eight chairs are not eight
+//!   times the evidence of one. p(R) is the share of regions of class R. τ tempers the
+//!   likelihood so the probabilities are calibrated; it is fitted on training frames.
+//! - [`NaiveBayes`], the yardstick: a multinomial over instances, θ(c | R) from instance
+//!   counts with Laplace smoothing, and the same class prior, on the same rooms.
+
+use super::estimation::{Detection, EstimatorError};
+use crate::error::ParamError;
+use crate::srg::Srg;
+use rustc_hash::FxHashMap;
+use serde::{Deserialize, Serialize};
+
+/// How rooms are formed and scored.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RoomParams {
+    /// Objects closer than this, with nothing between them, are in one room, metres.
+    pub link_distance: f64,
+    /// Strength m of the m-estimate smoothing of π(c | R) and of the mean instance count.
+    pub smoothing: f64,
+    /// τ: the weight of the likelihood against the prior (1: as counted).
+    pub temperature: f64,
+}
+
+impl Default for RoomParams {
+    fn default() -> Self {
+        RoomParams { link_distance: 2.5, smoothing: 1.0, temperature: 1.0 }
+    }
+}
+
+impl RoomParams {
+    pub fn validate(&self) -> Result<(), ParamError> {
+        ParamError::check_positive(&[
+            ("link_distance", self.link_distance),
+            ("smoothing", self.smoothing),
+            ("temperature", self.temperature),
+        ])
+        .map_err(|e| e.within("rooms"))
+    }
+}
+
+/// A room hypothesis: detection indices and the posterior over region classes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Room {
+    pub members: Vec<usize>,
+    pub posterior: Vec<f64>,
+}
+
+/// Scores a room from the categories of its objects.
+pub trait RoomModel {
+    fn region_labels(&self) -> &[String];
+    /// The posterior over region classes of a room holding these object classes (labels the
+    /// model does not know are left out).
+    fn posterior(&self, labels: &[&str]) -> Vec<f64>;
+}
+
+/// The room-hypothesis estimator.
+#[derive(Clone, Debug)]
+pub struct RoomEstimator {
+    region_labels: Vec<String>,
+    object_index: FxHashMap<String, usize>,
+    log_prior: Vec<f64>,
+    /// log π(c | R), one row of regions per object class.
+    log_presence: Vec<f64>,
+    /// log ρ(c | R), the same layout.
+    log_another: Vec<f64>,
+    params: RoomParams,
+}
+
+/// Region classes the SRG saw in scenes, and their share of all regions seen.
+fn region_classes(srg: &Srg) -> Result<(Vec<String>, Vec<f64>), EstimatorError> {
+    let labels: Vec<String> = srg.region_instances.iter().filter(|(_, n)| **n > 0).map(|(r, _)| r.clone()).collect();
+    if labels.is_empty() {
+        return Err(EstimatorError::NoRegionClasses);
+    }
+    let total: f64 = labels.iter().map(|r| srg.region_instances[r] as f64).sum();
+    let log_prior = labels.iter().map(|r| (srg.region_instances[r] as f64 / total).ln()).collect();
+    Ok((labels, log_prior))
+}
+
+fn count(table: &std::collections::BTreeMap<String, std::collections::BTreeMap<String, u64>>, region: &str, object: &str) -> f64 {
+    table.get(region).and_then(|m| m.get(object)).copied().unwrap_or(0) as f64
+}
+
+impl RoomEstimator {
+    pub fn new(srg: &Srg, params: RoomParams) -> Result<Self, EstimatorError> {
+        params.validate()?;
+        let (region_labels, log_prior) = region_classes(srg)?;
+        let objects = srg.object_labels();
+        let m = params.smoothing;
+        let all_regions: f64 = region_labels.iter().map(|r| srg.region_instances[r] as f64).sum();
+        let (mut log_presence, mut log_another) = (Vec::new(), Vec::new());
+        for object in &objects {
+            let holding: f64 = region_labels.iter().map(|r| count(&srg.regions_containing, r, object)).sum();
+            let instances: f64 = region_labels.iter().map(|r| count(&srg.object_instances, r, object)).sum();
+            let background = holding / all_regions;
+            let mean_count = if holding > 0.0 { instances / holding } else { 1.0 };
+            for region in &region_labels {
+                let (n, c) = (srg.region_instances[region] as f64, count(&srg.regions_containing, region, object));
+                log_presence.push(((c + m * background) / (n + m)).ln());
+                // a geometric count with this mean: one more instance with chance 1 - 1/mean
+                let mean = (count(&srg.object_instances, region, object) + m * mean_count) / (c + m);
+                log_another.push((1.0 - 1.0 / mean.max(1.0)).clamp(0.02, 0.98).ln());
+            }
+        }
+        let object_index = objects.into_iter().enumerate().map(|(i, o)| (o, i)).collect();
+        Ok(RoomEstimator { region_labels, object_index, log_prior, log_presence, log_another, params })
+    }
+
+    pub fn params(&self) -> &RoomParams {
+        &self.params
+    }
+
+    /// The same estimator with another temperature.
+    pub fn with_temperature(&self, temperature: f64) -> Self {
+        RoomEstimator { params: RoomParams { temperature, ..self.params }, ..self.clone() }
+    }
+
+    /// Groups the detections into rooms and scores each; `blocked(a, b)` says whether
+    /// something lies between two points.
+    pub fn rooms(&self, detections: &[Detection], blocked: impl Fn([f64; 2], [f64; 2]) -> bool) -> Vec<Room> {
+        group_rooms(detections, self.params.link_distance, blocked)
+            .into_iter()
+            .map(|members| {
+                let labels: Vec<&str> = members.iter().map(|&i| detections[i].label.as_str()).collect();
+                Room { posterior: self.posterior(&labels), members }
+            })
+            .collect()
+    }
+}
+
+impl RoomModel for RoomEstimator {
+    fn region_labels(&self) -> &[String] {
+        &self.region_labels
+    }
+
+    fn posterior(&self, labels: &[&str]) -> Vec<f64> {
+        let regions = self.region_labels.len();
+        let mut counts: FxHashMap<usize, u32> = FxHashMap::default();
+        for label in labels {
+            if let Some(&row) = self.object_index.get(*label) {
+                *counts.entry(row).or_insert(0) += 1;
+            }
+        }
+        let mut log = self.log_prior.clone();
+        for (row, n) in counts {
+            let (presence, another) = (&self.log_presence[row * regions..][..regions], &self.log_another[row * regions..][..regions]);
+            for (r, lp) in log.iter_mut().enumerate() {
+                *lp += self.params.temperature * (presence[r] + f64::from(n - 1) * another[r]);
+            }
+        }
+        softmax(&log)
+    }
+}
+
+/// The multinomial naive-Bayes yardstick: θ(c | R) = (instances of c in regions of class R +
+/// 1) / (all instances in them + classes), and the class prior.
+#[derive(Clone, Debug)]
+pub struct NaiveBayes {
+    region_labels: Vec<String>,
+    object_index: FxHashMap<String, usize>,
+    log_prior: Vec<f64>,
+    /// log θ(c | R), one row of regions per object class.
+    log_theta: Vec<f64>,
+}
+
+impl NaiveBayes {
+    pub fn new(srg: &Srg) -> Result<Self, EstimatorError> {
+        let (region_labels, log_prior) = region_classes(srg)?;
+        let objects = srg.object_labels();
+        let vocabulary = objects.len() as f64;
+        let totals: Vec<f64> =
+            region_labels.iter().map(|r| srg.object_instances.get(r).map_or(0, |m| m.values().sum::<u64>()) as f64).collect();
+        let mut log_theta = Vec::with_capacity(objects.len() * region_labels.len());
+        for object in &objects {
+            for (region, total) in region_labels.iter().zip(&totals) {
+                log_theta.push(((count(&srg.object_instances, region, object) + 1.0) / (total + vocabulary)).ln());
+            }
+        }
+        let object_index = objects.into_iter().enumerate().map(|(i, o)| (o, i)).collect();
+        Ok(NaiveBayes { region_labels, object_index, log_prior, log_theta })
+    }
+}
+
+impl RoomModel for NaiveBayes {
+    fn region_labels(&self) -> &[String] {
+        &self.region_labels
+    }
+
+    fn posterior(&self, labels: &[&str]) -> Vec<f64> {
+        let regions = self.region_labels.len();
+        let mut log = self.log_prior.clone();
+        for label in labels {
+            if let Some(&row) = self.object_index.get(*label) {
+                log.iter_mut().zip(&self.log_theta[row * regions..][..regions]).for_each(|(lp, t)| *lp += t);
+            }
+        }
+        softmax(&log)
+    }
+}
+
+fn softmax(log: &[f64]) -> Vec<f64> {
+    let max = log.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let weights: Vec<f64> = log.iter().map(|l| (l - max).exp()).collect();
+    let total: f64 = weights.iter().sum();
+    weights.into_iter().map(|w| w / total).collect()
+}
+
+/// Single linkage of the detections closer than `distance` with nothing between them; rooms
+/// in order of their first member, members in order.
+pub fn group_rooms(detections: &[Detection], distance: f64, blocked: impl Fn([f64; 2], [f64; 2]) -> bool) -> Vec<Vec<usize>> {
+    let points: Vec<[f64; 2]> = detections.iter().map(|d| [d.position[0], d.position[1]]).collect();
+    let cell = |p: [f64; 2]| [(p[0] / distance).floor() as i64, (p[1] / distance).floor() as i64];
+    let mut grid: FxHashMap<[i64; 2], Vec<usize>> = FxHashMap::default();
+    for (i, p) in points.iter().enumerate() {
+        if p.iter().all(|c| c.is_finite()) {
+            grid.entry(cell(*p)).or_default().push(i);
+        }
+    }
+    let mut parent: Vec<usize> = (0..points.len()).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for (i, p) in points.iter().enumerate() {
+        if !p.iter().all(|c| c.is_finite()) {
+            continue;
+        }
+        let [cx, cy] = cell(*p);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for &j in grid.get(&[cx + dx, cy + dy]).into_iter().flatten() {
+                    let q = points[j];
+                    if j > i && (p[0] - q[0]).hypot(p[1] - q[1]) <= distance && !blocked(*p, q) {
+                        let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+                        parent[a.max(b)] = a.min(b);
+                    }
+                }
+            }
+        }
+    }
+    let mut rooms: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
+    for (i, p) in points.iter().enumerate() {
+        if p.iter().all(|c| c.is_finite()) {
+            let r = root(&mut parent, i);
+            rooms.entry(r).or_default().push(i);
+        }
+    }
+    rooms.into_values().collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeMap;
+
+    /// 4 kitchens (3 hold a sink: 5 sinks; all hold a counter) and 6 bathrooms (all hold a sink,
+    /// one each; none a counter).
+    fn srg() -> Srg {
+        Srg {
+            region_instances: BTreeMap::from([("kitchen".into(), 4), ("bathroom".into(), 6)]),
+            regions_containing: BTreeMap::from([
+                ("kitchen".into(), BTreeMap::from([("sink".into(), 3), ("counter".into(), 4)])),
+                ("bathroom".into(), BTreeMap::from([("sink".into(), 6)])),
+            ]),
+            object_instances: BTreeMap::from([
+                ("kitchen".into(), BTreeMap::from([("sink".into(), 5), ("counter".into(), 4)])),
+                ("bathroom".into(), BTreeMap::from([("sink".into(), 6)])),
+            ]),
+            ..Srg::default()
+        }
+    }
+
+    #[test]
+    fn a_posterior_from_known_counts() {
+        let rooms = RoomEstimator::new(&srg(), RoomParams { smoothing: 1.0, temperature: 1.0, ..Default::default() }).unwrap();
+        assert_eq!(rooms.region_labels(), ["bathroom", "kitchen"]);
+        // one sink. Background share of sinks: 9 of 10 regions. π(sink | bathroom) = (6 + 0.9) / 7,
+        // π(sink | kitchen) = (3 + 0.9) / 5; prior 6/10 and 4/10
+        let p = rooms.posterior(&["sink"]);
+        let (bath, kitchen) = (0.6 * 6.9 / 7.0, 0.4 * 3.9 / 5.0);
+        assert!((p[0] - bath / (bath + kitchen)).abs() < 1e-12, "{p:?}");
+        // a second sink: ρ = 1 - 1/mean, mean sinks per holding region: overall 11 / 9;
+        // bathroom (6 + 11/9) / 7, kitchen (5 + 11/9) / 4
+        let rho = |mean: f64| 1.0 - 1.0 / mean;
+        let (bath2, kitchen2) = (bath * rho((6.0 + 11.0 / 9.0) / 7.0), kitchen * rho((5.0 + 11.0 / 9.0) / 4.0));
+        let p2 = rooms.posterior(&["sink", "sink"]);
+        assert!((p2[0] - bath2 / (bath2 + kitchen2)).abs() < 1e-12, "{p2:?}");
+        assert!(p2[1] > p[1], "a second sink points to a kitchen, where sinks come in pairs");
+        // unknown classes are no evidence
+        assert_eq!(rooms.posterior(&["spaceship"]), rooms.posterior(&[]));
+        assert!((rooms.posterior(&[])[0] - 0.6).abs() < 1e-12);
+    }
+
+    #[test]
+    fn naive_bayes_counts_every_instance() {
+        let nb = NaiveBayes::new(&srg()).unwrap();
+        // θ(sink | bathroom) = (6 + 1) / (6 + 2), θ(sink | kitchen) = (5 + 1) / (9 + 2)
+        let (bath, kitchen) = (0.6 * 7.0 / 8.0, 0.4 * 6.0 / 11.0);
+        let p = nb.posterior(&["sink"]);
+        assert!((p[0] - bath / (bath + kitchen)).abs() < 1e-12, "{p:?}");
+        let p2 = nb.posterior(&["sink", "sink"]);
+        let (bath2, kitchen2) = (bath * 7.0 / 8.0, kitchen * 6.0 / 11.0);
+        assert!((p2[0] - bath2 / (bath2 + kitchen2)).abs() < 1e-12, "{p2:?}");
+    }
+
+    #[test]
+    fn rooms_are_linked_by_distance_unless_something_is_between() {
+        let at = |x: f64| Detection { label: "sink".into(), position: [x, 0.0, 0.0], confidence: None };
+        let detections = [at(0.0), at(2.0), at(4.0), at(9.0), at(f64::NAN)];
+        let open = group_rooms(&detections, 2.5, |_, _| false);
+        assert_eq!(open, vec![vec![0, 1, 2], vec![3]]);
+        // a wall at x = 3 splits the first room
+        let walled = group_rooms(&detections, 2.5, |a, b| (a[0] - 3.0) * (b[0] - 3.0) < 0.0);
+        assert_eq!(walled, vec![vec![0, 1], vec![2], vec![3]]);
+    }
+}
