@@ -13,9 +13,17 @@ splits:
   - name: held-out generated houses
     scenes: [runs/results/test_houses]
     models: [generated]
+    aims:
+      - { versus: frontier, min_gain: 0.08 }
+      - { versus: paper }
+  - name: held-out hub houses (the earlier generator)
+    scenes: [runs/results/test_hub_houses]
+    models: [generated]
   - name: Matterport3D 17DRP5sb8fy
     scenes: [runs/results/mp3d/17DRP5sb8fy.json]
     models: [generated, generated+17DRP5sb8fy]
+    aims:
+      - { versus: frontier, not_worse: true }
     paper:
       label: "paper, SRG (Matterport3D simulator, not ours)"
       success: 0.864
@@ -32,3 +40,5 @@ estimation_cost:
   model: generated
   train_scenes: [runs/results/train_houses]
   test_scenes: [runs/results/test_houses]
+  quality_sets:
+    Matterport3D 17DRP5sb8fy: [runs/results/mp3d/17DRP5sb8fy.json]

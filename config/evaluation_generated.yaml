@@ -11,6 +11,12 @@ splits:
   - name: held-out generated houses
     scenes: [runs/results/test_houses]
     models: [generated]
+    aims:
+      - { versus: frontier, min_gain: 0.08 }
+      - { versus: paper }
+  - name: held-out hub houses (the earlier generator)
+    scenes: [runs/results/test_hub_houses]
+    models: [generated]
 ablation:
   split: held-out generated houses
   model: generated

@@ -10,12 +10,18 @@ mkdir -p "$out"
 cargo build --release --quiet
 srgnav=target/release/srgnav
 
+# training and held-out houses of the home layout; held-out houses of the hub layout, the
+# generator of earlier results, to test on houses laid out unlike the training ones
+rm -rf "$out/train_houses" "$out/test_houses" "$out/test_hub_houses"
 $srgnav generate --seed 1 --count 40 --out-dir "$out/train_houses"
 $srgnav generate --seed 100000 --count 10 --out-dir "$out/test_houses"
+$srgnav generate --layout hub --seed 100000 --count 10 --out-dir "$out/test_hub_houses"
 $srgnav trajectories --scenes "$out/train_houses" -o "$out/train_trajectories.jsonl"
 $srgnav srg --scenes "$out/train_houses" --trajectories "$out/train_trajectories.jsonl" -o "$out/srg_generated.json"
 $srgnav train --quiet --srg "$out/srg_generated.json" --trajectories "$out/train_trajectories.jsonl" \
   -o "$out/model_generated.json" --loss-csv "$out/loss_generated.csv" --loss-png "$out/loss_generated.png"
+# srgnav's choice is learned on the training houses only
+$srgnav tune --model "$out/model_generated.json" --scenes "$out/train_houses" | tee "$out/tune_generated.md"
 $srgnav train-rcn --quiet --scenes "$out/train_houses" -o "$out/rcn_generated.json"
 
 plan=config/evaluation_generated.yaml
@@ -29,6 +35,7 @@ if [ -f "$mp3d/17DRP5sb8fy.house" ]; then
     --trajectories "$out/train_mp3d_trajectories.jsonl" -o "$out/srg_generated_mp3d.json"
   $srgnav train --quiet --srg "$out/srg_generated_mp3d.json" --trajectories "$out/train_mp3d_trajectories.jsonl" \
     -o "$out/model_generated_mp3d.json"
+  $srgnav tune --model "$out/model_generated_mp3d.json" --scenes "$out/train_houses" | tee "$out/tune_generated_mp3d.md"
   $srgnav train-rcn --quiet --scenes "$out/train_houses" "$out/mp3d/17DRP5sb8fy.json" -o "$out/rcn_generated_mp3d.json"
   plan=config/evaluation.yaml
 else

@@ -1,9 +1,9 @@
 //! The RCN variant: trained in burn, run without it, saved and checked like the model file.
 
 use srgnav::decision::Rcn;
+use srgnav::decision::frames::{accuracy, frames};
 use srgnav::model::ModelErrorKind;
 use srgnav::scene::generator::{HousePriors, LayoutKind, generate_corpus};
-use srgnav::training::frames::{accuracy, frames};
 use srgnav::training::rcn::{RcnParams, train_rcn};
 use std::collections::HashMap;
 

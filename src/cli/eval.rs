@@ -3,11 +3,14 @@
 use super::plot::{Series, TopDown, bar_chart, line_chart, top_down};
 use anyhow::{Context, bail};
 use clap::Args;
-use srgnav::decision::{Detection, EstimatorParams, Rcn, RcnLabeler, RegionEstimator};
+use srgnav::decision::frames::{Frame, accuracy, frames};
+use srgnav::decision::rooms::per_detection;
+use srgnav::decision::{Detection, EstimatorParams, NaiveBayes, Rcn, RcnLabeler, RegionEstimator, RoomEstimator, RoomModel, RoomParams};
+use srgnav::evaluation::labelling::{fit_room_params, label_quality};
 use srgnav::evaluation::metrics::{spl, success_within};
 use srgnav::evaluation::report::{
-    AblationRow, CostPlan, CostRow, GoalRow, Paired, Plan, Row, SplitPlan, ablation_table, cost_table, effort_table, goal_table,
-    metrics_table,
+    AblationRow, Aim, CostPlan, CostRow, GoalRow, Paired, Plan, QualityRow, Row, SplitPlan, ablation_table, cost_table, effort_table,
+    goal_table, metrics_table, quality_table,
 };
 use srgnav::evaluation::{
     Episode, EpisodeResult, EvalConfig, Knowledge, Policy, Summary, World, evaluate, make_episodes, read_episodes, trace_episode,
@@ -15,9 +18,8 @@ use srgnav::evaluation::{
 };
 use srgnav::model::Model;
 use srgnav::navigator::RegionLabeler;
-use srgnav::scene::{Scene, load_scenes};
+use srgnav::scene::{Scene, WallMap, load_scenes};
 use srgnav::srg::Srg;
-use srgnav::training::frames::{Frame, accuracy, frames};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -112,13 +114,14 @@ impl Eval {
                 c.estimator.max_distance = max_distance;
                 c.estimator.k = k;
                 c.navigator.estimation_scope = scope;
-                let results = evaluate(model, &run.scenes, &run.episodes, Policy::Srgnav, &c)?;
+                // Algorithm 1 labels the paper's regions (srgnav labels rooms its own way)
+                let results = evaluate(model, &run.scenes, &run.episodes, Policy::Paper, &c)?;
                 rows.push(AblationRow { scope, max_distance, k, summary: Summary::of(results.iter().map(|r| &r.outcome)) });
             }
             let table = ablation_table(&rows);
             writeln!(
                 report,
-                "## Ablation: Algorithm 1's d and k, and what it runs on (srgnav, {}, model `{}`)\n\n{table}",
+                "## Ablation: Algorithm 1's d and k, and what it runs on (policy paper, {}, model `{}`)\n\n{table}",
                 ablation.split, ablation.model
             )?;
             println!("ablation ({}):\n{table}", ablation.split);
@@ -198,7 +201,7 @@ impl Eval {
             }
         }
         let table = metrics_table(&rows, split.paper.as_ref());
-        let verdicts = paired_comparisons(&results, &split.models[0]);
+        let verdicts = paired_comparisons(&results, &split.models[0]) + &aims_table(&split.aims, &results, &split.models[0]);
         let goal_rows: Vec<GoalRow> = results
             .iter()
             .filter(|((_, m), _)| *m == split.models[0])
@@ -270,13 +273,85 @@ impl Eval {
         }
         let table = cost_table(&rows, frames.len(), objects);
         println!("estimation cost:\n{table}");
+        let quality = self.estimation_quality(plan, knowledge, &estimator, &train, test, config)?;
+        println!("estimation quality:\n{quality}");
         writeln!(
             report,
             "## Region estimation: cost and accuracy (model `{}`)\n\nEach estimator labels every object of the frames seen from the waypoints of the test scenes; \
              accuracy is the share labelled with the object's true region class. The RCN's learning time is the one recorded when it was trained.\n\n{table}",
             plan.model
         )?;
+        writeln!(
+            report,
+            "Quality on the same frames, and on each further test set. A room is the objects of one scene region in one frame; its estimate is the mean of \
+             its objects' distributions. The room estimators group objects into rooms themselves (linked within the link distance, unless a wall is \
+             between) and give every object its room's posterior; naive Bayes scores the same rooms (link {} m) with instance counts only. The fitted \
+             row's link distance and τ are those of least log loss on the training scenes' frames. \
+             Brier: mean over objects of the squared error of the distribution (0 is perfect); calibration error: over ten bins of top-1 confidence, the \
+             share-weighted gap between accuracy and confidence.\n\n{quality}",
+            RoomParams::default().link_distance
+        )?;
         Ok(())
+    }
+
+    /// Algorithm 1, the RCN, naive Bayes and the room posterior on held-out frames.
+    fn estimation_quality(
+        &self,
+        plan: &CostPlan,
+        knowledge: Knowledge,
+        estimator: &RegionEstimator,
+        train: &[Scene],
+        test: Vec<Scene>,
+        config: &EvalConfig,
+    ) -> anyhow::Result<String> {
+        let srg = &knowledge.model.srg;
+        let walls_of =
+            |scenes: &[Scene]| -> BTreeMap<String, WallMap> { scenes.iter().map(|s| (s.name.clone(), WallMap::new(&s.walls))).collect() };
+        let train_walls = walls_of(train);
+        let blocked =
+            |walls: &BTreeMap<String, WallMap>, f: &Frame, a: [f64; 2], b: [f64; 2]| walls.get(&f.scene).is_some_and(|w| !w.clear(a, b));
+        let train_frames: Vec<Frame> = train.iter().flat_map(|s| frames(s, config.sim.sight_range)).collect();
+        let rooms = RoomEstimator::new(srg, RoomParams::default()).map_err(anyhow::Error::msg)?;
+        let fitted = fit_room_params(&rooms, &train_frames, |f, a, b| blocked(&train_walls, f, a, b));
+        let calibrated = rooms.with_params(fitted);
+        let naive = NaiveBayes::new(srg).map_err(anyhow::Error::msg)?;
+        let link = RoomParams::default().link_distance;
+        let mut sets = vec![("held-out generated".to_string(), test)];
+        for (name, paths) in &plan.quality_sets {
+            sets.push((name.clone(), load_scenes(paths)?));
+        }
+        let mut rows = Vec::new();
+        for (set, scenes) in &sets {
+            let walls = walls_of(scenes);
+            let frames: Vec<Frame> = scenes.iter().flat_map(|s| frames(s, config.sim.sight_range)).collect();
+            let row = |estimator: String, labels: &[String], label: &dyn Fn(&Frame) -> Vec<Option<Vec<f64>>>| QualityRow {
+                set: set.clone(),
+                estimator,
+                quality: label_quality(&frames, labels, label),
+            };
+            rows.push(row("Algorithm 1 (SRG)".into(), estimator.region_labels(), &|f| {
+                RegionLabeler::distributions(estimator, &f.detections)
+            }));
+            if let Some(rcn) = knowledge.rcn {
+                rows.push(row("RCN".into(), rcn.region_labels(), &|f| rcn.distributions(&f.detections)));
+            }
+            let by_rooms = |model: &dyn RoomModel, f: &Frame| per_detection(model, &f.detections, link, |a, b| blocked(&walls, f, a, b));
+            rows.push(row("naive Bayes over rooms (yardstick)".into(), naive.region_labels(), &|f| by_rooms(&naive, f)));
+            rows.push(row(format!("room posterior, τ = 1, link {link} m"), RoomModel::region_labels(&rooms), &|f| by_rooms(&rooms, f)));
+            let label = format!("room posterior, τ = {:.1}, link {} m (fitted)", fitted.temperature, fitted.link_distance);
+            let by_fitted = |f: &Frame| per_detection(&calibrated, &f.detections, fitted.link_distance, |a, b| blocked(&walls, f, a, b));
+            rows.push(row(label, RoomModel::region_labels(&calibrated), &by_fitted));
+        }
+        let mut out =
+            quality_table(&rows) + "\nAim: per-room top-1 of the room posterior srgnav uses (τ = 1) above the naive-Bayes yardstick's.\n\n";
+        for (set, _) in &sets {
+            let of = |prefix: &str| rows.iter().find(|r| r.set == *set && r.estimator.starts_with(prefix)).map(|r| r.quality.room_top1);
+            if let (Some(ours), Some(naive)) = (of("room posterior, τ = 1,"), of("naive Bayes")) {
+                let verdict = if ours > naive { "met" } else { "not met" };
+                out += &format!("- {set}: {ours:.3} against {naive:.3}: {verdict}\n");
+            }
+        }
+        Ok(out)
     }
 
     fn figures_for(&self, run: &SplitRun, plan: &Plan, models: &Models, config: &EvalConfig, report: &mut String) -> anyhow::Result<()> {
@@ -407,6 +482,25 @@ fn paired_comparisons(results: &BTreeMap<(Policy, String), Vec<EpisodeResult>>, 
         out += "\n";
     }
     out
+}
+
+/// Each aim of a split, judged on srgnav's paired SPL difference (first model).
+fn aims_table(aims: &[Aim], results: &BTreeMap<(Policy, String), Vec<EpisodeResult>>, model: &str) -> String {
+    if aims.is_empty() {
+        return String::new();
+    }
+    let mut out = format!("Aims (model `{model}`):\n\n| aim | srgnav minus it | verdict |\n|---|---|---|\n");
+    for aim in aims {
+        let (Some(ours), Some(theirs)) = (results.get(&(Policy::Srgnav, model.to_string())), results.get(&(aim.versus, model.to_string())))
+        else {
+            out += &format!("| {} | - | not measured: a policy is missing from the split |\n", aim.wording());
+            continue;
+        };
+        let paired = Paired::spl(ours, theirs);
+        let (_, verdict) = aim.judge(&paired);
+        out += &format!("| {} | {:+.3} ± {:.3} | {verdict} |\n", aim.wording(), paired.difference.mean, paired.difference.ci95);
+    }
+    out + "\n"
 }
 
 /// The plan's models and RCNs, by model name.

@@ -2,6 +2,7 @@
 //! visible (Algorithm 1) and which of them leads to the target.
 
 pub mod estimation;
+pub mod frames;
 pub mod neighbours;
 pub mod ranking;
 pub mod rcn;

@@ -4,13 +4,13 @@
 //! - **Rooms**: single linkage of the objects closer than `link_distance`, where a link is
 //!   kept only if nothing blocks the straight line between the two (the caller says what
 //!   blocks: occupied cells of the robot's grid, or a scene's walls).
-//! - **Posterior**: log p(R) + τ Σ_c [log π(c | R) + (n_c − 1) log ρ(c | R)], over the classes
-//!   c present in the room with n_c instances. π is the chance that a room of class R holds a
-//!   c at all (the SRG's region counts, smoothed towards the share of all regions that hold c,
-//!   as Algorithm 1 smooths); ρ the chance of one more instance once one is there, from the
-//!   mean instance count the SRG keeps (`object_instances`), so eight chairs are not eight
-//!   times the evidence of one. p(R) is the share of regions of class R. τ tempers the
-//!   likelihood so the probabilities are calibrated; it is fitted on training frames.
+//! - **Posterior**: log p(R) + τ Σ_c [log π(c | R) + n_c log θ(c | R)], over the classes c
+//!   present in the room with n_c instances. π is the chance that a room of class R holds a c
+//!   at all (the SRG's region counts, smoothed towards the share of all regions that hold c, as
+//!   Algorithm 1 smooths): which classes are there. θ is c's share of the object instances in
+//!   regions of class R (the instance counts the SRG keeps, Laplace-smoothed): how many. p(R)
+//!   is the share of regions of class R. τ tempers the likelihood against the prior;
+//!   [`crate::evaluation`] fits it on training frames for calibration.
 //! - [`NaiveBayes`], the yardstick: a multinomial over instances, θ(c | R) from instance
 //!   counts with Laplace smoothing, and the same class prior, on the same rooms.
 
@@ -33,7 +33,7 @@ pub struct RoomParams {
 
 impl Default for RoomParams {
     fn default() -> Self {
-        RoomParams { link_distance: 2.5, smoothing: 1.0, temperature: 1.0 }
+        RoomParams { link_distance: 1.0, smoothing: 1.0, temperature: 1.0 }
     }
 }
 
@@ -71,8 +71,8 @@ pub struct RoomEstimator {
     log_prior: Vec<f64>,
     /// log π(c | R), one row of regions per object class.
     log_presence: Vec<f64>,
-    /// log ρ(c | R), the same layout.
-    log_another: Vec<f64>,
+    /// log θ(c | R), the same layout.
+    log_share: Vec<f64>,
     params: RoomParams,
 }
 
@@ -87,6 +87,21 @@ fn region_classes(srg: &Srg) -> Result<(Vec<String>, Vec<f64>), EstimatorError> 
     Ok((labels, log_prior))
 }
 
+/// log θ(c | R) = log((instances of c in regions of class R + 1) / (all instances in them +
+/// classes)), one row of regions per object class.
+fn instance_shares(srg: &Srg, region_labels: &[String], objects: &[String]) -> Vec<f64> {
+    let vocabulary = objects.len() as f64;
+    let totals: Vec<f64> =
+        region_labels.iter().map(|r| srg.object_instances.get(r).map_or(0, |m| m.values().sum::<u64>()) as f64).collect();
+    let mut log_theta = Vec::with_capacity(objects.len() * region_labels.len());
+    for object in objects {
+        for (region, total) in region_labels.iter().zip(&totals) {
+            log_theta.push(((count(&srg.object_instances, region, object) + 1.0) / (total + vocabulary)).ln());
+        }
+    }
+    log_theta
+}
+
 fn count(table: &std::collections::BTreeMap<String, std::collections::BTreeMap<String, u64>>, region: &str, object: &str) -> f64 {
     table.get(region).and_then(|m| m.get(object)).copied().unwrap_or(0) as f64
 }
@@ -98,31 +113,27 @@ impl RoomEstimator {
         let objects = srg.object_labels();
         let m = params.smoothing;
         let all_regions: f64 = region_labels.iter().map(|r| srg.region_instances[r] as f64).sum();
-        let (mut log_presence, mut log_another) = (Vec::new(), Vec::new());
+        let log_share = instance_shares(srg, &region_labels, &objects);
+        let mut log_presence = Vec::with_capacity(log_share.len());
         for object in &objects {
             let holding: f64 = region_labels.iter().map(|r| count(&srg.regions_containing, r, object)).sum();
-            let instances: f64 = region_labels.iter().map(|r| count(&srg.object_instances, r, object)).sum();
             let background = holding / all_regions;
-            let mean_count = if holding > 0.0 { instances / holding } else { 1.0 };
             for region in &region_labels {
                 let (n, c) = (srg.region_instances[region] as f64, count(&srg.regions_containing, region, object));
                 log_presence.push(((c + m * background) / (n + m)).ln());
-                // a geometric count with this mean: one more instance with chance 1 - 1/mean
-                let mean = (count(&srg.object_instances, region, object) + m * mean_count) / (c + m);
-                log_another.push((1.0 - 1.0 / mean.max(1.0)).clamp(0.02, 0.98).ln());
             }
         }
         let object_index = objects.into_iter().enumerate().map(|(i, o)| (o, i)).collect();
-        Ok(RoomEstimator { region_labels, object_index, log_prior, log_presence, log_another, params })
+        Ok(RoomEstimator { region_labels, object_index, log_prior, log_presence, log_share, params })
     }
 
     pub fn params(&self) -> &RoomParams {
         &self.params
     }
 
-    /// The same estimator with another temperature.
-    pub fn with_temperature(&self, temperature: f64) -> Self {
-        RoomEstimator { params: RoomParams { temperature, ..self.params }, ..self.clone() }
+    /// The same estimator with another link distance and temperature (the counts stay).
+    pub fn with_params(&self, params: RoomParams) -> Self {
+        RoomEstimator { params: RoomParams { smoothing: self.params.smoothing, ..params }, ..self.clone() }
     }
 
     /// Groups the detections into rooms and scores each; `blocked(a, b)` says whether
@@ -153,17 +164,17 @@ impl RoomModel for RoomEstimator {
         }
         let mut log = self.log_prior.clone();
         for (row, n) in counts {
-            let (presence, another) = (&self.log_presence[row * regions..][..regions], &self.log_another[row * regions..][..regions]);
+            let (presence, share) = (&self.log_presence[row * regions..][..regions], &self.log_share[row * regions..][..regions]);
             for (r, lp) in log.iter_mut().enumerate() {
-                *lp += self.params.temperature * (presence[r] + f64::from(n - 1) * another[r]);
+                *lp += self.params.temperature * (presence[r] + f64::from(n) * share[r]);
             }
         }
         softmax(&log)
     }
 }
 
-/// The multinomial naive-Bayes yardstick: θ(c | R) = (instances of c in regions of class R +
-/// 1) / (all instances in them + classes), and the class prior.
+/// The multinomial naive-Bayes yardstick: θ(c | R) per instance (as the room posterior's) and
+/// the class prior, nothing on which classes are present.
 #[derive(Clone, Debug)]
 pub struct NaiveBayes {
     region_labels: Vec<String>,
@@ -177,15 +188,7 @@ impl NaiveBayes {
     pub fn new(srg: &Srg) -> Result<Self, EstimatorError> {
         let (region_labels, log_prior) = region_classes(srg)?;
         let objects = srg.object_labels();
-        let vocabulary = objects.len() as f64;
-        let totals: Vec<f64> =
-            region_labels.iter().map(|r| srg.object_instances.get(r).map_or(0, |m| m.values().sum::<u64>()) as f64).collect();
-        let mut log_theta = Vec::with_capacity(objects.len() * region_labels.len());
-        for object in &objects {
-            for (region, total) in region_labels.iter().zip(&totals) {
-                log_theta.push(((count(&srg.object_instances, region, object) + 1.0) / (total + vocabulary)).ln());
-            }
-        }
+        let log_theta = instance_shares(srg, &region_labels, &objects);
         let object_index = objects.into_iter().enumerate().map(|(i, o)| (o, i)).collect();
         Ok(NaiveBayes { region_labels, object_index, log_prior, log_theta })
     }
@@ -206,6 +209,26 @@ impl RoomModel for NaiveBayes {
         }
         softmax(&log)
     }
+}
+
+/// Each detection's distribution: its room's posterior under `model`, the rooms grouped at
+/// `link_distance` with `blocked` saying what lies between two points. Detections of a class
+/// the model does not know still join rooms; a room of none known gets the prior.
+pub fn per_detection(
+    model: &dyn RoomModel,
+    detections: &[Detection],
+    link_distance: f64,
+    blocked: impl Fn([f64; 2], [f64; 2]) -> bool,
+) -> Vec<Option<Vec<f64>>> {
+    let mut out = vec![None; detections.len()];
+    for members in group_rooms(detections, link_distance, blocked) {
+        let labels: Vec<&str> = members.iter().map(|&i| detections[i].label.as_str()).collect();
+        let posterior = model.posterior(&labels);
+        for i in members {
+            out[i] = Some(posterior.clone());
+        }
+    }
+    out
 }
 
 fn softmax(log: &[f64]) -> Vec<f64> {
@@ -291,14 +314,14 @@ mod tests {
         // π(sink | kitchen) = (3 + 0.9) / 5; prior 6/10 and 4/10
         let p = rooms.posterior(&["sink"]);
         let (bath, kitchen) = (0.6 * 6.9 / 7.0, 0.4 * 3.9 / 5.0);
+        // and each instance its share: θ(sink | bathroom) = 7/8, θ(sink | kitchen) = 6/11
+        let (bath, kitchen) = (bath * 7.0 / 8.0, kitchen * 6.0 / 11.0);
         assert!((p[0] - bath / (bath + kitchen)).abs() < 1e-12, "{p:?}");
-        // a second sink: ρ = 1 - 1/mean, mean sinks per holding region: overall 11 / 9;
-        // bathroom (6 + 11/9) / 7, kitchen (5 + 11/9) / 4
-        let rho = |mean: f64| 1.0 - 1.0 / mean;
-        let (bath2, kitchen2) = (bath * rho((6.0 + 11.0 / 9.0) / 7.0), kitchen * rho((5.0 + 11.0 / 9.0) / 4.0));
-        let p2 = rooms.posterior(&["sink", "sink"]);
+        // a counter: present in every kitchen, and a second instance
+        let p2 = rooms.posterior(&["sink", "counter"]);
+        let (bath2, kitchen2) = (bath * (0.0 + 0.4) / 7.0 * 1.0 / 8.0, kitchen * (4.0 + 0.4) / 5.0 * 5.0 / 11.0);
         assert!((p2[0] - bath2 / (bath2 + kitchen2)).abs() < 1e-12, "{p2:?}");
-        assert!(p2[1] > p[1], "a second sink points to a kitchen, where sinks come in pairs");
+        assert!(p2[1] > 0.9, "a sink with a counter is a kitchen");
         // unknown classes are no evidence
         assert_eq!(rooms.posterior(&["spaceship"]), rooms.posterior(&[]));
         assert!((rooms.posterior(&[])[0] - 0.6).abs() < 1e-12);

@@ -3,6 +3,7 @@
 
 pub mod episodes;
 mod ground_truth;
+pub mod labelling;
 pub mod mapping;
 pub mod metrics;
 pub mod report;
@@ -16,7 +17,7 @@ pub use metrics::{EndReason, EpisodeOutcome, Estimate, GoalCounts, Summary};
 pub use simulator::{Command, EpisodeRun, EpisodeSim, Frame, SimError, Trace, run_navigator, run_oracle, run_random_actions};
 pub use world::{DetectorNoise, SimParams, World};
 
-use crate::decision::{EstimatorError, EstimatorParams, Ranker, RcnLabeler, RegionEstimator};
+use crate::decision::{EstimatorError, EstimatorParams, Ranker, RcnLabeler, RegionEstimator, RoomEstimator, RoomModel, RoomParams};
 use crate::error::ParamError;
 use crate::model::Model;
 use crate::navigator::{
@@ -34,8 +35,8 @@ use std::sync::Arc;
 #[serde(rename_all = "kebab-case")]
 pub enum Policy {
     /// srgnav's choice: the frontier with the highest probability that the target is found
-    /// through it per metre of path ([`UtilityChooser`]); the context of a frontier is what
-    /// Algorithm 1 says of the objects near it.
+    /// through it per metre of path ([`UtilityChooser`]); the context of a frontier is the
+    /// room posterior ([`RoomEstimator`]) of the objects near it.
     Srgnav,
     /// srgnav's choice with candidate regions as goals too, weighed the same way.
     SrgnavRegions,
@@ -165,8 +166,10 @@ fn navigator(
         Policy::Paper => (Box::new(estimator.clone()), embedding(estimator.region_labels())?),
         Policy::Srgnav | Policy::SrgnavRegions => {
             let regions = policy == Policy::SrgnavRegions;
-            let chooser = UtilityChooser::from_model(model, estimator.region_labels(), &episode.target, regions);
-            (Box::new(estimator.clone()), Box::new(chooser))
+            // rooms label the context better than Algorithm 1 (docs/results.md)
+            let rooms = RoomEstimator::new(&model.srg, RoomParams::default())?;
+            let chooser = UtilityChooser::from_model(model, RoomModel::region_labels(&rooms), &episode.target, regions);
+            (Box::new(rooms), Box::new(chooser))
         }
         Policy::GroundTruthRegions => (Box::new(truth.clone()), embedding(truth.region_labels())?),
         Policy::Rcn => {

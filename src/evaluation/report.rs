@@ -50,6 +50,47 @@ pub struct SplitPlan {
     /// Published figures to show beside ours.
     #[serde(default)]
     pub paper: Option<PaperFigures>,
+    /// What srgnav should achieve here against other policies.
+    #[serde(default)]
+    pub aims: Vec<Aim>,
+}
+
+/// An aim: srgnav's SPL minus `versus`'s, paired on the same episodes. Met when srgnav is
+/// better at 95% by at least `min_gain` on average, or, with `not_worse`, when it is not worse
+/// at 95%.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Aim {
+    pub versus: Policy,
+    #[serde(default)]
+    pub min_gain: f64,
+    #[serde(default)]
+    pub not_worse: bool,
+}
+
+impl Aim {
+    /// What the aim asks, in words.
+    pub fn wording(&self) -> String {
+        match (self.not_worse, self.min_gain > 0.0) {
+            (true, _) => format!("srgnav not worse than {} at 95%", self.versus.name()),
+            (false, true) => format!("srgnav's SPL at least {} + {} (paired, better at 95%)", self.versus.name(), self.min_gain),
+            (false, false) => format!("srgnav's SPL above {}'s (paired, better at 95%)", self.versus.name()),
+        }
+    }
+
+    /// Whether `paired` (srgnav minus `versus`) meets it, and if not, why.
+    pub fn judge(&self, paired: &Paired) -> (bool, String) {
+        let d = &paired.difference;
+        let (low, high) = (d.mean - d.ci95, d.mean + d.ci95);
+        if self.not_worse {
+            return if high >= 0.0 { (true, "met".into()) } else { (false, format!("not met: worse at 95% (upper bound {high:+.3})")) };
+        }
+        match (low > 0.0, d.mean >= self.min_gain) {
+            (true, true) => (true, "met".into()),
+            (false, _) => (false, format!("not met: not better at 95% (lower bound {low:+.3})")),
+            (true, false) => (false, format!("not met: better at 95%, but by {:+.3} on average, under {}", d.mean, self.min_gain)),
+        }
+    }
 }
 
 fn all_policies() -> Vec<Policy> {
@@ -94,6 +135,31 @@ pub struct CostPlan {
     pub train_scenes: Vec<PathBuf>,
     /// Scenes whose frames both estimators label.
     pub test_scenes: Vec<PathBuf>,
+    /// Further test sets for the estimation quality table, by name (e.g. a real scene).
+    #[serde(default)]
+    pub quality_sets: std::collections::BTreeMap<String, Vec<PathBuf>>,
+}
+
+/// One estimator's quality on one test set.
+pub struct QualityRow {
+    pub set: String,
+    pub estimator: String,
+    pub quality: super::labelling::LabelQuality,
+}
+
+/// Top-1 per object and per room, Brier score and calibration error.
+pub fn quality_table(rows: &[QualityRow]) -> String {
+    let mut out = String::from(
+        "| test frames | estimator | objects | rooms | top-1 per object | top-1 per room | Brier | calibration error |\n|---|---|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for r in rows {
+        let q = &r.quality;
+        out += &format!(
+            "| {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} |\n",
+            r.set, r.estimator, q.objects, q.rooms, q.object_top1, q.room_top1, q.brier, q.calibration_error
+        );
+    }
+    out
 }
 
 /// One estimator's costs and accuracy.
@@ -272,4 +338,27 @@ pub fn effort_table(rows: &[GoalRow]) -> String {
         out += "\n";
     }
     out
+}
+
+#[cfg(test)]
+mod aim_tests {
+    use super::*;
+
+    fn paired(mean: f64, ci95: f64) -> Paired {
+        Paired { difference: Estimate { mean, ci95 } }
+    }
+
+    #[test]
+    fn aims_are_judged_on_the_paired_interval() {
+        let gain = Aim { versus: Policy::Frontier, min_gain: 0.08, not_worse: false };
+        assert!(gain.judge(&paired(0.09, 0.02)).0);
+        let (met, why) = gain.judge(&paired(0.07, 0.02));
+        assert!(!met && why.contains("+0.070") && why.contains("0.08"), "{why}");
+        let (met, why) = gain.judge(&paired(0.09, 0.10));
+        assert!(!met && why.contains("not better"), "{why}");
+        let not_worse = Aim { versus: Policy::Frontier, min_gain: 0.0, not_worse: true };
+        assert!(not_worse.judge(&paired(-0.01, 0.05)).0);
+        assert!(!not_worse.judge(&paired(-0.08, 0.05)).0);
+        assert!(Aim { versus: Policy::Paper, min_gain: 0.0, not_worse: false }.judge(&paired(0.01, 0.005)).0);
+    }
 }

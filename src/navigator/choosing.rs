@@ -37,6 +37,18 @@ impl RegionLabeler for RegionEstimator {
     }
 }
 
+/// Room hypotheses: each object gets its room's posterior (rooms linked over open space; the
+/// memory keeps no walls, so nothing blocks).
+impl RegionLabeler for crate::decision::RoomEstimator {
+    fn region_labels(&self) -> &[String] {
+        crate::decision::RoomModel::region_labels(self)
+    }
+
+    fn distributions(&self, objects: &[Detection]) -> Vec<Option<Vec<f64>>> {
+        crate::decision::rooms::per_detection(self, objects, self.params().link_distance, |_, _| false)
+    }
+}
+
 /// The paper's RCN variant: a GCN over the detected objects' nearest-neighbour graph.
 impl RegionLabeler for RcnLabeler {
     fn region_labels(&self) -> &[String] {

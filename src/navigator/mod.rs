@@ -239,6 +239,8 @@ const CONTEXT_RADIUS: f64 = 3.0;
 const REGION_REACH: f64 = 1.0;
 /// A frontier's path length is taken to the free cell nearest its nearest cell within this.
 const FRONTIER_REACH: f64 = 0.5;
+/// The goal headed for is kept while its score is at least this share of the best's.
+const KEEP_SHARE: f64 = 0.8;
 /// A goal with no known free path to it costs its straight-line distance times this.
 const UNMAPPED_DETOUR: f64 = 1.5;
 
@@ -334,9 +336,15 @@ impl Navigator {
             return false;
         };
         let distance = planar(&goal, &robot);
+        // the goal's identity is the point it was chosen by (a frontier headed for is sent as
+        // its nearest cell, which moves as the map grows)
+        let anchor = match self.goal {
+            Some(Goal::Region(point, _) | Goal::Frontier(point)) => point,
+            None => goal,
+        };
         match &mut self.progress {
-            Some(p) if planar(&p.goal, &goal) <= SAME_GOAL => {
-                p.goal = goal;
+            Some(p) if planar(&p.goal, &anchor) <= SAME_GOAL => {
+                p.goal = anchor;
                 if distance < p.closest - PROGRESS_EPSILON {
                     (p.closest, p.stalled) = (distance, 0);
                 } else {
@@ -345,7 +353,7 @@ impl Navigator {
                 p.stalled >= self.params.stall_decisions
             }
             _ => {
-                self.progress = Some(Progress { goal, closest: distance, stalled: 0 });
+                self.progress = Some(Progress { goal: anchor, closest: distance, stalled: 0 });
                 false
             }
         }
@@ -472,11 +480,14 @@ impl Navigator {
         };
         let region_scores = &scores[..candidates.len()];
         let scored = self.scored(&candidates, &best_first(&candidates, region_scores, robot), region_scores);
-        // chosen afresh at every decision: what the last step revealed moves the scores (keeping
-        // a goal until it is gone measured worse, docs/results.md)
+        // chosen afresh at every decision, as what the last step revealed moves the scores; the
+        // goal headed for is kept while it scores within KEEP_SHARE of the best, so that two
+        // near-equal goals do not take turns (and stall detection sees one goal)
         let best = (0..options.len())
             .filter(|&i| scores[i].is_finite())
             .max_by(|&a, &b| scores[a].total_cmp(&scores[b]).then(options[b].cost.total_cmp(&options[a].cost)));
+        let kept = best.and_then(|b| self.kept_option(&options, &candidates, &frontiers).filter(|&k| scores[k] >= KEEP_SHARE * scores[b]));
+        let best = kept.or(best);
         let Some(best) = best else {
             self.goal = None;
             return self.decision(
@@ -511,7 +522,11 @@ impl Navigator {
                 // centre; the `frontier` policy still does)
                 let f = &frontiers[i];
                 let goal = [f.nearest[0], f.nearest[1], robot[2]];
-                self.goal = Some(Goal::Frontier(goal));
+                let anchor = match (kept, self.goal) {
+                    (Some(_), Some(Goal::Frontier(anchor))) => anchor,
+                    _ => [f.centroid[0], f.centroid[1], robot[2]],
+                };
+                self.goal = Some(Goal::Frontier(anchor));
                 let explanation = why(format!("the frontier of {} cells", f.size));
                 let mut listed = frontiers.clone();
                 let chosen = listed.remove(i);
@@ -522,6 +537,20 @@ impl Navigator {
                 decision
             }
         }
+    }
+
+    /// The option of the current goal while it is still there: a candidate of its class near
+    /// it, or a frontier whose centre is near the one it was chosen by.
+    fn kept_option(&self, options: &[GoalOption], candidates: &[Candidate], frontiers: &[Frontier]) -> Option<usize> {
+        let near = |a: [f64; 2], b: [f64; 3], within: f64| (a[0] - b[0]).hypot(a[1] - b[1]) <= within;
+        options.iter().position(|o| match (o.kind, self.goal) {
+            (GoalKind::Region(i), Some(Goal::Region(goal, class))) => {
+                let c = &candidates[i];
+                c.region == class && near([c.centroid[0], c.centroid[1]], goal, self.params.explored_radius)
+            }
+            (GoalKind::Frontier(i), Some(Goal::Frontier(anchor))) => near(frontiers[i].centroid, anchor, FRONTIER_KEEP),
+            _ => false,
+        })
     }
 
     /// The mean region-class distribution of the remembered objects near `point`; `None` when

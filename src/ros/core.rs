@@ -7,11 +7,11 @@ use super::msgs::{
     RegionSubgoal, Time, Vector3 as Scale,
 };
 use super::params::NodeParams;
-use crate::decision::{Detection, EstimatorError, Ranker, RegionEstimator};
+use crate::decision::{Detection, EstimatorError, Ranker, RegionEstimator, RoomEstimator, RoomModel, RoomParams};
 use crate::error::ParamError;
 use crate::exploration::{Frontier, OccupancyGrid};
 use crate::model::Model;
-use crate::navigator::{Decision, EmbeddingChooser, Mode, Navigator, RegionChooser, StepModel, UtilityChooser};
+use crate::navigator::{Decision, EmbeddingChooser, Mode, Navigator, RegionChooser, RegionLabeler, StepModel, UtilityChooser};
 use nalgebra::{Quaternion as Quat, UnitQuaternion, Vector3};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -46,6 +46,8 @@ pub struct NodeCore {
     params: NodeParams,
     model: Model,
     estimator: Arc<RegionEstimator>,
+    /// srgnav's labeler of the rooms around frontiers.
+    rooms: Arc<RoomEstimator>,
     navigator: Option<Navigator>,
     target: Option<String>,
     pose: Option<PoseSample>,
@@ -81,10 +83,12 @@ impl NodeCore {
     pub fn new(params: NodeParams, model: Model) -> Result<Self, SetupError> {
         params.validate()?;
         let estimator = Arc::new(RegionEstimator::new(&model.srg, params.estimator_params())?);
+        let rooms = Arc::new(RoomEstimator::new(&model.srg, RoomParams::default())?);
         Ok(NodeCore {
             params,
             model,
             estimator,
+            rooms,
             navigator: None,
             target: None,
             pose: None,
@@ -202,12 +206,14 @@ impl NodeCore {
             self.target = None;
             return vec![Output::Info("target cleared: idle".into()), Output::Status("idle".into())];
         }
-        let labels = self.estimator.region_labels();
-        let chooser: Box<dyn RegionChooser> = match self.params.policy.as_str() {
+        let (labeler, chooser): (Box<dyn RegionLabeler>, Box<dyn RegionChooser>) = match self.params.policy.as_str() {
             // a target the model does not know is sought by frontier exploration
-            "srgnav" => Box::new(UtilityChooser::from_model(&self.model, labels, target, false)),
-            _ => match EmbeddingChooser::new(&Ranker::from_model(&self.model, labels), target) {
-                Some(chooser) => Box::new(chooser),
+            "srgnav" => {
+                let chooser = UtilityChooser::from_model(&self.model, RoomModel::region_labels(&*self.rooms), target, false);
+                (Box::new(self.rooms.clone()), Box::new(chooser))
+            }
+            _ => match EmbeddingChooser::new(&Ranker::from_model(&self.model, self.estimator.region_labels()), target) {
+                Some(chooser) => (Box::new(self.estimator.clone()), Box::new(chooser)),
                 None => {
                     self.navigator = None;
                     self.target = None;
@@ -216,7 +222,7 @@ impl NodeCore {
                 }
             },
         };
-        match Navigator::new(target, Box::new(self.estimator.clone()), chooser, self.params.navigator_params()) {
+        match Navigator::new(target, labeler, chooser, self.params.navigator_params()) {
             Ok(navigator) => {
                 self.navigator = Some(navigator);
                 self.target = Some(target.to_string());

@@ -1,8 +1,8 @@
 //! From an SRG and valid trajectories to a [`Model`]: pairs, held-out split, GCN training.
 
-use super::frames::held_out_scenes;
 use super::gcn::{self, TrainError};
 use super::{EpochRecord, GcnParams, NodeSet, normalized_adjacency, training_pairs};
+use crate::decision::frames::held_out_scenes;
 use crate::model::{InputDigest, Model, TrainingMetadata};
 use crate::srg::Srg;
 use crate::trajectory::Trajectory;

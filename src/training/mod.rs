@@ -3,7 +3,7 @@
 
 #[cfg(feature = "train")]
 mod fit;
-pub mod frames;
+
 #[cfg(feature = "train")]
 pub mod gcn;
 pub mod graph;

@@ -3,8 +3,8 @@
 //! Frames are batched as one block-diagonal graph. The weights are exported to
 //! [`crate::decision::Rcn`], which runs without burn.
 
-use super::frames::{Frame, accuracy, frames, held_out_scenes};
 use super::gcn::{Gcn, TrainError, scalar};
+use crate::decision::frames::{Frame, accuracy, frames, held_out_scenes};
 use crate::decision::neighbours::nearest_neighbours;
 use crate::decision::rcn::{NormalisedGraph, Rcn, RcnLayer, RcnTraining};
 use crate::scene::Scene;

@@ -2,7 +2,7 @@
 //! region class. The RCN trains on them; the estimation-cost comparison scores both estimators
 //! on them.
 
-use crate::decision::Detection;
+use super::Detection;
 use crate::scene::{Scene, objects_in_sight};
 use std::collections::BTreeSet;
 
@@ -13,6 +13,8 @@ pub struct Frame {
     pub detections: Vec<Detection>,
     /// True region class of each detection.
     pub regions: Vec<String>,
+    /// The scene region each detection lies in (its room).
+    pub region_ids: Vec<usize>,
 }
 
 /// One frame per waypoint (all round, within `sight_range`), frames with the same objects kept once.
@@ -32,6 +34,7 @@ pub fn frames(scene: &Scene, sight_range: f64) -> Vec<Frame> {
                 })
                 .collect(),
             regions: ids.iter().map(|&i| scene.regions[scene.objects[i].region].label.clone()).collect(),
+            region_ids: ids.iter().map(|&i| scene.objects[i].region).collect(),
         })
         .collect()
 }
