@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Train a model on a folder of scene files (generated houses, or Matterport3D scenes from
-# `srgnav import-mp3d --scans ...`): trajectories, SRG, then the GCN. Arguments after the two
-# folders go to `srgnav train`, e.g. `--epochs 50`.
+# `srgnav import-mp3d --scans ...`): trajectories, SRG, the GCN, then srgnav's choice tuned on
+# the same scenes. Arguments after the two folders go to `srgnav train`, e.g. `--epochs 50`;
+# TUNE_EPISODES (default 20) sets the episodes per scene the tuning runs.
 #   bash launch_scripts/train_on_scenes.sh SCENES_DIR OUT_DIR [srgnav train options...]
 set -euo pipefail
 if [ $# -lt 2 ]; then
@@ -21,4 +22,5 @@ $srgnav trajectories --scenes "$scenes" -o "$out/trajectories.jsonl"
 $srgnav srg --scenes "$scenes" --trajectories "$out/trajectories.jsonl" -o "$out/srg.json"
 $srgnav train --srg "$out/srg.json" --trajectories "$out/trajectories.jsonl" -o "$out/model.json" \
   --loss-csv "$out/loss.csv" --quiet "$@"
-echo "model: $out/model.json"
+$srgnav tune --model "$out/model.json" --scenes "$scenes" --episodes-per-scene "${TUNE_EPISODES:-20}" > "$out/tune.md"
+echo "model: $out/model.json (tuned: $(tail -2 "$out/tune.md" | head -1))"

@@ -86,10 +86,17 @@ fn trains_on_an_imported_folder_with_one_command() {
 
     let run = dir.path().join("run");
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("launch_scripts/train_on_scenes.sh");
-    let out = Command::new("bash").arg(script).args([p(&scenes), p(&run), "--epochs", "3"]).output().expect("bash runs");
+    let out = Command::new("bash")
+        .arg(script)
+        .args([p(&scenes), p(&run), "--epochs", "3"])
+        .env("TUNE_EPISODES", "2")
+        .output()
+        .expect("bash runs");
     assert!(out.status.success(), "train_on_scenes.sh failed: {}", text(&out));
     let model = srgnav::model::Model::load(&run.join("model.json")).unwrap();
     assert!(model.region_labels.iter().any(|l| l == "kitchen"), "{:?}", model.region_labels);
+    let choice = model.choice.expect("the script tunes srgnav's choice on the scenes");
+    assert_eq!(choice.scenes, 1);
     let losses = std::fs::read_to_string(run.join("loss.csv")).unwrap();
     assert!(losses.lines().last().is_some_and(|row| row.starts_with("3,")), "the loss curve runs to epoch 3: {losses}");
 }

@@ -23,7 +23,8 @@ def targets(house, category):
 
 
 def test_an_episode_runs_to_its_end_with_the_outcome_metrics_and_trace(test_house):
-    episode = episodes(test_house)[0]
+    # the episode with the longest way to go, so that reaching it takes several commands
+    episode = max(episodes(test_house), key=lambda e: e["shortest_distance"])
     goal = min(targets(test_house, episode["target"]), key=lambda t: math.dist(t, [0.0, 0.0, 0.0]))
     with simulator(test_house) as sim:
         frame, steps = sim.start(episode), []

@@ -10,7 +10,7 @@
 //!   Algorithm 1 smooths): which classes are there. θ is c's share of the object instances in
 //!   regions of class R (the instance counts the SRG keeps, Laplace-smoothed): how many. p(R)
 //!   is the share of regions of class R. τ tempers the likelihood against the prior;
-//!   [`crate::evaluation`] fits it on training frames for calibration.
+//!   the evaluation fits it on training frames for calibration (`fit_room_params`).
 //! - [`NaiveBayes`], the yardstick: a multinomial over instances, θ(c | R) from instance
 //!   counts with Laplace smoothing, and the same class prior, on the same rooms.
 
