@@ -25,7 +25,7 @@ fn evaluator(c: &mut Criterion) {
     let mut group = c.benchmark_group("evaluator");
     group.sample_size(10);
     group.throughput(Throughput::Elements(episodes.len() as u64));
-    for policy in [Policy::Srgnav, Policy::Frontier, Policy::Oracle] {
+    for policy in [Policy::Srgnav, Policy::Paper, Policy::Frontier, Policy::Oracle] {
         group.bench_function(format!("{}_10_rooms_{}_episodes", policy.name(), episodes.len()), |b| {
             b.iter(|| evaluate(&model, &test, &episodes, policy, &config).unwrap())
         });
