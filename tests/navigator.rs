@@ -271,4 +271,9 @@ fn the_prior_sends_the_robot_to_the_far_frontier_by_a_kitchen_and_without_one_fr
     let mut frontier = Navigator::new("spaceship", Box::new(estimator()), only_frontiers, params).unwrap();
     let explore_lite = frontier.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, map: Some(&map) });
     assert_eq!(d.goal, explore_lite.goal);
+    // without a grid srgnav has no goal of its own (its goals are frontiers): it is searching
+    let mut no_map = utility_navigator("sink");
+    let d = no_map.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, map: None });
+    assert_eq!((d.mode, d.goal), (Mode::Searching, None), "{}", d.explanation);
+    assert!(!d.candidates.is_empty(), "the regions in view are still listed");
 }

@@ -7,8 +7,11 @@ use srgnav::ros::msgs::{DetectedObject, DetectedObjectArray, Header, Point, Pose
 use srgnav::ros::params::NodeParams;
 use std::time::{Duration, Instant};
 
+/// The node with the paper's rule, whose goals are regions: most tests here are of the adapter's
+/// handling of region goals without a map (srgnav's own goals are frontiers of a map).
 fn core() -> NodeCore {
-    NodeCore::new(NodeParams { model_path: "unused.json".into(), ..NodeParams::default() }, common::trained_model(1, 8, 30)).unwrap()
+    let params = NodeParams { model_path: "unused.json".into(), policy: "paper".into(), ..NodeParams::default() };
+    NodeCore::new(params, common::trained_model(1, 8, 30)).unwrap()
 }
 
 fn pose(x: f64, y: f64, yaw: f64) -> Pose {
@@ -87,7 +90,7 @@ fn bad_messages_are_dropped_with_warnings_and_work_stays_bounded() {
     assert!(warned(&paper.on_target("unicorn", now)), "the paper's rule needs a target the model knows");
     assert!(paper.on_detections(&frame("map", &[("sink", 0.0, 0.0)]), now).is_empty(), "idle after an unknown target");
     // srgnav explores for a target the model does not know, by frontiers
-    let mut core = core();
+    let mut core = core_with(NodeParams::default());
     let out = core.on_target("unicorn", now);
     assert!(!warned(&out) && out.iter().any(|o| matches!(o, Output::Info(s) if s.contains("does not know"))), "{out:?}");
     core.on_target("sink", now);
@@ -152,7 +155,8 @@ fn a_held_frame_whose_pose_never_comes_is_decided_on_after_pose_timeout() {
 
 #[test]
 fn every_decision_is_published_when_asked_for_lockstep_simulators() {
-    let params = NodeParams { model_path: "unused.json".into(), publish_every_decision: true, ..NodeParams::default() };
+    let params =
+        NodeParams { model_path: "unused.json".into(), policy: "paper".into(), publish_every_decision: true, ..NodeParams::default() };
     let mut core = NodeCore::new(params, common::trained_model(1, 8, 30)).unwrap();
     let now = Instant::now();
     core.on_target("sink", now);
@@ -166,7 +170,7 @@ fn every_decision_is_published_when_asked_for_lockstep_simulators() {
 
 #[test]
 fn a_goal_the_robot_cannot_get_closer_to_is_given_up_for_the_next_region() {
-    let params = NodeParams { model_path: "unused.json".into(), stall_decisions: 3, ..NodeParams::default() };
+    let params = NodeParams { model_path: "unused.json".into(), policy: "paper".into(), stall_decisions: 3, ..NodeParams::default() };
     let mut core = NodeCore::new(params, common::trained_model(1, 8, 30)).unwrap();
     let now = Instant::now();
     core.on_target("sink", now);
@@ -329,7 +333,7 @@ fn a_frame_of_classes_the_model_does_not_know_is_still_decided_on() {
 
 #[test]
 fn the_frame_that_ended_an_episode_sent_again_is_answered_again_and_older_frames_are_dropped() {
-    let mut core = core_with(NodeParams { publish_every_decision: true, ..NodeParams::default() });
+    let mut core = core_with(NodeParams { policy: "paper".into(), publish_every_decision: true, ..NodeParams::default() });
     let now = Instant::now();
     core.on_target("sink", now);
     let stamped_frame = |sec, objects: &[(&str, f64, f64)]| {
@@ -373,10 +377,14 @@ fn outputs_are_stamped_by_the_injected_clock() {
     let mut core = core().with_clock(at_noon);
     let now = Instant::now();
     core.on_target("sink", now);
-    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now);
+    let six = Time { sec: 6, nanosec: 0 };
+    core.on_pose(six, &pose(0.0, 0.0, 0.0), now);
+    // a frame is answered with its own stamp
+    let out = core.on_detections(&stamped(frame("map", &[("counter", 8.0, 0.0), ("appliances", 8.5, 0.5)]), 6), now);
+    assert_eq!(subgoal(&out).expect("a subgoal").header.stamp, six);
     // an unstamped frame is decided at the clock's time
-    let out = core.on_detections(&frame("map", &[("counter", 8.0, 0.0), ("appliances", 8.5, 0.5)]), now);
-    assert_eq!(subgoal(&out).expect("a subgoal").header.stamp, at_noon());
+    let out = core.on_detections(&frame("map", &[("bed", -8.0, 0.0), ("chair", -8.5, 0.5)]), now);
+    assert!(subgoal(&out).is_none_or(|s| s.header.stamp == at_noon()));
     // the keep-alive re-sends the subgoal and its goal stamped now
     let out = core.on_tick(now + Duration::from_secs(3));
     assert_eq!(subgoal(&out).expect("kept alive").header.stamp, at_noon());

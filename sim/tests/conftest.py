@@ -59,6 +59,14 @@ def srgnav_node(domain):
 
 
 @pytest.fixture
+def paper_node(domain):
+    """The node with the paper's rule, whose goals are the regions in view, with no map needed."""
+    process = start_node(domain, "policy:=paper")
+    yield process
+    stop(process)
+
+
+@pytest.fixture
 def lockstep_node(domain):
     """The node as the mock world drives it: a subgoal for every frame, decided on the map of
     the frame's time."""

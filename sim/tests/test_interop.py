@@ -31,7 +31,7 @@ def kitchen():
     return frame
 
 
-def test_rclpy_drives_the_node_and_decodes_every_output(rclpy_node, srgnav_node):
+def test_rclpy_drives_the_node_and_decodes_every_output(rclpy_node, paper_node):
     got = {"subgoals": [], "goals": [], "regions": []}
     rclpy_node.create_subscription(RegionSubgoal, "/srgnav/subgoal", got["subgoals"].append, LATCHED)
     rclpy_node.create_subscription(PoseStamped, "/goal_pose", got["goals"].append, LATCHED)
@@ -63,7 +63,7 @@ def test_rclpy_drives_the_node_and_decodes_every_output(rclpy_node, srgnav_node)
     assert abs(goal.pose.position.x - 6.23) < 0.1, goal.pose.position
     markers = next(r.markers for r in got["regions"] if len(r.markers) == expected_markers)
     assert any(m.text.startswith(subgoal.candidates[0].label) for m in markers)
-    assert srgnav_node.poll() is None, "the node is still running"
+    assert paper_node.poll() is None, "the node is still running"
 
 
 def room_with_an_open_side():

@@ -3,7 +3,8 @@
 //!
 //! - **Rooms**: single linkage of the objects closer than `link_distance`, where a link is
 //!   kept only if nothing blocks the straight line between the two (the caller says what
-//!   blocks: occupied cells of the robot's grid, or a scene's walls).
+//!   blocks: a scene's walls when measuring on labelled frames; the navigator's memory keeps
+//!   no walls, so there nothing does).
 //! - **Posterior**: log p(R) + τ Σ_c [log π(c | R) + n_c log θ(c | R)], over the classes c
 //!   present in the room with n_c instances. π is the chance that a room of class R holds a c
 //!   at all (the SRG's region counts, smoothed towards the share of all regions that hold c, as

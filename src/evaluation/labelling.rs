@@ -36,12 +36,13 @@ pub fn label_quality(frames: &[Frame], labels: &[String], distributions: impl Fn
     let mut bins = [(0usize, 0usize, 0.0f64); BINS]; // (count, right, confidence sum)
     for frame in frames {
         let estimates = distributions(frame);
-        let mut by_room: BTreeMap<usize, (Vec<f64>, &str)> = BTreeMap::new();
+        let mut by_room: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
         for ((estimate, truth), room) in estimates.iter().zip(&frame.regions).zip(&frame.region_ids) {
-            let p = estimate.as_deref().filter(|p| p.len() == labels.len()).unwrap_or(&uniform);
+            let given = estimate.as_deref().filter(|p| p.len() == labels.len());
+            let p = given.unwrap_or(&uniform);
             let truth = truth_index(truth);
             let best = argmax(p);
-            let correct = estimate.is_some() && truth == Some(best);
+            let correct = given.is_some() && truth == Some(best);
             objects += 1;
             right += usize::from(correct);
             brier += p.iter().enumerate().map(|(r, q)| (q - f64::from(u8::from(Some(r) == truth))).powi(2)).sum::<f64>();
@@ -49,10 +50,10 @@ pub fn label_quality(frames: &[Frame], labels: &[String], distributions: impl Fn
             bins[bin].0 += 1;
             bins[bin].1 += usize::from(correct);
             bins[bin].2 += p[best];
-            let entry = by_room.entry(*room).or_insert_with(|| (vec![0.0; labels.len()], frame.regions[0].as_str()));
-            entry.0.iter_mut().zip(p).for_each(|(s, q)| *s += q);
+            let sum = by_room.entry(*room).or_insert_with(|| vec![0.0; labels.len()]);
+            sum.iter_mut().zip(p).for_each(|(s, q)| *s += q);
         }
-        for (room, (sum, _)) in by_room {
+        for (room, sum) in by_room {
             let truth = frame.region_ids.iter().position(|r| *r == room).and_then(|i| truth_index(&frame.regions[i]));
             rooms += 1;
             rooms_right += usize::from(truth == Some(argmax(&sum)));
@@ -136,5 +137,11 @@ mod tests {
         assert!((q.brier - (0.08 + 0.72 + 0.02) / 3.0).abs() < 1e-12);
         // bins: 0.8 right, 0.6 wrong, 0.9 right: (|1 - 0.8| + |0 - 0.6| + |1 - 0.9|) / 3
         assert!((q.calibration_error - (0.2 + 0.6 + 0.1) / 3.0).abs() < 1e-12);
+        // an object left unlabelled, or labelled over the wrong classes, is wrong, even where a
+        // uniform guess would put the true class first
+        let frames = [frame(&["bathroom", "bathroom"], &[1, 1])];
+        let q = label_quality(&frames, &labels, |_| vec![None, Some(vec![1.0])]);
+        assert_eq!(q.object_top1, 0.0);
+        assert!((q.brier - 0.5).abs() < 1e-12, "uniform over two classes: 0.25 + 0.25");
     }
 }

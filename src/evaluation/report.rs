@@ -81,6 +81,9 @@ impl Aim {
     /// Whether `paired` (srgnav minus `versus`) meets it, and if not, why.
     pub fn judge(&self, paired: &Paired) -> (bool, String) {
         let d = &paired.difference;
+        if !(d.mean.is_finite() && d.ci95.is_finite()) {
+            return (false, "not measured: too few paired episodes for an interval".into());
+        }
         let (low, high) = (d.mean - d.ci95, d.mean + d.ci95);
         if self.not_worse {
             return if high >= 0.0 { (true, "met".into()) } else { (false, format!("not met: worse at 95% (upper bound {high:+.3})")) };
@@ -360,5 +363,6 @@ mod aim_tests {
         assert!(not_worse.judge(&paired(-0.01, 0.05)).0);
         assert!(!not_worse.judge(&paired(-0.08, 0.05)).0);
         assert!(Aim { versus: Policy::Paper, min_gain: 0.0, not_worse: false }.judge(&paired(0.01, 0.005)).0);
+        assert!(gain.judge(&paired(0.5, f64::NAN)).1.contains("not measured"));
     }
 }

@@ -1,8 +1,8 @@
 //! Path lengths over known free space: what a goal costs the robot. Dijkstra over the free
 //! cells, 8-connected (a diagonal step only between two free orthogonal neighbours, so paths
-//! do not cut wall corners). Fine maps are pooled first, so the cost of a decision does not
-//! grow with the SLAM resolution: a coarse cell is free only when it holds a free cell and no
-//! occupied one.
+//! do not cut wall corners). Fine maps are pooled first into cells of at least 0.2 m, so the
+//! search itself does not grow with the SLAM resolution (the pooling pass still reads every
+//! fine cell once): a coarse cell is free only when it holds a free cell and no occupied one.
 
 use super::grid::{Cell, CellState, GridThresholds, OccupancyGrid};
 use std::cmp::Reverse;

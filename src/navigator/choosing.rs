@@ -255,8 +255,9 @@ impl UtilityChooser {
 }
 
 impl RegionChooser for UtilityChooser {
+    /// Regions alone (no grid): their gains, or none at all when only frontiers are goals.
     fn score(&mut self, candidates: &[Candidate], _robot: [f64; 3]) -> Vec<f64> {
-        candidates.iter().map(|c| self.gain(Some(&c.distribution))).collect()
+        candidates.iter().map(|c| if self.regions { self.gain(Some(&c.distribution)) } else { f64::NEG_INFINITY }).collect()
     }
     fn name(&self) -> &'static str {
         match (self.blind, self.regions) {
@@ -269,8 +270,14 @@ impl RegionChooser for UtilityChooser {
         true
     }
     fn score_goals(&mut self, options: &[GoalOption]) -> Option<Vec<f64>> {
+        let selectable = |o: &GoalOption| self.regions || matches!(o.kind, GoalKind::Frontier(_));
         let gains: Vec<f64> = options.iter().map(|o| self.gain(o.context.as_deref())).collect();
-        let (lo, hi) = gains.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), g| (lo.min(*g), hi.max(*g)));
+        // only goals that can be chosen tell anything apart
+        let (lo, hi) = options
+            .iter()
+            .zip(&gains)
+            .filter(|(o, _)| selectable(o))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (_, g)| (lo.min(*g), hi.max(*g)));
         // NaN gains (none here) would count as telling nothing apart
         let apart = hi - lo > 1e-9;
         if !self.blind && !apart {
@@ -279,10 +286,7 @@ impl RegionChooser for UtilityChooser {
         let scores = options
             .iter()
             .zip(gains)
-            .map(|(o, gain)| match o.kind {
-                GoalKind::Region(_) if !self.regions => f64::NEG_INFINITY,
-                _ => gain / (o.cost.max(0.0) + self.standoff),
-            })
+            .map(|(o, gain)| if selectable(o) { gain / (o.cost.max(0.0) + self.standoff) } else { f64::NEG_INFINITY })
             .collect();
         Some(scores)
     }
@@ -350,6 +354,22 @@ mod tests {
         let mut unknown = UtilityChooser::new(&ranker, "spaceship", 2.0, &[1.0, 3.0], false, ChoiceParams::default());
         let options = [option(GoalKind::Frontier(0), 1.0, Some(vec![1.0, 0.0])), option(GoalKind::Frontier(1), 5.0, Some(vec![0.0, 1.0]))];
         assert_eq!(unknown.score_goals(&options), None);
+        // only frontiers are goals: a region that would score differently tells them no more apart
+        let mut frontiers_only = UtilityChooser::new(
+            &Ranker::new(vec![vec![1.0, 0.0], vec![0.0, 1.0]], HashMap::from([("sink".to_string(), vec![1.0, 0.0])])),
+            "sink",
+            2.0,
+            &[1.0, 3.0],
+            false,
+            ChoiceParams::default(),
+        );
+        let with_region = [
+            option(GoalKind::Region(0), 1.0, Some(vec![1.0, 0.0])),
+            option(GoalKind::Frontier(0), 1.0, None),
+            option(GoalKind::Frontier(1), 4.0, None),
+        ];
+        assert_eq!(frontiers_only.score_goals(&with_region), None);
+        assert!(frontiers_only.score(&[], [0.0; 3]).is_empty());
         // blind, by design, never falls back: nearest first
         let scores = UtilityChooser::blind(1.0).score_goals(&options).unwrap();
         assert!(scores[0] > scores[1]);

@@ -214,7 +214,9 @@ pub struct Navigator {
 enum Goal {
     /// A candidate region: its centre and class index.
     Region([f64; 3], RegionClass),
-    Frontier([f64; 3]),
+    /// A frontier: the centre it was chosen by (its identity while kept) and its centre now
+    /// (what is blacklisted if it is given up).
+    Frontier { anchor: [f64; 3], centre: [f64; 3] },
 }
 
 /// How close the robot has come to the current goal, to notice one it cannot reach.
@@ -297,7 +299,7 @@ impl Navigator {
         self.progress = None;
         match self.goal.take() {
             Some(Goal::Region(point, _)) => self.explored.push(point),
-            Some(Goal::Frontier(point)) => self.blacklist.push([point[0], point[1]]),
+            Some(Goal::Frontier { centre, .. }) => self.blacklist.push([centre[0], centre[1]]),
             None => {}
         }
     }
@@ -339,7 +341,7 @@ impl Navigator {
         // the goal's identity is the point it was chosen by (a frontier headed for is sent as
         // its nearest cell, which moves as the map grows)
         let anchor = match self.goal {
-            Some(Goal::Region(point, _) | Goal::Frontier(point)) => point,
+            Some(Goal::Region(point, _) | Goal::Frontier { anchor: point, .. }) => point,
             None => goal,
         };
         match &mut self.progress {
@@ -523,10 +525,10 @@ impl Navigator {
                 let f = &frontiers[i];
                 let goal = [f.nearest[0], f.nearest[1], robot[2]];
                 let anchor = match (kept, self.goal) {
-                    (Some(_), Some(Goal::Frontier(anchor))) => anchor,
+                    (Some(_), Some(Goal::Frontier { anchor, .. })) => anchor,
                     _ => [f.centroid[0], f.centroid[1], robot[2]],
                 };
-                self.goal = Some(Goal::Frontier(anchor));
+                self.goal = Some(Goal::Frontier { anchor, centre: [f.centroid[0], f.centroid[1], robot[2]] });
                 let explanation = why(format!("the frontier of {} cells", f.size));
                 let mut listed = frontiers.clone();
                 let chosen = listed.remove(i);
@@ -548,7 +550,7 @@ impl Navigator {
                 let c = &candidates[i];
                 c.region == class && near([c.centroid[0], c.centroid[1]], goal, self.params.explored_radius)
             }
-            (GoalKind::Frontier(i), Some(Goal::Frontier(anchor))) => near(frontiers[i].centroid, anchor, FRONTIER_KEEP),
+            (GoalKind::Frontier(i), Some(Goal::Frontier { anchor, .. })) => near(frontiers[i].centroid, anchor, FRONTIER_KEEP),
             _ => false,
         })
     }
@@ -589,7 +591,7 @@ impl Navigator {
         };
         let at = |f: &Frontier| [f.centroid[0], f.centroid[1], robot[2]];
         let kept = match self.goal {
-            Some(Goal::Frontier(goal)) => (0..frontiers.len())
+            Some(Goal::Frontier { anchor: goal, .. }) => (0..frontiers.len())
                 .filter(|&i| planar(&at(&frontiers[i]), &goal) <= FRONTIER_KEEP)
                 .min_by(|&a, &b| planar(&at(&frontiers[a]), &goal).total_cmp(&planar(&at(&frontiers[b]), &goal))),
             _ => None,
@@ -623,7 +625,7 @@ impl Navigator {
             }
         };
         let goal = at(&chosen);
-        self.goal = Some(Goal::Frontier(goal));
+        self.goal = Some(Goal::Frontier { anchor: goal, centre: goal });
         let mut decision = self.decision(Mode::Frontier, Some(goal), None, candidates, why);
         decision.frontiers = frontiers;
         decision
@@ -682,8 +684,9 @@ impl Navigator {
             }
             self.goal = None;
         }
-        let Some(&best) = order.first() else {
-            return self.decision(Mode::Searching, None, None, scored, "searching: no unexplored region in view".into());
+        // a chooser that scores a candidate -inf does not go there (srgnav's goals are frontiers)
+        let Some(&best) = order.first().filter(|&&i| scores[i].is_finite()) else {
+            return self.decision(Mode::Searching, None, None, scored, "searching: no unexplored region to go to in view".into());
         };
         let chosen = &candidates[best];
         self.goal = Some(Goal::Region(chosen.centroid, chosen.region));
