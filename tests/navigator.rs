@@ -2,7 +2,7 @@
 
 mod common;
 use srgnav::decision::{Detection, EstimatorParams, RegionEstimator, Smoothing};
-use srgnav::navigator::{Mode, Navigator, NavigatorParams, NearestChooser, Observation};
+use srgnav::navigator::{EstimationScope, Mode, Navigator, NavigatorParams, NearestChooser, Observation};
 use srgnav::srg::Srg;
 
 fn estimator() -> RegionEstimator {
@@ -276,4 +276,46 @@ fn the_prior_sends_the_robot_to_the_far_frontier_by_a_kitchen_and_without_one_fr
     let d = no_map.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, map: None });
     assert_eq!((d.mode, d.goal), (Mode::Searching, None), "{}", d.explanation);
     assert!(!d.candidates.is_empty(), "the regions in view are still listed");
+}
+
+/// Region class of a remembered object's belief, by name.
+fn believed(o: &srgnav::navigator::Remembered) -> String {
+    let labels = estimator().region_labels().to_vec();
+    let best = (0..o.region_belief.len()).max_by(|&a, &b| o.region_belief[a].total_cmp(&o.region_belief[b])).expect("a belief");
+    labels[best].clone()
+}
+
+#[test]
+fn a_full_memory_that_forgets_as_many_as_it_learns_still_labels_the_new_objects() {
+    let params = NavigatorParams { memory_capacity: 10, ..Default::default() };
+    let mut nav = Navigator::new("sink", Box::new(estimator()), Box::new(NearestChooser), params).unwrap();
+    let chairs: Vec<Detection> = (0..10).map(|i| seen("chair", 10.0 * f64::from(i), 0.0)).collect();
+    nav.decide(&at([0.0; 3], &chairs, 0));
+    assert_eq!(nav.memory().objects().len(), 10);
+    // one bed: one chair is forgotten, the count stays 10, and the bed must be labelled all the same
+    nav.decide(&at([0.0; 3], &[seen("bed", 500.0, 0.0)], 1));
+    assert_eq!(nav.memory().objects().len(), 10);
+    let bed = nav.memory().objects().iter().find(|o| o.label == "bed").expect("the bed is remembered");
+    assert_eq!(believed(bed), "bedroom");
+}
+
+#[test]
+fn per_frame_beliefs_go_to_their_own_objects_when_a_full_memory_renumbers_them() {
+    let params = NavigatorParams { memory_capacity: 10, estimation_scope: EstimationScope::Frame, ..Default::default() };
+    let mut nav = Navigator::new("sink", Box::new(estimator()), Box::new(NearestChooser), params).unwrap();
+    let object = |i: u32| seen(if i.is_multiple_of(2) { "bed" } else { "sink" }, 10.0 * f64::from(i), 0.0);
+    nav.decide(&at([0.0; 3], &(0..9).map(object).collect::<Vec<_>>(), 0));
+    // the last one seen again becomes the most seen, and forgetting sorts it first; then more
+    // new objects than there is room for, in the same frame
+    let again: Vec<Detection> = std::iter::once(object(8)).chain((9..16).map(object)).collect();
+    nav.decide(&at([0.0; 3], &again, 1));
+    // objects 10 m apart are each their own only evidence: an object's belief is its label's
+    // log-distribution once per sighting, and any belief given to the wrong object shows
+    let single = |label: &str| estimator().estimate(&[seen(label, 0.0, 0.0)]).objects[0].distribution.clone();
+    assert_eq!(nav.memory().objects().len(), 10);
+    for o in nav.memory().objects() {
+        let expected: Vec<f64> = single(&o.label).iter().map(|p| f64::from(o.sightings) * p.max(1e-9).ln()).collect();
+        let off = o.region_belief.iter().zip(&expected).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(off < 1e-9, "{} at {:?} seen {} times: {:?} against {expected:?}", o.label, o.position, o.sightings, o.region_belief);
+    }
 }

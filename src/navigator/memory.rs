@@ -27,12 +27,15 @@ pub struct ObjectMemory {
     cells: FxHashMap<[i64; 3], Vec<usize>>,
     merge_distance: f64,
     capacity: usize,
+    /// Goes up whenever an object is added or forgotten, so that a change is seen even when
+    /// the count stays the same (a full memory forgets as many as it adds).
+    generation: u64,
 }
 
 impl ObjectMemory {
     pub fn new(merge_distance: f64, capacity: usize) -> Self {
         let merge_distance = if merge_distance.is_finite() && merge_distance > 0.0 { merge_distance } else { 0.5 };
-        ObjectMemory { objects: Vec::new(), cells: FxHashMap::default(), merge_distance, capacity: capacity.max(1) }
+        ObjectMemory { objects: Vec::new(), cells: FxHashMap::default(), merge_distance, capacity: capacity.max(1), generation: 0 }
     }
 
     pub fn objects(&self) -> &[Remembered] {
@@ -42,6 +45,12 @@ impl ObjectMemory {
     pub fn clear(&mut self) {
         self.objects.clear();
         self.cells.clear();
+        self.generation += 1;
+    }
+
+    /// Changes whenever the set of remembered objects does.
+    pub fn generation(&self) -> u64 {
+        self.generation
     }
 
     fn cell(&self, p: &[f64; 3]) -> [i64; 3] {
@@ -93,6 +102,7 @@ impl ObjectMemory {
         if self.objects.len() >= self.capacity {
             self.forget_least_seen();
         }
+        self.generation += 1;
         let key = self.cell(&detection.position);
         self.cells.entry(key).or_default().push(self.objects.len());
         self.objects.push(Remembered {

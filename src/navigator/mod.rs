@@ -205,8 +205,8 @@ pub struct Navigator {
     blacklist: Vec<[f64; 2]>,
     goal: Option<Goal>,
     progress: Option<Progress>,
-    /// Memory size when it was last estimated as a whole ([`EstimationScope::Memory`]).
-    estimated_len: usize,
+    /// Memory generation when it was last estimated as a whole ([`EstimationScope::Memory`]).
+    estimated_generation: u64,
 }
 
 /// The goal being headed for.
@@ -267,7 +267,7 @@ impl Navigator {
             blacklist: Vec::new(),
             goal: None,
             progress: None,
-            estimated_len: 0,
+            estimated_generation: 0,
         })
     }
 
@@ -363,22 +363,16 @@ impl Navigator {
 
     /// Fuses the detections into memory and updates what each object says about its region.
     fn remember(&mut self, detections: &[Detection]) {
-        let frame: Vec<&Detection> = detections.iter().filter(|d| d.position.iter().all(|c| c.is_finite())).collect();
-        let indices: Vec<usize> = frame.iter().map(|d| self.memory.add(d)).collect();
-        if !self.chooser.explores_regions() {
-            return; // region classes would go unused
-        }
+        let frame: Vec<Detection> = detections.iter().filter(|d| d.position.iter().all(|c| c.is_finite())).cloned().collect();
+        let labelled = self.chooser.explores_regions(); // otherwise region classes would go unused
         match self.params.estimation_scope {
-            EstimationScope::Frame => {
-                if frame.is_empty() {
-                    return;
-                }
-                let owned: Vec<Detection> = frame.into_iter().cloned().collect();
-                let distributions = self.labeler.distributions(&owned);
-                let objects = self.memory.objects_mut();
-                for (i, distribution) in indices.into_iter().zip(distributions) {
-                    // an eviction during this frame may have moved objects; skip stale indices
-                    let (Some(o), Some(p)) = (objects.get_mut(i), distribution) else { continue };
+            EstimationScope::Frame if labelled && !frame.is_empty() => {
+                let distributions = self.labeler.distributions(&frame);
+                // each belief goes to its object as soon as it is added: a later addition to a
+                // full memory forgets and re-numbers objects, so indices do not outlive one add
+                for (detection, distribution) in frame.iter().zip(distributions) {
+                    let i = self.memory.add(detection);
+                    let (Some(o), Some(p)) = (self.memory.objects_mut().get_mut(i), distribution) else { continue };
                     if o.region_belief.len() != p.len() {
                         o.region_belief = vec![0.0; p.len()];
                     }
@@ -387,16 +381,24 @@ impl Navigator {
                     }
                 }
             }
-            EstimationScope::Memory => {
-                let len = self.memory.objects().len();
-                if len == self.estimated_len {
+            EstimationScope::Memory if labelled => {
+                for d in &frame {
+                    self.memory.add(d);
+                }
+                // the generation, not the count: a full memory forgets as many as it adds
+                if self.memory.generation() == self.estimated_generation {
                     return;
                 }
                 let distributions = self.labeler.distributions(&self.memory.as_detections());
                 for (o, p) in self.memory.objects_mut().iter_mut().zip(distributions) {
                     o.region_belief = p.map(|p| p.iter().map(|q| q.max(1e-9).ln()).collect()).unwrap_or_default();
                 }
-                self.estimated_len = len;
+                self.estimated_generation = self.memory.generation();
+            }
+            _ => {
+                for d in &frame {
+                    self.memory.add(d);
+                }
             }
         }
     }
