@@ -121,6 +121,10 @@ impl Model {
             if labels.len() != rows.len() {
                 return Err(format!("{} {what} labels but {} {what} embeddings", labels.len(), rows.len()));
             }
+            let temperature = self.training.parameters.temperature;
+            if !(temperature.is_finite() && temperature > 0.0) {
+                return Err(format!("training.parameters.temperature must be a finite number > 0, got {temperature}"));
+            }
             if let Some(fit) = &self.choice {
                 let ChoiceParams { sharpness, standoff } = fit.params;
                 if !(sharpness.is_finite() && sharpness >= 0.0 && standoff.is_finite() && standoff > 0.0) {

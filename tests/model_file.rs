@@ -104,3 +104,22 @@ fn the_model_drives_estimation_and_ranking_without_training_code() {
     let kitchen = estimator.region_labels().iter().position(|l| l == "kitchen").unwrap();
     assert!((scores[kitchen] - expected).abs() < 1e-6);
 }
+
+#[test]
+fn a_choice_and_a_temperature_that_make_no_sense_are_refused() {
+    use srgnav::model::{ChoiceFit, ChoiceParams};
+    let mut m = model();
+    m.check().unwrap();
+    m.training.parameters.temperature = f64::NAN;
+    assert!(m.check().unwrap_err().contains("temperature"));
+    let mut m = model();
+    m.choice = Some(ChoiceFit { params: ChoiceParams { sharpness: 2.0, standoff: -1.0 }, scenes: 1, episodes: 1, spl: 0.5 });
+    assert!(m.check().unwrap_err().contains("standoff"));
+    // a tuned model round-trips, and an untuned one writes no `choice` member
+    let mut tuned = model();
+    tuned.choice = Some(ChoiceFit { params: ChoiceParams { sharpness: 8.0, standoff: 2.0 }, scenes: 40, episodes: 800, spl: 0.74 });
+    let (_dir, path) = saved(&tuned);
+    assert_eq!(Model::load(&path).unwrap(), tuned);
+    let (_dir, path) = saved(&model());
+    assert!(!std::fs::read_to_string(&path).unwrap().contains("\"choice\""));
+}

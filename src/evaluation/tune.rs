@@ -38,8 +38,9 @@ pub fn tune_choice(
             candidates.push(Candidate { params, summary: Summary::of(outcomes.iter()) });
         }
     }
+    // the first of equals; a NaN SPL (no episode) never wins
     let best = candidates.iter().fold(None::<&Candidate>, |best, c| match best {
-        Some(b) if b.summary.spl.mean >= c.summary.spl.mean => Some(b),
+        Some(b) if c.summary.spl.mean.partial_cmp(&b.summary.spl.mean) != Some(std::cmp::Ordering::Greater) => Some(b),
         _ => Some(c),
     });
     let best = best.expect("the grid is not empty");

@@ -543,18 +543,20 @@ impl Navigator {
         }
     }
 
-    /// The option of the current goal while it is still there: a candidate of its class near
-    /// it, or a frontier whose centre is near the one it was chosen by.
+    /// The option of the current goal while it is still there: the nearest candidate of its
+    /// class near it, or the frontier whose centre is nearest the one it was chosen by.
     fn kept_option(&self, options: &[GoalOption], candidates: &[Candidate], frontiers: &[Frontier]) -> Option<usize> {
-        let near = |a: [f64; 2], b: [f64; 3], within: f64| (a[0] - b[0]).hypot(a[1] - b[1]) <= within;
-        options.iter().position(|o| match (o.kind, self.goal) {
-            (GoalKind::Region(i), Some(Goal::Region(goal, class))) => {
-                let c = &candidates[i];
-                c.region == class && near([c.centroid[0], c.centroid[1]], goal, self.params.explored_radius)
+        let apart = |a: [f64; 2], b: [f64; 3]| (a[0] - b[0]).hypot(a[1] - b[1]);
+        let distance = |o: &GoalOption| match (o.kind, self.goal) {
+            (GoalKind::Region(i), Some(Goal::Region(goal, class))) if candidates[i].region == class => {
+                Some(apart([candidates[i].centroid[0], candidates[i].centroid[1]], goal)).filter(|d| *d <= self.params.explored_radius)
             }
-            (GoalKind::Frontier(i), Some(Goal::Frontier { anchor, .. })) => near(frontiers[i].centroid, anchor, FRONTIER_KEEP),
-            _ => false,
-        })
+            (GoalKind::Frontier(i), Some(Goal::Frontier { anchor, .. })) => {
+                Some(apart(frontiers[i].centroid, anchor)).filter(|d| *d <= FRONTIER_KEEP)
+            }
+            _ => None,
+        };
+        (0..options.len()).filter_map(|i| distance(&options[i]).map(|d| (d, i))).min_by(|a, b| a.0.total_cmp(&b.0)).map(|(_, i)| i)
     }
 
     /// The mean region-class distribution of the remembered objects near `point`; `None` when
