@@ -60,12 +60,26 @@ fn keeps_every_category_when_asked_and_works_without_connectivity() {
 fn broken_files_are_reported_with_file_and_line() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("bad.house");
-    std::fs::write(&path, "ASCII 1.1\nH x\nR  0 0  0 0  q  1 2 3 4 5 6 7 8 9 1 0 0 0 0\n").unwrap();
+    // H: name label, then counts of images, panoramas, vertices, surfaces, segments, objects,
+    // categories, regions, portals and levels
+    let header = |objects: usize| format!("H - - 0 0 0 0 0 {objects} 0 1 0 0  0 0 0 0 0  0 0 0 1 1 1  0 0 0 0 0\n");
+    std::fs::write(&path, format!("ASCII 1.1\n{}R  0 0  0 0  q  1 2 3 4 5 6 7 8 9 1 0 0 0 0\n", header(0))).unwrap();
     let error = import(&path, None, &ImportOptions::default()).unwrap_err().to_string();
     assert!(error.contains("bad.house") && error.contains("line 3") && error.contains("region code `q`"), "{error}");
     std::fs::write(&path, "ASCII 1.1\nO  0 0 3  1.0 nan 2\n").unwrap();
     let error = import(&path, None, &ImportOptions::default()).unwrap_err().to_string();
     assert!(error.contains("line 2") && error.contains("field"), "{error}");
+    // a file cut short: the header declares more rows than there are
+    let region = "R  0 0  0 0  k  1 2 3 4 5 6 7 8 9 1 0 0 0 0\n";
+    let object = "O  0 0 -1  1 2 3  1 0 0  0 1 0  0.5 0.5 0.5  -1 0 0 0 0 0 0 0\n";
+    std::fs::write(&path, format!("ASCII 1.1\n{}{region}{object}", header(2))).unwrap();
+    let error = import(&path, None, &ImportOptions::default()).unwrap_err().to_string();
+    assert!(error.contains("line 2") && error.contains("declares 2 `O` (object) lines, the file has 1"), "{error}");
+    std::fs::write(&path, format!("ASCII 1.1\n{}{region}{object}", header(1))).unwrap();
+    assert!(import(&path, None, &ImportOptions::default()).is_ok(), "the same file, whole");
+    std::fs::write(&path, format!("ASCII 1.1\n{region}{object}")).unwrap();
+    let error = import(&path, None, &ImportOptions::default()).unwrap_err().to_string();
+    assert!(error.contains("no `H` header line"), "{error}");
     std::fs::write(&path, "{\"not\": \"a house\"}").unwrap();
     let error = import(&path, None, &ImportOptions::default()).unwrap_err().to_string();
     assert!(error.contains("ASCII"), "{error}");
@@ -130,4 +144,23 @@ fn derived_walls_keep_navigation_edges_clear_and_limit_sight() {
     // tv_monitors, mirrors, lights) have centres just outside their room's outline.
     assert_eq!((total(&before), total(&after)), (1405, 944), "walls make seeing harder than the region rule");
     assert_eq!(seen_somewhere(&after), scene.objects.len(), "every object is in sight from somewhere");
+}
+
+#[test]
+fn the_real_house_cut_in_half_is_refused_naming_what_is_missing() {
+    let Some(dir) = common::mp3d_dir() else { return };
+    let text = std::fs::read_to_string(dir.join("17DRP5sb8fy.house")).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let half = tmp.path().join("half.house");
+    // at half the bytes, inside the `E` rows, on a line boundary so every row still parses
+    let cut = text[..text.len() / 2].rfind('\n').unwrap() + 1;
+    std::fs::write(&half, &text[..cut]).unwrap();
+    let error = import(&half, None, &ImportOptions::default()).unwrap_err().to_string();
+    assert!(error.contains("half.house") && error.contains("`E` (segment) lines") && error.contains("cut short"), "{error}");
+    // a connectivity file of another scene is refused too
+    let other = tmp.path().join("other_connectivity.json");
+    std::fs::write(&other, r#"[{"image_id": "not_here", "included": true, "unobstructed": [false], "visible": [false], "pose": []}]"#)
+        .unwrap();
+    let error = import(&dir.join("17DRP5sb8fy.house"), Some(&other), &ImportOptions::default()).unwrap_err().to_string();
+    assert!(error.contains("not_here") && error.contains("another scene"), "{error}");
 }

@@ -167,10 +167,16 @@ fn parse_house(text: &str) -> Result<HouseFile, LineError> {
         objects: Vec::new(),
         categories: HashMap::new(),
     };
+    let mut declared: Option<(usize, [usize; HEADER_COUNTS.len()])> = None;
+    let mut counted = [0usize; HEADER_COUNTS.len()];
     for (number, line) in lines {
         let fields: Vec<&str> = line.split_whitespace().collect();
         let row = Row { fields: &fields, line: number };
+        if let Some(kind) = fields.first().and_then(|f| HEADER_COUNTS.iter().position(|(k, _, _)| k == f)) {
+            counted[kind] += 1;
+        }
         match fields.first().copied() {
+            Some("H") if declared.is_none() => declared = Some((number, row.header_counts()?)),
             Some("L") => house.levels += 1,
             Some("R") => house.regions.push(row.region(house.regions.len())?),
             Some("P") => house.panoramas.push((row.text(1)?.to_owned(), row.int(3)?, row.point(5)?)),
@@ -188,8 +194,33 @@ fn parse_house(text: &str) -> Result<HouseFile, LineError> {
             _ => {}
         }
     }
+    let Some((header_line, declared)) = declared else {
+        return Err((1, "no `H` header line: the file is not a whole Matterport .house file".into()));
+    };
+    // a file cut short, or with lines lost, still parses row by row: the header's counts tell
+    for ((kind, what, _), (declared, counted)) in HEADER_COUNTS.iter().zip(declared.iter().zip(counted)) {
+        if *declared != counted {
+            return Err((
+                header_line,
+                format!("the header declares {declared} `{kind}` ({what}) lines, the file has {counted}: it is cut short or damaged"),
+            ));
+        }
+    }
     Ok(house)
 }
+
+/// The `H` line's counts: (line kind, what it holds, field of the count in the `H` line).
+const HEADER_COUNTS: [(&str, &str, usize); 9] = [
+    ("I", "image", 3),
+    ("P", "panorama", 4),
+    ("V", "vertex", 5),
+    ("S", "surface", 6),
+    ("E", "segment", 7),
+    ("O", "object", 8),
+    ("C", "category", 9),
+    ("R", "region", 10),
+    ("L", "level", 12),
+];
 
 /// One whitespace-split line, with typed field access that reports the line on failure.
 struct Row<'a> {
@@ -204,6 +235,16 @@ impl Row<'_> {
             .copied()
             .ok_or_else(|| (self.line, format!("`{}` line has {} fields, field {} is missing", self.fields[0], self.fields.len(), i + 1)))
     }
+    /// The counts the `H` line declares, in [`HEADER_COUNTS`] order.
+    fn header_counts(&self) -> Result<[usize; HEADER_COUNTS.len()], LineError> {
+        let mut counts = [0; HEADER_COUNTS.len()];
+        for (count, (_, _, field)) in counts.iter_mut().zip(HEADER_COUNTS) {
+            let text = self.text(field)?;
+            *count = text.parse().map_err(|_| (self.line, format!("header field {} is `{text}`, expected a count", field + 1)))?;
+        }
+        Ok(counts)
+    }
+
     fn int(&self, i: usize) -> Result<i64, LineError> {
         let text = self.text(i)?;
         text.parse().map_err(|_| (self.line, format!("field {} is `{text}`, expected an integer", i + 1)))
@@ -357,6 +398,13 @@ fn nav_from_links(
 ) -> Result<NavGraph, String> {
     let mut index_of = vec![None; links.len()];
     let mut waypoints = Vec::new();
+    // a connectivity file of another scene names panoramas this house does not have
+    if let Some(stranger) = links.iter().find(|p| !panoramas.contains_key(p.name.as_str())) {
+        return Err(format!(
+            "connectivity panorama `{}` has no P line in the house: is it the connectivity file of another scene?",
+            stranger.name
+        ));
+    }
     for (i, pano) in links.iter().enumerate() {
         if !pano.included {
             continue;
