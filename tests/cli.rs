@@ -103,9 +103,20 @@ fn bad_inputs_name_the_file_and_the_problem() {
 
 #[test]
 fn every_command_explains_itself() {
-    for command in ["import-mp3d", "generate", "trajectories", "srg", "train", "estimate", "rank"] {
+    // every command the tool lists, so a new one is checked too
+    let top = ok(&["--help"]);
+    let listed: Vec<&str> = top
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|c| *c != "help")
+        .collect();
+    assert!(listed.len() >= 16 && listed.contains(&"tune") && listed.contains(&"plot-scene"), "{listed:?}");
+    for command in listed {
         let help = ok(&[command, "--help"]);
-        assert!(help.contains("Usage: srgnav"), "{command}: {help}");
+        assert!(help.contains(&format!("Usage: srgnav {command}")), "{command}: {help}");
         assert!(help.lines().next().is_some_and(|l| l.len() > 20), "{command} has a description");
     }
 }

@@ -100,14 +100,14 @@ fn policies_on_generated_houses_behave_as_their_definitions_say() {
     };
     let oracle = summary(Policy::Oracle);
     assert!((oracle.success.mean - 1.0).abs() < 1e-12 && (oracle.spl.mean - 1.0).abs() < 1e-9, "{oracle:?}");
-    for policy in [Policy::Srgnav, Policy::GroundTruthRegions, Policy::Nearest, Policy::Random, Policy::Frontier] {
+    let random_actions = summary(Policy::RandomActions);
+    for policy in [Policy::Srgnav, Policy::Paper, Policy::GroundTruthRegions, Policy::Nearest, Policy::Random, Policy::Frontier] {
         let s = summary(policy);
         assert!(s.success.mean > 0.5, "{policy:?}: {s:?}");
-        assert!(s.spl.mean < oracle.spl.mean, "{policy:?} cannot beat the shortest path");
+        assert!(s.spl.mean > random_actions.spl.mean + 0.3, "{policy:?} explores far better than random actions: {s:?}");
         assert_eq!(s, summary(policy), "{policy:?} is deterministic");
     }
     // the paper's Random: uniform actions with stop among them ends almost at once, far away
-    let random_actions = summary(Policy::RandomActions);
     assert!(random_actions.success.mean < 0.1, "{random_actions:?}");
     assert_eq!(random_actions, summary(Policy::RandomActions), "seeded");
 }
