@@ -205,15 +205,21 @@ fn parameters_and_remapping_are_honoured() {
             "-r",
             "__ns:=/r2",
             "-r",
-            "/r2/nav_goal:=/r2/goal_pose",
+            "/r2/nav_goal:=/r2/nav2_goal",
             "-r",
             "detections:=objects",
         ],
     );
     let t = tester(domain, "/r2");
-    // the node listens on the remapped detections topic, /r2/objects
-    futures::executor::block_on(t.node.wait_for_subscription("/r2/objects"));
-    futures::executor::block_on(t.node.wait_for_publisher("/r2/goal_pose"));
+    // none of these names is a default: each is found only if the parameter file, the topic
+    // remaps and the namespace are all honoured (else the wait times out and the test fails)
+    let within = |what: &str, wait: std::pin::Pin<Box<dyn std::future::Future<Output = ()> + '_>>| {
+        let runtime = tokio::runtime::Builder::new_current_thread().enable_time().build().unwrap();
+        let found = runtime.block_on(async { tokio::time::timeout(Duration::from_secs(20), wait).await });
+        assert!(found.is_ok(), "{what} was not discovered within 20 s");
+    };
+    within("a subscription on the remapped /r2/objects", Box::pin(t.node.wait_for_subscription("/r2/objects")));
+    within("goal_topic nav_goal, remapped to /r2/nav2_goal", Box::pin(t.node.wait_for_publisher("/r2/nav2_goal")));
     assert!(node.alive());
     assert!(node.stop().success());
 }

@@ -20,8 +20,11 @@ fn the_exported_network_labels_held_out_frames_better_than_the_majority_class() 
     let held_out = rcn.training.held_out_accuracy.expect("scenes were held out");
     let test: Vec<_> = houses[7..].iter().flat_map(|h| frames(h, 6.0)).collect();
     let labeler = rcn.clone().labeler();
-    // the run-time forward pass reproduces what training measured
-    assert!((accuracy(&test, &rcn.region_labels, |d| labeler.distributions(d)) - held_out).abs() < 1e-12);
+    // the exported network, run without burn, labels the held-out frames as burn's forward pass
+    // did in training (f32 in both: an argmax may flip on a near tie, so within a few objects)
+    let exported = accuracy(&test, &rcn.region_labels, |d| labeler.distributions(d));
+    let objects: usize = test.iter().map(|f| f.detections.len()).sum();
+    assert!((exported - held_out).abs() <= 3.0 / objects as f64, "exported {exported} against burn's {held_out} on {objects} objects");
     let mut counts: HashMap<&str, usize> = HashMap::new();
     for f in &test {
         for r in &f.regions {

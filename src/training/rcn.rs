@@ -4,7 +4,7 @@
 //! [`crate::decision::Rcn`], which runs without burn.
 
 use super::gcn::{Gcn, TrainError, scalar};
-use crate::decision::frames::{Frame, accuracy, frames, held_out_scenes};
+use crate::decision::frames::{Frame, frames, held_out_scenes};
 use crate::decision::neighbours::nearest_neighbours;
 use crate::decision::rcn::{NormalisedGraph, Rcn, RcnLayer, RcnTraining};
 use crate::scene::Scene;
@@ -128,10 +128,36 @@ pub fn train_rcn(scenes: &[Scene], params: &RcnParams, mut on_epoch: impl FnMut(
         },
     };
     if !test.is_empty() {
-        let labeler = rcn.clone().labeler();
-        rcn.training.held_out_accuracy = Some(accuracy(&test, &rcn.region_labels, |d| labeler.distributions(d)));
+        // measured with burn's own forward pass, so that the exported network, which runs
+        // without burn, can be checked against it
+        rcn.training.held_out_accuracy = Some(burn_accuracy(&model, &test, &objects, &regions, params, &device));
     }
     Ok(rcn)
+}
+
+/// Share of the frames' objects whose most probable region class under the trained network,
+/// run in burn, is their true one (the last of equal maxima, as `decision::frames::accuracy`
+/// takes it).
+fn burn_accuracy(
+    model: &Gcn,
+    frames: &[Frame],
+    objects: &HashMap<String, usize>,
+    regions: &HashMap<String, usize>,
+    params: &RcnParams,
+    device: &Device,
+) -> f64 {
+    let outputs = regions.len();
+    let (mut right, mut total) = (0usize, 0usize);
+    for batch in frames.chunks(params.batch_frames) {
+        let (adjacency, features, _) = batch_tensors(batch, objects, regions, params, device);
+        let logits = model.forward(adjacency, features).detach().into_data().try_into_vec::<f32>().expect("logits are f32");
+        for (row, region) in logits.chunks(outputs).zip(batch.iter().flat_map(|f| &f.regions)) {
+            let best = (0..outputs).max_by(|&a, &b| row[a].total_cmp(&row[b]));
+            right += usize::from(best == regions.get(region).copied());
+            total += 1;
+        }
+    }
+    if total == 0 { f64::NAN } else { right as f64 / total as f64 }
 }
 
 /// A batch of frames as one graph: the block-diagonal propagation matrix, one-hot classes, and
