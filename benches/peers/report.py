@@ -210,14 +210,15 @@ def write(out_md, m, decision, train, ros, memory, training_rows):
         lines.append(f"| {r['objects']} | {r['srgnav_us']:.1f} | {r['srgnav_neighbours_us']:.1f} | {r['loop_us']:.0f} | {r['ratio']:.0f}x | {r['vectorised_us']:.0f} | {r['vectorised_ratio']:.0f}x | {'yes' if same else 'no'} |")
     lines += ["", verdict(d100["ratio"] >= 50, f"the aim is 50x faster than the straightforward numpy at 100 objects; this run: "
                           f"{d100['ratio']:.0f}x (and {d100['vectorised_ratio']:.0f}x faster than the vectorised one)."),
-              "",
-              "Why not: srgnav's 100-object decision is a few tens of microseconds, and a good part of it is the search for",
-              "each object's 4 nearest neighbours (the column above). Below 1,024 objects that search is a sweep along x,",
-              "which replaced a k-d tree (kiddo) there: when it was chosen, 15 µs against the tree's 25 at 100 objects, and 400",
-              "against 880 at 1,000; a plain scan of all pairs was tried too and was no faster than the tree. The rest is",
-              "mostly 15 exponentials per object for the normalised p(R | objects), which the navigator keeps. Against the",
-              "vectorised numpy, which is what a user who cares about speed would write, srgnav is about ten times faster at",
-              "100 objects and a hundred times at 1,000, where numpy's n x n matrices grow with the square of the frame.", ""]
+              ""]
+    largest = max(decision, key=lambda r: r["objects"])
+    share = d100["srgnav_neighbours_us"] / d100["srgnav_us"] if d100["srgnav_us"] > 0 else float("nan")
+    # what this run measured, said only where the aim is missed (nothing here is a fixed figure)
+    if d100["ratio"] < 50:
+        lines += [f"Why not, from this run: srgnav's 100-object decision took {d100['srgnav_us']:.1f} µs, {share:.0%} of it the search for",
+                  "each object's 4 nearest neighbours (the column above); the rest is mostly the exponentials of the normalised",
+                  f"p(R | objects). Against the vectorised numpy it is {d100['vectorised_ratio']:.0f}x faster at 100 objects and "
+                  f"{largest['vectorised_ratio']:.0f}x at {largest['objects']:,}.", ""]
     lines += [
         "## 2. GCN training",
         "",
