@@ -115,21 +115,21 @@ impl Model {
         if self.object_labels != self.srg.object_labels() {
             return Err("object_labels differ from the SRG's object classes".into());
         }
+        let temperature = self.training.parameters.temperature;
+        if !(temperature.is_finite() && temperature > 0.0) {
+            return Err(format!("training.parameters.temperature must be a finite number > 0, got {temperature}"));
+        }
+        if let Some(fit) = &self.choice {
+            let ChoiceParams { sharpness, standoff } = fit.params;
+            if !(sharpness.is_finite() && sharpness >= 0.0 && standoff.is_finite() && standoff > 0.0) {
+                return Err(format!("choice: sharpness must be >= 0 and standoff > 0, got {sharpness} and {standoff}"));
+            }
+        }
         for (what, labels, rows) in
             [("region", &self.region_labels, &self.region_embeddings), ("object", &self.object_labels, &self.object_embeddings)]
         {
             if labels.len() != rows.len() {
                 return Err(format!("{} {what} labels but {} {what} embeddings", labels.len(), rows.len()));
-            }
-            let temperature = self.training.parameters.temperature;
-            if !(temperature.is_finite() && temperature > 0.0) {
-                return Err(format!("training.parameters.temperature must be a finite number > 0, got {temperature}"));
-            }
-            if let Some(fit) = &self.choice {
-                let ChoiceParams { sharpness, standoff } = fit.params;
-                if !(sharpness.is_finite() && sharpness >= 0.0 && standoff.is_finite() && standoff > 0.0) {
-                    return Err(format!("choice: sharpness must be >= 0 and standoff > 0, got {sharpness} and {standoff}"));
-                }
             }
             for (label, row) in labels.iter().zip(rows) {
                 if row.len() != self.embedding_dim {

@@ -80,6 +80,14 @@ fn broken_files_are_reported_with_file_and_line() {
     std::fs::write(&path, format!("ASCII 1.1\n{region}{object}")).unwrap();
     let error = import(&path, None, &ImportOptions::default()).unwrap_err().to_string();
     assert!(error.contains("no `H` header line"), "{error}");
+    // portals are the first `P` lines: one portal and one panorama under a header declaring both
+    let portal = "P  0  0 0  door  0 0 0  1 1 2  0 0 0 0\n";
+    let panorama = "P  pano_a  0 0  0  1.0 2.0 1.5  0 0 0 0 0\n";
+    let both = "H - - 0 1 0 0 0 1 0 1 1 0  0 0 0 0 0  0 0 0 1 1 1  0 0 0 0 0\n";
+    std::fs::write(&path, format!("ASCII 1.1\n{both}{region}{portal}{panorama}{object}")).unwrap();
+    let imported = import(&path, None, &ImportOptions::default()).unwrap();
+    assert_eq!(imported.panoramas, 1, "the portal is not read as a panorama");
+    assert_eq!(imported.scene.nav.waypoints[0].name, "pano_a");
     std::fs::write(&path, "{\"not\": \"a house\"}").unwrap();
     let error = import(&path, None, &ImportOptions::default()).unwrap_err().to_string();
     assert!(error.contains("ASCII"), "{error}");

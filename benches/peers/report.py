@@ -216,8 +216,8 @@ def write(out_md, m, decision, train, ros, memory, training_rows):
     # what this run measured, said only where the aim is missed (nothing here is a fixed figure)
     if d100["ratio"] < 50:
         lines += [f"Why not, from this run: srgnav's 100-object decision took {d100['srgnav_us']:.1f} µs, {share:.0%} of it the search for",
-                  "each object's 4 nearest neighbours (the column above); the rest is mostly the exponentials of the normalised",
-                  f"p(R | objects). Against the vectorised numpy it is {d100['vectorised_ratio']:.0f}x faster at 100 objects and "
+                  "each object's 4 nearest neighbours (the column above), the rest the posteriors.",
+                  f"Against the vectorised numpy it is {d100['vectorised_ratio']:.0f}x faster at 100 objects and "
                   f"{largest['vectorised_ratio']:.0f}x at {largest['objects']:,}.", ""]
     lines += [
         "## 2. GCN training",

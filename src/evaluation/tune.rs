@@ -40,6 +40,7 @@ pub fn tune_choice(
     }
     // the first of equals; a NaN SPL (no episode) never wins
     let best = candidates.iter().fold(None::<&Candidate>, |best, c| match best {
+        Some(b) if b.summary.spl.mean.is_nan() => Some(c),
         Some(b) if c.summary.spl.mean.partial_cmp(&b.summary.spl.mean) != Some(std::cmp::Ordering::Greater) => Some(b),
         _ => Some(c),
     });

@@ -370,9 +370,9 @@ impl Navigator {
                 let distributions = self.labeler.distributions(&frame);
                 // each belief goes to its object as soon as it is added: a later addition to a
                 // full memory forgets and re-numbers objects, so indices do not outlive one add
-                for (detection, distribution) in frame.iter().zip(distributions) {
+                for (k, detection) in frame.iter().enumerate() {
                     let i = self.memory.add(detection);
-                    let (Some(o), Some(p)) = (self.memory.objects_mut().get_mut(i), distribution) else { continue };
+                    let (Some(o), Some(Some(p))) = (self.memory.objects_mut().get_mut(i), distributions.get(k)) else { continue };
                     if o.region_belief.len() != p.len() {
                         o.region_belief = vec![0.0; p.len()];
                     }

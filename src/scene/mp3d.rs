@@ -179,6 +179,8 @@ fn parse_house(text: &str) -> Result<HouseFile, LineError> {
             Some("H") if declared.is_none() => declared = Some((number, row.header_counts()?)),
             Some("L") => house.levels += 1,
             Some("R") => house.regions.push(row.region(house.regions.len())?),
+            // portals are `P` lines too, the first `#portals` of them (Matterport's house viewer reads them so)
+            Some("P") if counted[P_LINES] <= declared.map_or(0, |(_, d)| d[PORTALS]) => {}
             Some("P") => house.panoramas.push((row.text(1)?.to_owned(), row.int(3)?, row.point(5)?)),
             Some("S") => {
                 house.surfaces.insert(row.int(1)?, (row.int(2)?, row.text(4)? == "F"));
@@ -198,7 +200,10 @@ fn parse_house(text: &str) -> Result<HouseFile, LineError> {
         return Err((1, "no `H` header line: the file is not a whole Matterport .house file".into()));
     };
     // a file cut short, or with lines lost, still parses row by row: the header's counts tell
-    for ((kind, what, _), (declared, counted)) in HEADER_COUNTS.iter().zip(declared.iter().zip(counted)) {
+    let mut expected = declared;
+    expected[P_LINES] += declared[PORTALS];
+    expected[PORTALS] = counted[PORTALS];
+    for ((kind, what, _), (declared, counted)) in HEADER_COUNTS.iter().zip(expected.iter().zip(counted)) {
         if *declared != counted {
             return Err((
                 header_line,
@@ -210,17 +215,22 @@ fn parse_house(text: &str) -> Result<HouseFile, LineError> {
 }
 
 /// The `H` line's counts: (line kind, what it holds, field of the count in the `H` line).
-const HEADER_COUNTS: [(&str, &str, usize); 9] = [
+/// Portals have no line kind of their own: they are the first `P` lines, before the panoramas.
+const HEADER_COUNTS: [(&str, &str, usize); 10] = [
     ("I", "image", 3),
-    ("P", "panorama", 4),
+    ("P", "panorama and portal", 4),
     ("V", "vertex", 5),
     ("S", "surface", 6),
     ("E", "segment", 7),
     ("O", "object", 8),
     ("C", "category", 9),
     ("R", "region", 10),
+    ("", "portal", 11),
     ("L", "level", 12),
 ];
+/// Where `P` lines and portals are in [`HEADER_COUNTS`].
+const P_LINES: usize = 1;
+const PORTALS: usize = 8;
 
 /// One whitespace-split line, with typed field access that reports the line on failure.
 struct Row<'a> {
@@ -398,19 +408,14 @@ fn nav_from_links(
 ) -> Result<NavGraph, String> {
     let mut index_of = vec![None; links.len()];
     let mut waypoints = Vec::new();
-    // a connectivity file of another scene names panoramas this house does not have
-    if let Some(stranger) = links.iter().find(|p| !panoramas.contains_key(p.name.as_str())) {
-        return Err(format!(
-            "connectivity panorama `{}` has no P line in the house: is it the connectivity file of another scene?",
-            stranger.name
-        ));
-    }
     for (i, pano) in links.iter().enumerate() {
         if !pano.included {
             continue;
         }
-        let &(region, position) =
-            panoramas.get(pano.name.as_str()).ok_or_else(|| format!("connectivity panorama `{}` has no P line", pano.name))?;
+        // a connectivity file of another scene names panoramas this house does not have
+        let &(region, position) = panoramas.get(pano.name.as_str()).ok_or_else(|| {
+            format!("connectivity panorama `{}` has no P line in the house: is it the connectivity file of another scene?", pano.name)
+        })?;
         if let Some(region) = region_of(region) {
             index_of[i] = Some(waypoints.len());
             waypoints.push(Waypoint { name: pano.name.clone(), position, region });
