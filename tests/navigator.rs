@@ -319,3 +319,18 @@ fn per_frame_beliefs_go_to_their_own_objects_when_a_full_memory_renumbers_them()
         assert!(off < 1e-9, "{} at {:?} seen {} times: {:?} against {expected:?}", o.label, o.position, o.sightings, o.region_belief);
     }
 }
+
+#[test]
+fn a_full_memory_forgets_the_longest_unseen_of_the_least_seen_not_what_it_just_saw() {
+    let params = NavigatorParams { memory_capacity: 10, ..Default::default() };
+    let mut nav = Navigator::new("sink", Box::new(estimator()), Box::new(NearestChooser), params).unwrap();
+    let chairs: Vec<Detection> = (0..10).map(|i| seen("chair", 10.0 * f64::from(i), 0.0)).collect();
+    nav.decide(&at([0.0; 3], &chairs, 0));
+    // the sink comes into a full memory, then another chair: the sink, seen once like the
+    // chairs but last, stays; the chairs seen longest ago go
+    nav.decide(&at([0.0; 3], &[seen("sink", 500.0, 0.0)], 1));
+    nav.decide(&at([0.0; 3], &[seen("chair", 600.0, 0.0)], 2));
+    let labels: Vec<&str> = nav.memory().objects().iter().map(|o| o.label.as_str()).collect();
+    assert!(labels.contains(&"sink"), "{labels:?}");
+    assert!(nav.memory().objects().iter().all(|o| o.position[0] != 0.0), "the first chair seen was forgotten first");
+}

@@ -12,6 +12,8 @@ pub struct Remembered {
     pub confidence: f64,
     /// Detections fused into it.
     pub sightings: u32,
+    /// When it was last seen, in additions to the memory (a newer sighting is larger).
+    pub last_seen: u64,
     /// Log-probabilities over region classes accumulated from the estimates of the frames it
     /// was seen in (empty until it has one).
     pub region_belief: Vec<f64>,
@@ -30,12 +32,21 @@ pub struct ObjectMemory {
     /// Goes up whenever an object is added or forgotten, so that a change is seen even when
     /// the count stays the same (a full memory forgets as many as it adds).
     generation: u64,
+    /// Detections fused so far: the time of `Remembered::last_seen`.
+    clock: u64,
 }
 
 impl ObjectMemory {
     pub fn new(merge_distance: f64, capacity: usize) -> Self {
         let merge_distance = if merge_distance.is_finite() && merge_distance > 0.0 { merge_distance } else { 0.5 };
-        ObjectMemory { objects: Vec::new(), cells: FxHashMap::default(), merge_distance, capacity: capacity.max(1), generation: 0 }
+        ObjectMemory {
+            objects: Vec::new(),
+            cells: FxHashMap::default(),
+            merge_distance,
+            capacity: capacity.max(1),
+            generation: 0,
+            clock: 0,
+        }
     }
 
     pub fn objects(&self) -> &[Remembered] {
@@ -64,6 +75,7 @@ impl ObjectMemory {
     /// Fuses one detection and returns the index of the object it now belongs to. Its position
     /// must be finite (the navigator drops the others).
     pub fn add(&mut self, detection: &Detection) -> usize {
+        self.clock += 1;
         let confidence = detection.confidence.unwrap_or(1.0);
         let [cx, cy, cz] = self.cell(&detection.position);
         let mut nearest: Option<(f64, usize)> = None;
@@ -84,6 +96,7 @@ impl ObjectMemory {
             let before = self.cell(&self.objects[i].position);
             let o = &mut self.objects[i];
             o.sightings = o.sightings.saturating_add(1);
+            o.last_seen = self.clock;
             let w = 1.0 / f64::from(o.sightings);
             for (p, d) in o.position.iter_mut().zip(detection.position) {
                 *p += (d - *p) * w;
@@ -110,14 +123,17 @@ impl ObjectMemory {
             position: detection.position,
             confidence,
             sightings: 1,
+            last_seen: self.clock,
             region_belief: Vec::new(),
         });
         self.objects.len() - 1
     }
 
+    /// Forgets the tenth least seen; among as often seen, the longest unseen go first, so a
+    /// newly seen object (the target, perhaps) outlives old ones.
     fn forget_least_seen(&mut self) {
         let keep = self.capacity - (self.capacity / 10).max(1);
-        self.objects.sort_by_key(|o| std::cmp::Reverse(o.sightings));
+        self.objects.sort_by_key(|o| std::cmp::Reverse((o.sightings, o.last_seen)));
         self.objects.truncate(keep);
         self.reindex();
     }
