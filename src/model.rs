@@ -109,6 +109,7 @@ impl Model {
 
     /// Labels, embeddings and SRG agree, and every number is finite.
     pub fn check(&self) -> Result<(), String> {
+        self.srg.check().map_err(|(place, problem)| format!("srg.{place}: {problem}"))?;
         if self.region_labels != self.srg.region_labels() {
             return Err("region_labels differ from the SRG's region classes".into());
         }

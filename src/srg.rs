@@ -220,7 +220,48 @@ impl Srg {
         let text = std::fs::read_to_string(path).map_err(|e| fail("file".into(), e.to_string()))?;
         check_header(&text, SRG_FORMAT, SRG_FORMAT_VERSION).map_err(|(place, problem)| fail(place, problem))?;
         let file: In = serde_json::from_str(&text).map_err(|e| fail(syntax_place(&e), e.to_string()))?;
+        file.srg.check().map_err(|(place, problem)| fail(place, problem))?;
         Ok(file.srg)
+    }
+
+    /// Counts that no set of scenes and paths could give are refused, naming the place: more
+    /// regions of a class holding an object than regions of that class, fewer instances than
+    /// regions holding them, a region class passed on more paths than there are, two classes
+    /// next to each other on more paths than either is passed on.
+    pub fn check(&self) -> Result<(), (String, String)> {
+        for (region, objects) in &self.regions_containing {
+            let regions = self.region_instances.get(region).copied().unwrap_or(0);
+            for (object, &holding) in objects {
+                let place = format!("regions_containing.{region}.{object}");
+                if holding > regions {
+                    return Err((place, format!("{holding} regions hold it, but only {regions} `{region}` regions were counted")));
+                }
+                let instances = self.object_instances.get(region).and_then(|m| m.get(object)).copied().unwrap_or(0);
+                if instances < holding {
+                    return Err((place, format!("{holding} regions hold it, but object_instances counts only {instances} instances")));
+                }
+            }
+        }
+        for (region, &paths) in &self.path_frequency {
+            if paths > self.paths {
+                return Err((
+                    format!("path_frequency.{region}"),
+                    format!("{paths} paths pass it, but only {} paths were counted", self.paths),
+                ));
+            }
+        }
+        for (a, partners) in &self.path_adjacency {
+            for (b, &together) in partners {
+                let rarer = self.path_frequency.get(a).copied().unwrap_or(0).min(self.path_frequency.get(b).copied().unwrap_or(0));
+                if together > rarer {
+                    return Err((
+                        format!("path_adjacency.{a}.{b}"),
+                        format!("{together} paths pass the two together, more than the {rarer} that pass the rarer of them"),
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 }
 

@@ -100,3 +100,30 @@ fn adjacency_prunes_light_edges_and_normalises_symmetrically() {
     }
     assert!(at(sink, sink) > 0.0, "self-loops keep isolated nodes");
 }
+
+#[test]
+fn counts_no_scenes_could_give_are_refused_naming_the_place() {
+    let mut srg = Srg::from_scenes(&[common::scene_a(), common::scene_b()]);
+    srg.add_trajectories(&common::hand_trajectories());
+    srg.check().unwrap();
+    // more kitchens holding a sink than kitchens
+    let mut more = srg.clone();
+    more.regions_containing.get_mut("kitchen").unwrap().insert("sink".into(), 9);
+    let (place, problem) = more.check().unwrap_err();
+    assert_eq!(place, "regions_containing.kitchen.sink");
+    assert!(problem.contains("only 2 `kitchen` regions"), "{problem}");
+    // a file with such counts is refused on load, naming the place
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("srg.json");
+    more.save(&path).unwrap();
+    let error = Srg::load(&path).unwrap_err().to_string();
+    assert!(error.contains("srg.json") && error.contains("regions_containing.kitchen.sink"), "{error}");
+    // two classes together on more paths than either is passed on
+    let mut together = srg.clone();
+    let (a, partners) = together.path_adjacency.iter_mut().next().expect("the hand paths have neighbours");
+    let a = a.clone();
+    let (b, count) = partners.iter_mut().next().unwrap();
+    *count = 1_000;
+    let b = b.clone();
+    assert_eq!(together.check().unwrap_err().0, format!("path_adjacency.{a}.{b}"));
+}
