@@ -113,23 +113,7 @@ fn bad_parameters_and_targets_are_refused() {
 
 /// A 1 m grid from text rows, top row first: `#` occupied, `.` free, `?` unknown.
 fn grid(rows: &[&str]) -> srgnav::exploration::OccupancyGrid {
-    let (height, width) = (rows.len() as u32, rows[0].len() as u32);
-    let mut g = srgnav::exploration::OccupancyGrid::unknown(1.0, [0.0, 0.0], width, height);
-    for (k, line) in rows.iter().enumerate() {
-        for (col, ch) in line.chars().enumerate() {
-            g.set(
-                (col as u32, height - 1 - k as u32),
-                if ch == '#' {
-                    100
-                } else if ch == '.' {
-                    0
-                } else {
-                    -1
-                },
-            );
-        }
-    }
-    g
+    srgnav::exploration::OccupancyGrid::from_text(rows, 1.0)
 }
 
 fn frontier_navigator() -> Navigator {

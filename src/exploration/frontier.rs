@@ -173,26 +173,9 @@ fn nearest_free_cell(grid: &OccupancyGrid, thresholds: &GridThresholds, point: [
 mod tests {
     use super::*;
 
-    /// A grid from rows of text, top row first: `#` occupied, `.` free, `?` unknown; 1 m cells
-    /// with the origin at (0, 0).
+    /// A grid of 1 m cells with the origin at (0, 0).
     fn grid(rows: &[&str]) -> OccupancyGrid {
-        let height = rows.len() as u32;
-        let width = rows[0].len() as u32;
-        let mut g = OccupancyGrid::unknown(1.0, [0.0, 0.0], width, height);
-        for (k, line) in rows.iter().enumerate() {
-            let row = height - 1 - k as u32;
-            for (col, ch) in line.chars().enumerate() {
-                g.set(
-                    (col as u32, row),
-                    match ch {
-                        '#' => 100,
-                        '.' => 0,
-                        _ => -1,
-                    },
-                );
-            }
-        }
-        g
+        OccupancyGrid::from_text(rows, 1.0)
     }
 
     fn search(g: &OccupancyGrid, robot: [f64; 2]) -> Vec<Frontier> {

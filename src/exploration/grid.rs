@@ -105,6 +105,32 @@ impl OccupancyGrid {
         Ok(())
     }
 
+    /// A grid drawn in text, top row first: `#` occupied, `.` free, anything else unknown; for
+    /// examples and tests.
+    ///
+    /// ```
+    /// use srgnav::exploration::{CellState, GridThresholds, OccupancyGrid};
+    /// let g = OccupancyGrid::from_text(&["#?", ".."], 1.0);
+    /// assert_eq!(g.state((0, 1), &GridThresholds::default()), CellState::Occupied);
+    /// assert_eq!(g.state((1, 0), &GridThresholds::default()), CellState::Free);
+    /// ```
+    pub fn from_text(rows: &[&str], resolution: f32) -> OccupancyGrid {
+        let height = rows.len() as u32;
+        let width = rows.iter().map(|r| r.chars().count()).max().unwrap_or(0) as u32;
+        let mut grid = OccupancyGrid::unknown(resolution, [0.0, 0.0], width, height);
+        for (k, line) in rows.iter().enumerate() {
+            for (col, ch) in line.chars().enumerate() {
+                let value = match ch {
+                    '#' => 100,
+                    '.' => 0,
+                    _ => -1,
+                };
+                grid.set((col as u32, height - 1 - k as u32), value);
+            }
+        }
+        grid
+    }
+
     pub fn resolution(&self) -> f64 {
         f64::from(self.resolution)
     }

@@ -136,25 +136,8 @@ fn dijkstra(grid: &OccupancyGrid, start: Cell) -> Vec<f32> {
 mod tests {
     use super::*;
 
-    /// 1 m cells from rows of text, top row first: `#` occupied, `.` free, `?` unknown.
     fn grid(rows: &[&str]) -> OccupancyGrid {
-        let height = rows.len() as u32;
-        let mut g = OccupancyGrid::unknown(1.0, [0.0, 0.0], rows[0].len() as u32, height);
-        for (k, line) in rows.iter().enumerate() {
-            for (col, ch) in line.chars().enumerate() {
-                g.set(
-                    (col as u32, height - 1 - k as u32),
-                    if ch == '#' {
-                        100
-                    } else if ch == '.' {
-                        0
-                    } else {
-                        -1
-                    },
-                );
-            }
-        }
-        g
+        OccupancyGrid::from_text(rows, 1.0)
     }
 
     #[test]
