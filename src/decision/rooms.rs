@@ -243,6 +243,14 @@ fn softmax(log: &[f64]) -> Vec<f64> {
 /// in order of their first member, members in order.
 pub fn group_rooms(detections: &[Detection], distance: f64, blocked: impl Fn([f64; 2], [f64; 2]) -> bool) -> Vec<Vec<usize>> {
     let points: Vec<[f64; 2]> = detections.iter().map(|d| [d.position[0], d.position[1]]).collect();
+    single_linkage(&points, distance, blocked)
+}
+
+/// Connected components of `points` (x, y), two linked when at most `distance` apart and not
+/// `blocked`: union-find over a grid of `distance`-sized cells, so each point is compared only
+/// with those of its own and the eight neighbouring cells. Components come in order of their
+/// first point, points in order; points with a non-finite coordinate are left out.
+pub fn single_linkage(points: &[[f64; 2]], distance: f64, blocked: impl Fn([f64; 2], [f64; 2]) -> bool) -> Vec<Vec<usize>> {
     let cell = |p: [f64; 2]| [(p[0] / distance).floor() as i64, (p[1] / distance).floor() as i64];
     let mut grid: FxHashMap<[i64; 2], Vec<usize>> = FxHashMap::default();
     for (i, p) in points.iter().enumerate() {

@@ -781,44 +781,13 @@ fn most_likely(belief: &[f64]) -> Option<(usize, f64)> {
 }
 
 /// Connected components of `items` where two are linked when closer than `distance`
-/// (horizontally): union-find over a grid of `distance`-sized cells, so each item is compared
-/// only with the items of its own and the eight neighbouring cells.
+/// (horizontally), each sorted, in order of their first item.
 fn single_linkage(items: &[usize], position: impl Fn(usize) -> [f64; 3], distance: f64) -> Vec<Vec<usize>> {
-    let cell = |p: [f64; 3]| [(p[0] / distance).floor() as i64, (p[1] / distance).floor() as i64];
-    let mut grid: rustc_hash::FxHashMap<[i64; 2], Vec<usize>> = rustc_hash::FxHashMap::default();
-    for (local, &item) in items.iter().enumerate() {
-        grid.entry(cell(position(item))).or_default().push(local);
-    }
-    let mut parent: Vec<usize> = (0..items.len()).collect();
-    fn root(parent: &mut [usize], mut i: usize) -> usize {
-        while parent[i] != i {
-            parent[i] = parent[parent[i]];
-            i = parent[i];
-        }
-        i
-    }
-    for (local, &item) in items.iter().enumerate() {
-        let p = position(item);
-        let [cx, cy] = cell(p);
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for &other in grid.get(&[cx + dx, cy + dy]).into_iter().flatten() {
-                    if other > local && planar(&position(items[other]), &p) <= distance {
-                        let (a, b) = (root(&mut parent, local), root(&mut parent, other));
-                        parent[a.max(b)] = a.min(b);
-                    }
-                }
-            }
-        }
-    }
-    let mut clusters: std::collections::BTreeMap<usize, Vec<usize>> = std::collections::BTreeMap::new();
-    for (local, &item) in items.iter().enumerate() {
-        let r = root(&mut parent, local);
-        clusters.entry(r).or_default().push(item);
-    }
-    let mut clusters: Vec<Vec<usize>> = clusters
-        .into_values()
-        .map(|mut c| {
+    let points: Vec<[f64; 2]> = items.iter().map(|&i| position(i)).map(|p| [p[0], p[1]]).collect();
+    let mut clusters: Vec<Vec<usize>> = crate::decision::rooms::single_linkage(&points, distance, |_, _| false)
+        .into_iter()
+        .map(|c| {
+            let mut c: Vec<usize> = c.into_iter().map(|local| items[local]).collect();
             c.sort_unstable();
             c
         })
