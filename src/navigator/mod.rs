@@ -443,7 +443,7 @@ impl Navigator {
         if decision.mode == Mode::Searching
             && let Some(map) = map
         {
-            decision = self.choose_frontier(robot, map, decision.candidates);
+            decision = self.choose_frontier(robot, self.reachable_frontiers(robot, map), decision.candidates);
         }
         decision.look_around = arrived;
         decision
@@ -479,7 +479,7 @@ impl Navigator {
             // nothing tells the goals apart: explore_lite's choice
             let unscored = vec![f64::NAN; candidates.len()];
             let scored = self.scored(&candidates, &best_first(&candidates, &unscored, robot), &unscored);
-            let decision = self.choose_frontier(robot, map, scored);
+            let decision = self.choose_frontier(robot, Some(frontiers), scored);
             return if decision.mode == Mode::Exhausted && !candidates.is_empty() { self.choose_region(robot) } else { decision };
         };
         let region_scores = &scores[..candidates.len()];
@@ -580,10 +580,10 @@ impl Navigator {
         (count > 0).then(|| sum.into_iter().map(|s| s / count as f64).collect())
     }
 
-    /// The cheapest reachable frontier not given up on; the current frontier goal while a
-    /// frontier is still there.
-    fn choose_frontier(&mut self, robot: [f64; 3], map: &OccupancyGrid, candidates: Vec<ScoredCandidate>) -> Decision {
-        let Some(mut frontiers) = self.reachable_frontiers(robot, map) else {
+    /// The cheapest of the reachable frontiers `found` (`None`: the robot is off the known free
+    /// space); the current frontier goal while a frontier is still there.
+    fn choose_frontier(&mut self, robot: [f64; 3], found: Option<Vec<Frontier>>, candidates: Vec<ScoredCandidate>) -> Decision {
+        let Some(mut frontiers) = found else {
             self.goal = None;
             return self.decision(
                 Mode::Searching,
