@@ -220,21 +220,10 @@ impl RegionEstimator {
         }
         let points: Vec<[f64; 3]> = usable.iter().map(|&(i, _, _)| detections[i].position).collect();
         let neighbours = nearest_neighbours(&points, self.params.k, self.params.max_distance);
-        let regions = self.region_labels.len();
-        let mut log_posterior = vec![0.0; regions];
+        let mut log_posterior = vec![0.0; self.region_labels.len()];
         for (u, near) in neighbours.into_iter().enumerate() {
-            let mut evidence = Vec::with_capacity(near.len() + 1);
-            evidence.push(u);
-            evidence.extend(near);
-            log_posterior.fill(0.0);
-            for &v in &evidence {
-                let (_, row, weight) = usable[v];
-                let likelihood = &self.log_likelihood[row * regions..(row + 1) * regions];
-                for (lp, ll) in log_posterior.iter_mut().zip(likelihood) {
-                    *lp += weight * ll;
-                }
-            }
-            let (region, distribution) = normalise(&log_posterior);
+            let evidence: Vec<usize> = std::iter::once(u).chain(near).collect();
+            let (region, distribution) = self.posterior(evidence.iter().map(|&v| (usable[v].1, usable[v].2)), &mut log_posterior);
             estimate.objects.push(ObjectEstimate {
                 detection: usable[u].0,
                 region,
@@ -246,8 +235,24 @@ impl RegionEstimator {
         estimate
     }
 
+    /// p(R | evidence) from the evidence's (class row, weight), the object first and then its
+    /// neighbours nearest first: the one place the posterior is summed, so that an estimate
+    /// kept up to date ([`super::live`]) is bit-equal to one made from scratch.
+    /// `log_posterior` is scratch space of one entry per region class.
+    pub(crate) fn posterior(&self, evidence: impl Iterator<Item = (usize, f64)>, log_posterior: &mut [f64]) -> (RegionClass, Vec<f64>) {
+        let regions = self.region_labels.len();
+        log_posterior.fill(0.0);
+        for (row, weight) in evidence {
+            let likelihood = &self.log_likelihood[row * regions..(row + 1) * regions];
+            for (lp, ll) in log_posterior.iter_mut().zip(likelihood) {
+                *lp += weight * ll;
+            }
+        }
+        normalise(log_posterior)
+    }
+
     /// The class row and evidence weight of a usable detection, or why it is not usable.
-    fn admit(&self, d: &Detection) -> Result<(usize, f64), IgnoreReason> {
+    pub(crate) fn admit(&self, d: &Detection) -> Result<(usize, f64), IgnoreReason> {
         if d.position.iter().any(|c| !c.is_finite()) {
             return Err(IgnoreReason::NonFinitePosition);
         }

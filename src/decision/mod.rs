@@ -3,6 +3,7 @@
 
 pub mod estimation;
 pub mod frames;
+pub mod live;
 pub mod neighbours;
 pub mod ranking;
 pub mod rcn;
@@ -12,6 +13,7 @@ pub use estimation::{
     Detection, Estimate, EstimatorError, EstimatorParams, IgnoreReason, ObjectEstimate, RegionClass, RegionEstimator, Smoothing,
     VisibleRegion,
 };
+pub use live::{Change, LiveAlgorithm1, LiveLabeler, LiveRooms, ObjectId};
 pub use ranking::{Ranked, Ranker};
 pub use rcn::{Rcn, RcnLabeler};
 pub use rooms::{NaiveBayes, Room, RoomEstimator, RoomModel, RoomParams};

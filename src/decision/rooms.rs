@@ -157,14 +157,12 @@ impl RoomModel for RoomEstimator {
 
     fn posterior(&self, labels: &[&str]) -> Vec<f64> {
         let regions = self.region_labels.len();
-        let mut counts: FxHashMap<usize, u32> = FxHashMap::default();
-        for label in labels {
-            if let Some(&row) = self.object_index.get(*label) {
-                *counts.entry(row).or_insert(0) += 1;
-            }
-        }
+        // summed in class order, so that the same classes in any order give bit-equal posteriors
+        let mut rows: Vec<usize> = labels.iter().filter_map(|label| self.object_index.get(*label).copied()).collect();
+        rows.sort_unstable();
         let mut log = self.log_prior.clone();
-        for (row, n) in counts {
+        for run in rows.chunk_by(|a, b| a == b) {
+            let (row, n) = (run[0], run.len() as u32);
             let (presence, share) = (&self.log_presence[row * regions..][..regions], &self.log_share[row * regions..][..regions]);
             for (r, lp) in log.iter_mut().enumerate() {
                 *lp += self.params.temperature * (presence[r] + f64::from(n) * share[r]);

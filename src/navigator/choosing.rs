@@ -1,6 +1,6 @@
 //! How candidate regions get their labels and scores: the pluggable halves of a policy.
 
-use crate::decision::{Detection, Ranker, RcnLabeler, RegionClass, RegionEstimator};
+use crate::decision::{Detection, LiveAlgorithm1, LiveLabeler, LiveRooms, Ranker, RcnLabeler, RegionClass, RegionEstimator};
 use crate::model::{ChoiceParams, Model};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -11,6 +11,11 @@ pub trait RegionLabeler: Send {
     fn region_labels(&self) -> &[String];
     /// For each object, a probability distribution over the region classes, or `None`.
     fn distributions(&self, objects: &[Detection]) -> Vec<Option<Vec<f64>>>;
+    /// The same labelling kept up to date from a memory's changes, equal to
+    /// [`RegionLabeler::distributions`] over the whole memory, where the labeler has one.
+    fn live(&self) -> Option<Box<dyn LiveLabeler>> {
+        None
+    }
 }
 
 /// A shared labeler (one estimator serves every episode of an evaluation).
@@ -20,6 +25,9 @@ impl<T: RegionLabeler + Sync> RegionLabeler for std::sync::Arc<T> {
     }
     fn distributions(&self, objects: &[Detection]) -> Vec<Option<Vec<f64>>> {
         (**self).distributions(objects)
+    }
+    fn live(&self) -> Option<Box<dyn LiveLabeler>> {
+        (**self).live()
     }
 }
 
@@ -35,6 +43,10 @@ impl RegionLabeler for RegionEstimator {
         }
         out
     }
+
+    fn live(&self) -> Option<Box<dyn LiveLabeler>> {
+        Some(Box::new(LiveAlgorithm1::new(self.clone())))
+    }
 }
 
 /// Room hypotheses: each object gets its room's posterior (rooms linked over open space; the
@@ -46,6 +58,10 @@ impl RegionLabeler for crate::decision::RoomEstimator {
 
     fn distributions(&self, objects: &[Detection]) -> Vec<Option<Vec<f64>>> {
         crate::decision::rooms::per_detection(self, objects, self.params().link_distance, |_, _| false)
+    }
+
+    fn live(&self) -> Option<Box<dyn LiveLabeler>> {
+        Some(Box::new(LiveRooms::new(self.clone())))
     }
 }
 

@@ -1,11 +1,13 @@
 //! Objects remembered across observations: repeated detections of one object are fused.
 
-use crate::decision::Detection;
+use crate::decision::{Change, Detection, ObjectId};
 use rustc_hash::FxHashMap;
 
 /// One remembered object: the running mean of the detections fused into it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Remembered {
+    /// Stable while remembered; later-seen objects have larger ids.
+    pub id: ObjectId,
     pub label: String,
     pub position: [f64; 3],
     /// Highest confidence seen (1 when detections carry none).
@@ -22,9 +24,17 @@ pub struct Remembered {
 /// Object memory with bounded size. A detection within `merge_distance` of a remembered object
 /// of the same label updates it; otherwise it is added. A spatial hash keeps each addition
 /// O(1); when full, the tenth least seen are forgotten at once, so eviction is amortised O(1).
+/// Objects stay in the order they were first seen, and the memory logs what changed
+/// ([`ObjectMemory::take_changes`]) for estimates kept up to date.
 #[derive(Clone, Debug)]
 pub struct ObjectMemory {
     objects: Vec<Remembered>,
+    /// Where each object is in `objects`.
+    index_of: FxHashMap<ObjectId, usize>,
+    next_id: u64,
+    /// Added or fused since the changes were last taken (repeats allowed).
+    seen: Vec<ObjectId>,
+    forgotten: Vec<ObjectId>,
     /// Objects by grid cell; a fast non-cryptographic hash, as the keys are our own integers.
     cells: FxHashMap<[i64; 3], Vec<usize>>,
     merge_distance: f64,
@@ -41,6 +51,10 @@ impl ObjectMemory {
         let merge_distance = if merge_distance.is_finite() && merge_distance > 0.0 { merge_distance } else { 0.5 };
         ObjectMemory {
             objects: Vec::new(),
+            index_of: FxHashMap::default(),
+            next_id: 0,
+            seen: Vec::new(),
+            forgotten: Vec::new(),
             cells: FxHashMap::default(),
             merge_distance,
             capacity: capacity.max(1),
@@ -54,7 +68,9 @@ impl ObjectMemory {
     }
 
     pub fn clear(&mut self) {
+        self.forgotten.extend(self.objects.iter().map(|o| o.id));
         self.objects.clear();
+        self.index_of.clear();
         self.cells.clear();
         self.generation += 1;
     }
@@ -64,11 +80,36 @@ impl ObjectMemory {
         self.generation
     }
 
+    /// Far-off points share the outermost cells, so that no neighbour arithmetic overflows.
     fn cell(&self, p: &[f64; 3]) -> [i64; 3] {
-        p.map(|c| (c / self.merge_distance).floor() as i64)
+        p.map(|c| (c / self.merge_distance).floor().clamp(-1e12, 1e12) as i64)
     }
 
-    pub fn objects_mut(&mut self) -> &mut [Remembered] {
+    /// Where the object `id` is in [`ObjectMemory::objects`], while remembered.
+    pub fn index_of(&self, id: ObjectId) -> Option<usize> {
+        self.index_of.get(&id).copied()
+    }
+
+    /// What changed since the changes were last taken: each object forgotten, and each added or
+    /// fused one as it is now.
+    pub fn take_changes(&mut self) -> Vec<Change> {
+        let mut seen = std::mem::take(&mut self.seen);
+        seen.sort_unstable();
+        seen.dedup();
+        let mut changes: Vec<Change> = self.forgotten.drain(..).map(Change::Forgotten).collect();
+        changes.extend(seen.into_iter().filter_map(|id| Some(Change::Seen(id, self.detection(self.index_of(id)?)))));
+        changes
+    }
+
+    /// Remembered object `i` as a detection, for Algorithm 1.
+    fn detection(&self, i: usize) -> Detection {
+        let o = &self.objects[i];
+        Detection { label: o.label.clone(), position: o.position, confidence: Some(o.confidence) }
+    }
+
+    /// For the navigator's region beliefs; moving or relabelling an object here would leave
+    /// the memory's index wrong.
+    pub(crate) fn objects_mut(&mut self) -> &mut [Remembered] {
         &mut self.objects
     }
 
@@ -102,6 +143,7 @@ impl ObjectMemory {
                 *p += (d - *p) * w;
             }
             o.confidence = o.confidence.max(confidence);
+            self.seen.push(o.id);
             let after = self.cell(&self.objects[i].position);
             if after != before {
                 // the running mean moved into another cell: re-file it
@@ -118,7 +160,12 @@ impl ObjectMemory {
         self.generation += 1;
         let key = self.cell(&detection.position);
         self.cells.entry(key).or_default().push(self.objects.len());
+        let id = ObjectId(self.next_id);
+        self.next_id += 1;
+        self.index_of.insert(id, self.objects.len());
+        self.seen.push(id);
         self.objects.push(Remembered {
+            id,
             label: detection.label.clone(),
             position: detection.position,
             confidence,
@@ -131,24 +178,35 @@ impl ObjectMemory {
 
     /// Forgets the tenth least seen; among as often seen, the longest unseen go first, so a
     /// newly seen object (the target, perhaps) outlives old ones.
+    /// The rest keep their order. (sightings, last seen) is unique: each addition is one tick.
     fn forget_least_seen(&mut self) {
-        let keep = self.capacity - (self.capacity / 10).max(1);
-        self.objects.sort_by_key(|o| std::cmp::Reverse((o.sightings, o.last_seen)));
-        self.objects.truncate(keep);
+        let forget = (self.capacity / 10).max(1).min(self.objects.len());
+        let mut keys: Vec<(u32, u64)> = self.objects.iter().map(|o| (o.sightings, o.last_seen)).collect();
+        let (_, &mut cutoff, _) = keys.select_nth_unstable(forget - 1);
+        let forgotten = &mut self.forgotten;
+        self.objects.retain(|o| {
+            let kept = (o.sightings, o.last_seen) > cutoff;
+            if !kept {
+                forgotten.push(o.id);
+            }
+            kept
+        });
         self.reindex();
     }
 
     fn reindex(&mut self) {
         self.cells.clear();
+        self.index_of.clear();
         for i in 0..self.objects.len() {
             let key = self.cell(&self.objects[i].position);
             self.cells.entry(key).or_default().push(i);
+            self.index_of.insert(self.objects[i].id, i);
         }
     }
 
     /// The remembered objects as detections, for Algorithm 1.
     pub fn as_detections(&self) -> Vec<Detection> {
-        self.objects.iter().map(|o| Detection { label: o.label.clone(), position: o.position, confidence: Some(o.confidence) }).collect()
+        (0..self.objects.len()).map(|i| self.detection(i)).collect()
     }
 }
 

@@ -25,7 +25,7 @@ pub use choosing::{
 pub use memory::{ObjectMemory, Remembered};
 pub use steps::StepModel;
 
-use crate::decision::{Detection, RegionClass};
+use crate::decision::{Detection, LiveLabeler, RegionClass};
 use crate::error::ParamError;
 use crate::exploration::{Frontier, FrontierParams, GridThresholds, OccupancyGrid, PathLengths, find_frontiers};
 use memory::planar;
@@ -72,7 +72,8 @@ pub enum EstimationScope {
     /// The detections of the current observation, as in the paper; each remembered object
     /// accumulates the estimates of every frame it was seen in.
     Frame,
-    /// All remembered objects together, re-estimated whenever memory gains an object.
+    /// All remembered objects together, kept up to date as memory changes (each change
+    /// re-estimates what it concerns, where the labeler can; otherwise the whole memory again).
     Memory,
 }
 
@@ -207,6 +208,9 @@ pub struct Navigator {
     progress: Option<Progress>,
     /// Memory generation when it was last estimated as a whole ([`EstimationScope::Memory`]).
     estimated_generation: u64,
+    /// The labeling of the whole memory kept up to date ([`EstimationScope::Memory`]), where
+    /// the labeler has one.
+    live: Option<Box<dyn LiveLabeler>>,
 }
 
 /// The goal being headed for.
@@ -225,6 +229,12 @@ struct Progress {
     goal: [f64; 3],
     closest: f64,
     stalled: u32,
+}
+
+/// A distribution as the log-probabilities an object's region belief holds (floored, so that
+/// one frame's zero cannot rule a class out for good).
+fn log_belief(p: &[f64]) -> Vec<f64> {
+    p.iter().map(|q| q.max(1e-9).ln()).collect()
 }
 
 /// Progress within this much of the closest distance so far is no progress, metres.
@@ -257,7 +267,9 @@ impl Navigator {
         if target.trim().is_empty() {
             return Err(ParamError::new("target", "is empty"));
         }
+        let live = if params.estimation_scope == EstimationScope::Memory { labeler.live() } else { None };
         Ok(Navigator {
+            live,
             memory: ObjectMemory::new(params.merge_distance, params.memory_capacity),
             params,
             target: target.to_owned(),
@@ -376,8 +388,8 @@ impl Navigator {
                     if o.region_belief.len() != p.len() {
                         o.region_belief = vec![0.0; p.len()];
                     }
-                    for (belief, q) in o.region_belief.iter_mut().zip(p) {
-                        *belief += q.max(1e-9).ln();
+                    for (belief, q) in o.region_belief.iter_mut().zip(log_belief(p)) {
+                        *belief += q;
                     }
                 }
             }
@@ -385,13 +397,21 @@ impl Navigator {
                 for d in &frame {
                     self.memory.add(d);
                 }
+                if let Some(live) = &mut self.live {
+                    for (id, p) in live.apply(&self.memory.take_changes()) {
+                        if let Some(i) = self.memory.index_of(id) {
+                            self.memory.objects_mut()[i].region_belief = p.map(|p| log_belief(&p)).unwrap_or_default();
+                        }
+                    }
+                    return;
+                }
                 // the generation, not the count: a full memory forgets as many as it adds
                 if self.memory.generation() == self.estimated_generation {
                     return;
                 }
                 let distributions = self.labeler.distributions(&self.memory.as_detections());
                 for (o, p) in self.memory.objects_mut().iter_mut().zip(distributions) {
-                    o.region_belief = p.map(|p| p.iter().map(|q| q.max(1e-9).ln()).collect()).unwrap_or_default();
+                    o.region_belief = p.map(|p| log_belief(&p)).unwrap_or_default();
                 }
                 self.estimated_generation = self.memory.generation();
             }
@@ -401,6 +421,7 @@ impl Navigator {
                 }
             }
         }
+        self.memory.take_changes(); // only a live labeling reads them
     }
 
     /// Approaching or reached, when the target is in memory.

@@ -1,0 +1,150 @@
+//! Estimates kept up to date from a memory's changes are bit-equal to estimating the whole
+//! memory again, over random sequences of frames: objects added, fused (and so moved), seen
+//! with new confidences, forgotten by a full memory, at one point together, of unknown classes.
+
+use proptest::prelude::*;
+use srgnav::decision::{Detection, EstimatorParams, ObjectId, RegionEstimator, RoomEstimator, RoomParams};
+use srgnav::navigator::{EstimationScope, Navigator, NavigatorParams, NearestChooser, ObjectMemory, Observation, RegionLabeler};
+use srgnav::scene::generator::{HousePriors, LayoutKind, generate_corpus};
+use srgnav::srg::Srg;
+use std::collections::HashMap;
+use std::sync::LazyLock;
+
+static SRG: LazyLock<Srg> =
+    LazyLock::new(|| Srg::from_scenes(&generate_corpus(&HousePriors::builtin(), 5, 6, (6, 10), LayoutKind::Home).unwrap()));
+
+/// Six classes the SRG knows and one it does not.
+fn labels() -> Vec<String> {
+    let mut labels: Vec<String> = SRG.object_labels().into_iter().take(6).collect();
+    labels.push("spaceship".into());
+    labels
+}
+
+/// One detection: class, lattice point (x, y, z), jitter and confidence, each an index.
+type Seen = (usize, u8, u8, u8, u8, u8);
+
+fn detection(&(label, x, y, z, jitter, confidence): &Seen, labels: &[String], spread: f64) -> Detection {
+    // jitters below, at and above the half-metre merge distance, and none: exact coincidences
+    let jitter = [0.0, 0.1, 0.26, 0.5][jitter as usize % 4];
+    Detection {
+        label: labels[label % labels.len()].clone(),
+        position: [f64::from(x) * spread + jitter, f64::from(y) * spread - jitter, f64::from(z % 3) * 0.5],
+        confidence: [None, Some(0.3), Some(0.9), Some(1.5)][confidence as usize % 4],
+    }
+}
+
+fn frames() -> impl Strategy<Value = Vec<Vec<Seen>>> {
+    let seen = (0..7usize, 0..12u8, 0..12u8, 0..3u8, 0..4u8, 0..4u8);
+    prop::collection::vec(prop::collection::vec(seen, 0..12), 1..25)
+}
+
+/// A memory's merge distance (a wide one moves objects further as it fuses detections) and
+/// capacity (a small one forgets often).
+fn memories() -> impl Strategy<Value = (f64, usize)> {
+    (prop::sample::select(vec![0.5, 1.5]), prop::sample::select(vec![4usize, 15, 200]))
+}
+
+/// Feeds the frames to a memory and a live labeler, and after each compares every remembered
+/// object's live distribution with the labeler's over the whole memory.
+fn check(labeler: &dyn RegionLabeler, frames: &[Vec<Seen>], memory: (f64, usize), spread: f64) -> Result<(), TestCaseError> {
+    let labels = labels();
+    let mut memory = ObjectMemory::new(memory.0, memory.1);
+    let mut live = labeler.live().expect("a live labeler");
+    let mut kept: HashMap<ObjectId, Option<Vec<f64>>> = HashMap::new();
+    for (f, frame) in frames.iter().enumerate() {
+        for seen in frame {
+            memory.add(&detection(seen, &labels, spread));
+        }
+        for (id, p) in live.apply(&memory.take_changes()) {
+            kept.insert(id, p);
+        }
+        let scratch = labeler.distributions(&memory.as_detections());
+        for (o, expected) in memory.objects().iter().zip(scratch) {
+            let got = kept.get(&o.id).cloned().flatten();
+            prop_assert_eq!(got, expected, "frame {}, object {:?} ({} at {:?})", f, o.id, o.label, o.position);
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 160, ..ProptestConfig::default() })]
+
+    #[test]
+    fn live_algorithm_1_equals_estimating_from_scratch(
+        frames in frames(),
+        k in prop::sample::select(vec![0usize, 1, 4]),
+        max_distance in prop::sample::select(vec![0.4, 1.5, 10.0]),
+        confidence_weighting in any::<bool>(),
+        memory in memories(),
+        spread in prop::sample::select(vec![0.0, 0.3, 1.0]),
+    ) {
+        let params = EstimatorParams { k, max_distance, confidence_weighting, ..EstimatorParams::default() };
+        check(&RegionEstimator::new(&SRG, params).unwrap(), &frames, memory, spread)?;
+    }
+
+    #[test]
+    fn live_rooms_equal_forming_them_from_scratch(
+        frames in frames(),
+        link_distance in prop::sample::select(vec![0.3, 1.0, 2.5]),
+        memory in memories(),
+        spread in prop::sample::select(vec![0.0, 0.3, 1.0]),
+    ) {
+        let params = RoomParams { link_distance, ..RoomParams::default() };
+        check(&RoomEstimator::new(&SRG, params).unwrap(), &frames, memory, spread)?;
+    }
+}
+
+/// The navigator's region beliefs (kept live by default) are those of labelling its whole
+/// memory at every decision, through a full memory.
+#[test]
+fn the_navigators_beliefs_are_those_of_its_whole_memory() {
+    let labels = labels();
+    let estimator = RegionEstimator::new(&SRG, EstimatorParams::default()).unwrap();
+    let params = NavigatorParams { memory_capacity: 30, ..NavigatorParams::default() };
+    assert_eq!(params.estimation_scope, EstimationScope::Memory);
+    let mut navigator = Navigator::new("toilet", Box::new(estimator.clone()), Box::new(NearestChooser), params).unwrap();
+    let mut forgotten = false;
+    for step in 0..60u32 {
+        let frame: Vec<Detection> = (0..8u8)
+            .map(|i| {
+                let n = step as u8 * 3 + i;
+                detection(&(usize::from(n % 6), n % 17, (n / 3) % 13, n % 3, n % 4, n % 3), &labels, 0.7)
+            })
+            .collect();
+        navigator.decide(&Observation { position: [0.0; 3], detections: &frame, steps: step, map: None });
+        let memory = navigator.memory();
+        forgotten |= memory.objects().first().is_some_and(|o| o.id != ObjectId(0));
+        let scratch = estimator.distributions(&memory.as_detections());
+        for (o, p) in memory.objects().iter().zip(scratch) {
+            let expected: Vec<f64> = p.map(|p| p.iter().map(|q| q.max(1e-9).ln()).collect()).unwrap_or_default();
+            assert_eq!(o.region_belief, expected, "step {step}, object {:?}", o.id);
+        }
+    }
+    assert!(forgotten, "the memory filled and forgot");
+}
+
+/// Past 1,024 objects a from-scratch estimate searches a k-d tree instead of sweeping; the
+/// live estimate still equals it, ties included (the objects lie on a lattice, some at one point).
+#[test]
+fn the_live_estimate_equals_the_tree_search_of_a_large_memory() {
+    let labels = labels();
+    let estimator = RegionEstimator::new(&SRG, EstimatorParams::default()).unwrap();
+    let mut memory = ObjectMemory::new(0.05, 1500);
+    let mut live = estimator.live().unwrap();
+    let mut kept: HashMap<ObjectId, Option<Vec<f64>>> = HashMap::new();
+    for frame in 0..14u32 {
+        for i in 0..100u32 {
+            let n = frame * 100 + i;
+            let label = labels[(n % 6) as usize].clone();
+            let position = [f64::from(n % 40) * 0.5, f64::from(n / 40 % 40) * 0.5, 0.0];
+            memory.add(&Detection { label, position, confidence: None });
+        }
+        kept.extend(live.apply(&memory.take_changes()));
+    }
+    assert!(memory.objects().len() > 1024, "{} objects", memory.objects().len());
+    let scratch = estimator.distributions(&memory.as_detections());
+    for (o, expected) in memory.objects().iter().zip(scratch) {
+        assert_eq!(kept[&o.id], expected, "object {:?}", o.id);
+    }
+}
