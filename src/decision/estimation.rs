@@ -221,15 +221,11 @@ impl RegionEstimator {
         let points: Vec<[f64; 3]> = usable.iter().map(|&(i, _, _)| detections[i].position).collect();
         let neighbours = nearest_neighbours(&points, self.params.k, self.params.max_distance);
         let mut log_posterior = vec![0.0; self.region_labels.len()];
-        for (u, near) in neighbours.into_iter().enumerate() {
-            let evidence: Vec<usize> = std::iter::once(u).chain(near).collect();
+        for (u, mut evidence) in neighbours.into_iter().enumerate() {
+            evidence.insert(0, u);
             let (region, distribution) = self.posterior(evidence.iter().map(|&v| (usable[v].1, usable[v].2)), &mut log_posterior);
-            estimate.objects.push(ObjectEstimate {
-                detection: usable[u].0,
-                region,
-                distribution,
-                evidence: evidence.iter().map(|&v| usable[v].0).collect(),
-            });
+            evidence.iter_mut().for_each(|v| *v = usable[*v].0);
+            estimate.objects.push(ObjectEstimate { detection: usable[u].0, region, distribution, evidence });
         }
         estimate.regions = group_by_region(&estimate.objects, detections);
         estimate

@@ -5,11 +5,10 @@ use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use rustc_hash::FxHashMap;
 use std::num::NonZeroUsize;
 
-/// Below this many points, a sweep along x (below) beats building and querying a k-d tree
-/// (examples/peer_bench.rs times it: at 100 objects about 15 µs against 25, at 1,000 about 400
-/// against 880). Beyond it the tree's bound on the work wins: the sweep's worst case, every
-/// point at one x, visits all pairs (half a million at this size).
-const SWEEP_BELOW: usize = 1024;
+/// Below this many points, a grid (below) beats building and querying a k-d tree. Beyond it the
+/// tree's bound on the work wins: the grid's worst case, a dense cloud in one cell among
+/// sparse points, visits all pairs (half a million at this size).
+const GRID_BELOW: usize = 1024;
 
 /// For each point, up to `k` other points within `max_distance`, nearest first and the lower
 /// index first among equally near ones.
@@ -18,8 +17,8 @@ pub fn nearest_neighbours(points: &[[f64; 3]], k: usize, max_distance: f64) -> V
         return vec![Vec::new(); points.len()];
     }
     let radius_squared = max_distance * max_distance;
-    if points.len() < SWEEP_BELOW {
-        return sweep(points, k, radius_squared);
+    if points.len() < GRID_BELOW {
+        return by_grid(points, k, radius_squared);
     }
     by_tree(points, k, radius_squared)
 }
@@ -27,7 +26,7 @@ pub fn nearest_neighbours(points: &[[f64; 3]], k: usize, max_distance: f64) -> V
 /// The k-d tree search. Points at one position share one entry of the tree, so that a flood
 /// of identical detections costs what as many spread ones do; and each search widens until
 /// every point as near as the k-th is in hand, so that ties go to the lower index as in the
-/// sweep.
+/// grid search.
 fn by_tree(points: &[[f64; 3]], k: usize, radius_squared: f64) -> Vec<Vec<usize>> {
     let mut site_of_position: FxHashMap<[u64; 3], usize> = FxHashMap::default();
     let (mut sites, mut members): (Vec<[f64; 3]>, Vec<Vec<usize>>) = (Vec::new(), Vec::new());
@@ -88,50 +87,97 @@ fn nearest_other_sites(
     }
 }
 
-/// The points sorted by x; each one's neighbours are sought outwards from it in that order,
-/// and the search stops on a side once the gap in x alone exceeds the k-th distance found. In
-/// a room-sized frame that visits a few of the points, where a scan of all would visit every one.
-fn sweep(points: &[[f64; 3]], k: usize, radius_squared: f64) -> Vec<Vec<usize>> {
+/// A grid over the frame's bounding box with about two points per cell, searched in rings of
+/// cells outwards from each point until no unsearched cell can hold a nearer one: O(k) per
+/// point wherever the points are evenly dense, however many share the frame.
+fn by_grid(points: &[[f64; 3]], k: usize, radius_squared: f64) -> Vec<Vec<usize>> {
     let n = points.len();
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&a, &b| points[a][0].total_cmp(&points[b][0]));
-    let xs: Vec<f64> = order.iter().map(|&i| points[i][0]).collect();
-    let mut neighbours = vec![Vec::new(); n];
-    let mut best: Vec<(f64, usize)> = Vec::with_capacity(k + 1);
-    for (rank, &u) in order.iter().enumerate() {
-        let p = &points[u];
-        best.clear();
-        let mut bound = radius_squared;
-        let (mut left, mut right) = (rank, rank + 1);
-        loop {
-            let gap = |i: usize| (xs[i] - p[0]) * (xs[i] - p[0]);
-            let left_gap = if left > 0 { gap(left - 1) } else { f64::INFINITY };
-            let right_gap = if right < n { gap(right) } else { f64::INFINITY };
-            if left_gap.min(right_gap) > bound {
-                break;
-            }
-            let v = if left_gap <= right_gap {
-                left -= 1;
-                order[left]
-            } else {
-                right += 1;
-                order[right - 1]
-            };
-            let q = &points[v];
-            let d = squared_distance(p, q);
-            if d > bound || (best.len() == k && (d, v) >= best[k - 1]) {
-                continue;
-            }
-            let at = best.partition_point(|&entry| entry < (d, v));
-            best.insert(at, (d, v));
-            best.truncate(k);
-            if best.len() == k {
-                bound = best[k - 1].0;
-            }
+    let (mut low, mut high) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in points {
+        for axis in 0..2 {
+            low[axis] = low[axis].min(p[axis]);
+            high[axis] = high[axis].max(p[axis]);
         }
-        neighbours[u] = best.iter().map(|&(_, v)| v).collect();
     }
-    neighbours
+    let span = [high[0] - low[0], high[1] - low[1]];
+    // about two points per cell of the box, and at most 2n + 1 cells along either side
+    let cell = (2.0 * span[0] * span[1] / n as f64).sqrt().max(span[0].max(span[1]) / (2 * n) as f64);
+    let cell = if cell > 0.0 && cell.is_finite() { cell } else { 1.0 }; // all at one place
+    let size = [0, 1].map(|axis| ((span[axis] / cell) as usize).min(2 * n) + 1);
+    let cell_of = |p: &[f64; 3]| [0, 1].map(|axis| (((p[axis] - low[axis]) / cell) as usize).min(size[axis] - 1));
+    // the points by cell, each cell's in index order (a counting sort)
+    let mut start = vec![0usize; size[0] * size[1] + 1];
+    let cells: Vec<usize> = points.iter().map(|p| cell_of(p)).map(|[x, y]| x * size[1] + y).collect();
+    cells.iter().for_each(|&c| start[c + 1] += 1);
+    (0..size[0] * size[1]).for_each(|c| start[c + 1] += start[c]);
+    let mut filled = start.clone();
+    let mut sorted = vec![0usize; n];
+    for (i, &c) in cells.iter().enumerate() {
+        sorted[filled[c]] = i;
+        filled[c] += 1;
+    }
+    let max_rings = size[0].max(size[1]);
+    let mut best: Vec<(f64, usize)> = Vec::with_capacity(k + 1);
+    (0..n)
+        .map(|u| {
+            let p = &points[u];
+            let [cx, cy] = cell_of(p);
+            best.clear();
+            let visit = |x: usize, y: usize, best: &mut Vec<(f64, usize)>| {
+                let c = x * size[1] + y;
+                for &v in &sorted[start[c]..start[c + 1]] {
+                    let d = squared_distance(p, &points[v]);
+                    if v != u && d <= radius_squared {
+                        keep_nearest(best, k, (d, v));
+                    }
+                }
+            };
+            for ring in 0..=max_rings {
+                let (x0, x1) = (cx.saturating_sub(ring), (cx + ring).min(size[0] - 1));
+                let (y0, y1) = (cy.saturating_sub(ring), (cy + ring).min(size[1] - 1));
+                for x in x0..=x1 {
+                    let edge = x + ring == cx || x == cx + ring;
+                    for y in y0..=y1 {
+                        if edge || y + ring == cy || y == cy + ring {
+                            visit(x, y, &mut best);
+                        }
+                    }
+                }
+                if ring_is_enough(ring, cell, radius_squared, best.get(k - 1).map(|b| b.0)) {
+                    break;
+                }
+            }
+            let mut near = Vec::with_capacity(k + 1); // room for the object itself, as evidence
+            near.extend(best.iter().map(|&(_, v)| v));
+            near
+        })
+        .collect()
+}
+
+/// Offers `entry` to `best`, the `k` nearest so far in (squared distance, id) order. An
+/// insertion by swaps: `best` is a handful long, where `Vec::insert` would call memmove.
+fn keep_nearest<Id: Copy + PartialOrd>(best: &mut Vec<(f64, Id)>, k: usize, entry: (f64, Id)) {
+    if k == 0 || (best.len() == k && entry >= best[k - 1]) {
+        return;
+    }
+    if best.len() == k {
+        best.pop();
+    }
+    best.push(entry);
+    for i in (1..best.len()).rev() {
+        if best[i] >= best[i - 1] {
+            break;
+        }
+        best.swap(i, i - 1);
+    }
+}
+
+/// After searching `ring` rings of cells of side `cell` around a point, whether any point
+/// outside them could still be nearer than its k-th nearest (`kth`, once k are found) and within the radius: each is more than
+/// `ring` cells away in x or y (less a hair, against rounding in the cell arithmetic).
+fn ring_is_enough(ring: usize, cell: f64, radius_squared: f64, kth: Option<f64>) -> bool {
+    let beyond = (ring as f64 - 1e-6).max(0.0) * cell;
+    beyond * beyond >= radius_squared || kth.is_some_and(|d| d < beyond * beyond)
 }
 
 /// Points kept under stable ids in a grid of square cells over x and y, for a memory that
@@ -201,12 +247,9 @@ impl PointGrid {
         let mut best: Vec<(f64, u64)> = Vec::with_capacity(k + 1);
         let offer = |best: &mut Vec<(f64, u64)>, id: u64, q: &[f64; 3]| {
             let d = squared_distance(p, q);
-            if id == except || d > radius_squared || (best.len() == k && (d, id) >= best[k - 1]) {
-                return;
+            if id != except && d <= radius_squared {
+                keep_nearest(best, k, (d, id));
             }
-            let at = best.partition_point(|&entry| entry < (d, id));
-            best.insert(at, (d, id));
-            best.truncate(k);
         };
         if k == 0 {
             return best;
@@ -229,12 +272,7 @@ impl PointGrid {
                     visit_cell(x, cy + ring);
                 }
             }
-            // every point outside the rings searched is more than `ring` cells away in x or y
-            let beyond = ring as f64 * self.cell;
-            if beyond * beyond >= radius_squared {
-                break;
-            }
-            if best.len() == k && best[k - 1].0 <= beyond * beyond {
+            if ring_is_enough(ring as usize, self.cell, radius_squared, best.get(k - 1).map(|b| b.0)) {
                 break;
             }
         }
@@ -271,12 +309,28 @@ mod tests {
         points
     }
 
+    /// Every pair measured, sorted by (distance, index): the rule, plainly.
+    fn by_scan(points: &[[f64; 3]], k: usize, max_distance: f64) -> Vec<Vec<usize>> {
+        (0..points.len())
+            .map(|u| {
+                let mut all: Vec<(f64, usize)> = (0..points.len())
+                    .filter(|&v| v != u)
+                    .map(|v| (squared_distance(&points[u], &points[v]), v))
+                    .filter(|&(d, _)| d <= max_distance * max_distance)
+                    .collect();
+                all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                all.into_iter().take(k).map(|(_, v)| v).collect()
+            })
+            .collect()
+    }
+
     #[test]
-    fn the_sweep_the_tree_and_the_grid_agree_even_on_ties() {
+    fn every_search_finds_what_a_scan_finds_even_on_ties() {
         for (n, k, d, cell) in [(5, 4, 10.0, 1.25), (300, 4, 3.0, 0.5), (300, 8, 50.0, 2.0), (100, 1, 0.5, 0.25), (2000, 4, 10.0, 1.25)] {
             let points = lattice(n, n as u64);
-            let swept = sweep(&points, k, d * d);
+            let swept = by_scan(&points, k, d);
             assert_eq!(by_tree(&points, k, d * d), swept, "tree: n {n}, k {k}, d {d}");
+            assert_eq!(by_grid(&points, k, d * d), swept, "frame grid: n {n}, k {k}, d {d}");
             let mut grid = PointGrid::new(cell);
             points.iter().enumerate().for_each(|(i, p)| grid.insert(i as u64, *p));
             let found: Vec<Vec<usize>> = points
@@ -312,6 +366,9 @@ mod tests {
     fn identical_positions_give_the_lower_indices_first() {
         let points = vec![[1.0, 1.0, 0.0]; 7];
         assert_eq!(nearest_neighbours(&points, 3, 1.0)[4], vec![0, 1, 2]);
+        let line: Vec<[f64; 3]> = (0..50).map(|i| [f64::from(i), 0.0, 0.0]).collect();
+        assert_eq!(by_grid(&line, 2, 10.0), by_scan(&line, 2, 10.0), "all on one line");
+        assert_eq!(by_grid(&[[0.0; 3], [1e150, 0.0, 0.0]], 1, 1e302), vec![vec![1], vec![0]], "far apart");
         assert_eq!(nearest_neighbours(&points, 3, 1.0)[0], vec![1, 2, 3]);
     }
 }
