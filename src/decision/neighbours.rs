@@ -107,7 +107,7 @@ fn by_grid(points: &[[f64; 3]], k: usize, radius_squared: f64) -> Vec<Vec<usize>
     let cell_of = |p: &[f64; 3]| [0, 1].map(|axis| (((p[axis] - low[axis]) / cell) as usize).min(size[axis] - 1));
     // the points by cell, each cell's in index order (a counting sort)
     let mut start = vec![0usize; size[0] * size[1] + 1];
-    let cells: Vec<usize> = points.iter().map(|p| cell_of(p)).map(|[x, y]| x * size[1] + y).collect();
+    let cells: Vec<usize> = points.iter().map(&cell_of).map(|[x, y]| x * size[1] + y).collect();
     cells.iter().for_each(|&c| start[c + 1] += 1);
     (0..size[0] * size[1]).for_each(|c| start[c + 1] += start[c]);
     let mut filled = start.clone();
