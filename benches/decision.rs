@@ -8,7 +8,7 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use srgnav::decision::neighbours::nearest_neighbours;
-use srgnav::decision::{Change, Detection, EstimatorParams, LiveLabeler, ObjectId, Ranker, RegionEstimator, RoomEstimator, RoomParams};
+use srgnav::decision::{Change, Detection, EstimatorParams, ObjectId, Ranker, RegionEstimator, RoomEstimator, RoomParams};
 use srgnav::navigator::RegionLabeler;
 use srgnav::scene::generator::{HousePriors, LayoutKind, generate_corpus};
 use srgnav::srg::Srg;
