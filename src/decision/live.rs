@@ -13,7 +13,7 @@
 
 use super::estimation::{Detection, RegionClass, RegionEstimator};
 use super::neighbours::{PointGrid, squared_distance};
-use super::rooms::{RoomEstimator, RoomModel};
+use super::rooms::{RoomEstimator, RoomModel, linked};
 use rustc_hash::{FxHashMap, FxHashSet};
 
 /// A remembered object's identity: stable while it is remembered, never reused, and
@@ -258,13 +258,13 @@ impl LiveRooms {
     fn links(&self, id: u64) -> Vec<u64> {
         let link = self.estimator.params().link_distance;
         let p = self.objects[&id].1;
-        let mut linked = Vec::new();
+        let mut neighbours = Vec::new();
         self.points.near(&p, link, |other, q| {
-            if other != id && (p[0] - q[0]).hypot(p[1] - q[1]) <= link {
-                linked.push(other);
+            if other != id && linked(&[p[0], p[1]], &[q[0], q[1]], link) {
+                neighbours.push(other);
             }
         });
-        linked
+        neighbours
     }
 }
 

@@ -244,6 +244,12 @@ pub fn group_rooms(detections: &[Detection], distance: f64, blocked: impl Fn([f6
     single_linkage(&points, distance, blocked)
 }
 
+/// Whether two points are within `distance` in x and y: the link of single linkage, here and in
+/// the live rooms. Squares compared, as `hypot` costs a library call per pair.
+pub(crate) fn linked(p: &[f64; 2], q: &[f64; 2], distance: f64) -> bool {
+    (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) <= distance * distance
+}
+
 /// Connected components of `points` (x, y), two linked when at most `distance` apart and not
 /// `blocked`: union-find over a grid of `distance`-sized cells, so each point is compared only
 /// with those of its own and the eight neighbouring cells. Components come in order of their
@@ -273,7 +279,7 @@ pub fn single_linkage(points: &[[f64; 2]], distance: f64, blocked: impl Fn([f64;
             for dy in -1..=1 {
                 for &j in grid.get(&[cx + dx, cy + dy]).into_iter().flatten() {
                     let q = points[j];
-                    if j > i && (p[0] - q[0]).hypot(p[1] - q[1]) <= distance && !blocked(*p, q) {
+                    if j > i && linked(p, &q, distance) && !blocked(*p, q) {
                         let (a, b) = (root(&mut parent, i), root(&mut parent, j));
                         parent[a.max(b)] = a.min(b);
                     }
