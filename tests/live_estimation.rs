@@ -148,3 +148,25 @@ fn the_live_estimate_equals_the_tree_search_of_a_large_memory() {
         assert_eq!(kept[&o.id], expected, "object {:?}", o.id);
     }
 }
+
+/// Only objects a taking has told of are news when forgotten, so a log nobody takes stays
+/// within the memory's capacity: after 10,000 objects through a memory of 50, one taking
+/// tells of the 50 there, and the next of what happened since.
+#[test]
+fn a_change_log_nobody_takes_stays_within_the_capacity() {
+    let mut memory = ObjectMemory::new(0.5, 50);
+    let at = |i: u32| Detection { label: "chair".into(), position: [f64::from(i), 0.0, 0.0], confidence: None };
+    (0..10_000).for_each(|i| {
+        memory.add(&at(i));
+    });
+    let first = memory.take_changes();
+    assert_eq!(first.len(), memory.objects().len());
+    assert!(first.iter().all(|c| matches!(c, srgnav::decision::Change::Seen(..))));
+    (10_000..10_010).for_each(|i| {
+        memory.add(&at(i));
+    });
+    let next = memory.take_changes();
+    let forgotten = next.iter().filter(|c| matches!(c, srgnav::decision::Change::Forgotten(_))).count();
+    let seen = next.len() - forgotten;
+    assert_eq!((seen, forgotten), (10, 10), "ten added, and ten of those told of forgotten to make room");
+}

@@ -5,6 +5,10 @@ use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use rustc_hash::FxHashMap;
 use std::num::NonZeroUsize;
 
+/// Up to this many points, measuring every pair beats building a grid (the decision bench:
+/// at 10 objects the grid cost 14% more than this).
+const SCAN_UP_TO: usize = 32;
+
 /// Below this many points, a grid (below) beats building and querying a k-d tree. Beyond it the
 /// tree's bound on the work wins: the grid's worst case, a dense cloud in one cell among
 /// sparse points, visits all pairs (half a million at this size).
@@ -17,6 +21,9 @@ pub fn nearest_neighbours(points: &[[f64; 3]], k: usize, max_distance: f64) -> V
         return vec![Vec::new(); points.len()];
     }
     let radius_squared = max_distance * max_distance;
+    if points.len() <= SCAN_UP_TO {
+        return by_scan(points, k, radius_squared);
+    }
     if points.len() < GRID_BELOW {
         return by_grid(points, k, radius_squared);
     }
@@ -85,6 +92,25 @@ fn nearest_other_sites(
         }
         asked = asked.saturating_mul(2);
     }
+}
+
+/// Every pair measured: the rule, plainly, and the quickest way for a handful of points.
+fn by_scan(points: &[[f64; 3]], k: usize, radius_squared: f64) -> Vec<Vec<usize>> {
+    let mut best: Vec<(f64, usize)> = Vec::with_capacity(k + 1);
+    (0..points.len())
+        .map(|u| {
+            best.clear();
+            for (v, q) in points.iter().enumerate() {
+                let d = squared_distance(&points[u], q);
+                if v != u && d <= radius_squared {
+                    keep_nearest(&mut best, k, (d, v));
+                }
+            }
+            let mut near = Vec::with_capacity(k + 1); // room for the object itself, as evidence
+            near.extend(best.iter().map(|&(_, v)| v));
+            near
+        })
+        .collect()
 }
 
 /// A grid over the frame's bounding box with about two points per cell, searched in rings of
@@ -309,26 +335,11 @@ mod tests {
         points
     }
 
-    /// Every pair measured, sorted by (distance, index): the rule, plainly.
-    fn by_scan(points: &[[f64; 3]], k: usize, max_distance: f64) -> Vec<Vec<usize>> {
-        (0..points.len())
-            .map(|u| {
-                let mut all: Vec<(f64, usize)> = (0..points.len())
-                    .filter(|&v| v != u)
-                    .map(|v| (squared_distance(&points[u], &points[v]), v))
-                    .filter(|&(d, _)| d <= max_distance * max_distance)
-                    .collect();
-                all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-                all.into_iter().take(k).map(|(_, v)| v).collect()
-            })
-            .collect()
-    }
-
     #[test]
     fn every_search_finds_what_a_scan_finds_even_on_ties() {
         for (n, k, d, cell) in [(5, 4, 10.0, 1.25), (300, 4, 3.0, 0.5), (300, 8, 50.0, 2.0), (100, 1, 0.5, 0.25), (2000, 4, 10.0, 1.25)] {
             let points = lattice(n, n as u64);
-            let swept = by_scan(&points, k, d);
+            let swept = by_scan(&points, k, d * d);
             assert_eq!(by_tree(&points, k, d * d), swept, "tree: n {n}, k {k}, d {d}");
             assert_eq!(by_grid(&points, k, d * d), swept, "frame grid: n {n}, k {k}, d {d}");
             let mut grid = PointGrid::new(cell);
@@ -367,7 +378,7 @@ mod tests {
         let points = vec![[1.0, 1.0, 0.0]; 7];
         assert_eq!(nearest_neighbours(&points, 3, 1.0)[4], vec![0, 1, 2]);
         let line: Vec<[f64; 3]> = (0..50).map(|i| [f64::from(i), 0.0, 0.0]).collect();
-        assert_eq!(by_grid(&line, 2, 10.0), by_scan(&line, 2, 10.0), "all on one line");
+        assert_eq!(by_grid(&line, 2, 100.0), by_scan(&line, 2, 100.0), "all on one line");
         assert_eq!(by_grid(&[[0.0; 3], [1e150, 0.0, 0.0]], 1, 1e302), vec![vec![1], vec![0]], "far apart");
         assert_eq!(nearest_neighbours(&points, 3, 1.0)[0], vec![1, 2, 3]);
     }

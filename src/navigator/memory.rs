@@ -1,7 +1,7 @@
 //! Objects remembered across observations: repeated detections of one object are fused.
 
 use crate::decision::{Change, Detection, ObjectId};
-use rustc_hash::FxHashMap;
+use rustc_hash::{FxHashMap, FxHashSet};
 
 /// One remembered object: the running mean of the detections fused into it.
 #[derive(Clone, Debug, PartialEq)]
@@ -32,8 +32,11 @@ pub struct ObjectMemory {
     /// Where each object is in `objects`.
     index_of: FxHashMap<ObjectId, usize>,
     next_id: u64,
-    /// Added or fused since the changes were last taken (repeats allowed).
-    seen: Vec<ObjectId>,
+    /// Added or fused since the changes were last taken.
+    pending: FxHashSet<ObjectId>,
+    /// Objects that a taking of the changes has told of, so that only their forgetting is
+    /// news: the log stays within the capacity even if nobody takes it.
+    reported: FxHashSet<ObjectId>,
     forgotten: Vec<ObjectId>,
     /// Objects by grid cell; a fast non-cryptographic hash, as the keys are our own integers.
     cells: FxHashMap<[i64; 3], Vec<usize>>,
@@ -53,7 +56,8 @@ impl ObjectMemory {
             objects: Vec::new(),
             index_of: FxHashMap::default(),
             next_id: 0,
-            seen: Vec::new(),
+            pending: FxHashSet::default(),
+            reported: FxHashSet::default(),
             forgotten: Vec::new(),
             cells: FxHashMap::default(),
             merge_distance,
@@ -68,8 +72,9 @@ impl ObjectMemory {
     }
 
     pub fn clear(&mut self) {
-        self.forgotten.extend(self.objects.iter().map(|o| o.id));
-        self.objects.clear();
+        for o in std::mem::take(&mut self.objects) {
+            self.log_forgetting(o.id);
+        }
         self.index_of.clear();
         self.cells.clear();
         self.generation += 1;
@@ -93,12 +98,23 @@ impl ObjectMemory {
     /// What changed since the changes were last taken: each object forgotten, and each added or
     /// fused one as it is now.
     pub fn take_changes(&mut self) -> Vec<Change> {
-        let mut seen = std::mem::take(&mut self.seen);
+        let mut seen: Vec<ObjectId> = self.pending.drain().collect();
         seen.sort_unstable();
-        seen.dedup();
         let mut changes: Vec<Change> = self.forgotten.drain(..).map(Change::Forgotten).collect();
-        changes.extend(seen.into_iter().filter_map(|id| Some(Change::Seen(id, self.detection(self.index_of(id)?)))));
+        for id in seen {
+            if let Some(i) = self.index_of(id) {
+                changes.push(Change::Seen(id, self.detection(i)));
+                self.reported.insert(id);
+            }
+        }
         changes
+    }
+
+    fn log_forgetting(&mut self, id: ObjectId) {
+        self.pending.remove(&id);
+        if self.reported.remove(&id) {
+            self.forgotten.push(id);
+        }
     }
 
     /// Remembered object `i` as a detection, for Algorithm 1.
@@ -143,7 +159,7 @@ impl ObjectMemory {
                 *p += (d - *p) * w;
             }
             o.confidence = o.confidence.max(confidence);
-            self.seen.push(o.id);
+            self.pending.insert(o.id);
             let after = self.cell(&self.objects[i].position);
             if after != before {
                 // the running mean moved into another cell: re-file it
@@ -163,7 +179,7 @@ impl ObjectMemory {
         let id = ObjectId(self.next_id);
         self.next_id += 1;
         self.index_of.insert(id, self.objects.len());
-        self.seen.push(id);
+        self.pending.insert(id);
         self.objects.push(Remembered {
             id,
             label: detection.label.clone(),
@@ -183,14 +199,10 @@ impl ObjectMemory {
         let forget = (self.capacity / 10).max(1).min(self.objects.len());
         let mut keys: Vec<(u32, u64)> = self.objects.iter().map(|o| (o.sightings, o.last_seen)).collect();
         let (_, &mut cutoff, _) = keys.select_nth_unstable(forget - 1);
-        let forgotten = &mut self.forgotten;
-        self.objects.retain(|o| {
-            let kept = (o.sightings, o.last_seen) > cutoff;
-            if !kept {
-                forgotten.push(o.id);
-            }
-            kept
-        });
+        let (kept, gone): (Vec<Remembered>, Vec<Remembered>) =
+            std::mem::take(&mut self.objects).into_iter().partition(|o| (o.sightings, o.last_seen) > cutoff);
+        self.objects = kept;
+        gone.iter().for_each(|o| self.log_forgetting(o.id));
         self.reindex();
     }
 
