@@ -7,7 +7,7 @@
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use srgnav::decision::neighbours::nearest_neighbours;
+use srgnav::decision::nearest_neighbours;
 use srgnav::decision::{Change, Detection, EstimatorParams, ObjectId, Ranker, RegionEstimator, RoomEstimator, RoomParams};
 use srgnav::navigator::RegionLabeler;
 use srgnav::scene::generator::{HousePriors, LayoutKind, generate_corpus};

@@ -3,7 +3,7 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use srgnav::scene::generator::{HousePriors, LayoutKind, generate_corpus};
 use srgnav::srg::Srg;
-use srgnav::training::gcn::train;
+use srgnav::training::train;
 use srgnav::training::{GcnParams, NodeSet, normalized_adjacency, training_pairs};
 use srgnav::trajectory::{TrajectoryOptions, valid_trajectories};
 

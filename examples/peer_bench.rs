@@ -11,13 +11,13 @@ use clap::{Parser, Subcommand};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::json;
-use srgnav::decision::neighbours::nearest_neighbours;
+use srgnav::decision::nearest_neighbours;
 use srgnav::decision::{Detection, EstimatorParams, Ranker, RegionEstimator};
 use srgnav::model::Model;
 use srgnav::navigator::{EmbeddingChooser, Navigator, NavigatorParams, Observation};
 use srgnav::scene::generator::{HousePriors, LayoutKind, generate_corpus};
 use srgnav::srg::Srg;
-use srgnav::training::{GcnParams, NodeSet, Pair, gcn, held_out_split, normalized_adjacency, pruned_adjacency, training_pairs};
+use srgnav::training::{GcnParams, NodeSet, Pair, held_out_split, normalized_adjacency, pruned_adjacency, training_pairs};
 use srgnav::trajectory::{Trajectory, read_jsonl};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -204,7 +204,7 @@ fn train(srg: &Srg, trajectories: &[Trajectory], epochs: usize, inputs_out: &std
         )?,
     )?;
     let start = Instant::now();
-    let trained = gcn::train(&adjacency, n, &train_pairs, &held_pairs, &params, |_| {})?;
+    let trained = srgnav::training::train(&adjacency, n, &train_pairs, &held_pairs, &params, |_| {})?;
     let seconds = start.elapsed().as_secs_f64();
     Ok(json!({"train": {"nodes": n, "train_pairs": train_pairs.len(), "held_out_pairs": held_pairs.len(), "epochs": epochs,
         "seconds": seconds, "ms_per_epoch": seconds * 1e3 / epochs as f64, "embeddings": trained.embeddings}}))
@@ -221,7 +221,7 @@ fn train_scaling(srg: &Srg, pool: &[Trajectory], counts: &[usize], epochs: usize
         let pairs = training_pairs(&nodes, trajectories, params.seed).pairs;
         let pairs_seconds = start.elapsed().as_secs_f64();
         let start = Instant::now();
-        gcn::train(&adjacency, nodes.len(), &pairs, &[], &params, |_| {})?;
+        srgnav::training::train(&adjacency, nodes.len(), &pairs, &[], &params, |_| {})?;
         let train_seconds = start.elapsed().as_secs_f64();
         rows.push(
             json!({"trajectories": count, "unique_pairs": pairs.len(), "pairs_seconds": pairs_seconds, "train_seconds": train_seconds}),

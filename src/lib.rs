@@ -81,6 +81,8 @@
 //! }
 //! ```
 
+#![warn(unreachable_pub)]
+
 pub mod decision;
 pub mod error;
 pub mod evaluation;

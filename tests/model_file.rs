@@ -100,7 +100,7 @@ fn the_model_drives_estimation_and_ranking_without_training_code() {
     let ranker = Ranker::from_model(&model, estimator.region_labels());
     let scores = ranker.target_scores("sink").unwrap();
     assert_eq!(scores.len(), estimator.region_labels().len());
-    let expected = srgnav::training::pairs::cosine(model.region_embedding("kitchen").unwrap(), model.object_embedding("sink").unwrap());
+    let expected = srgnav::training::cosine(model.region_embedding("kitchen").unwrap(), model.object_embedding("sink").unwrap());
     let kitchen = estimator.region_labels().iter().position(|l| l == "kitchen").unwrap();
     assert!((scores[kitchen] - expected).abs() < 1e-6);
 }

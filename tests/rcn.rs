@@ -4,7 +4,7 @@ use srgnav::decision::Rcn;
 use srgnav::decision::frames::{accuracy, frames};
 use srgnav::model::ModelErrorKind;
 use srgnav::scene::generator::{HousePriors, LayoutKind, generate_corpus};
-use srgnav::training::rcn::{RcnParams, train_rcn};
+use srgnav::training::{RcnParams, train_rcn};
 use std::collections::HashMap;
 
 fn trained() -> (Rcn, Vec<srgnav::scene::Scene>) {

@@ -4,9 +4,8 @@ use super::plot::{Series, TopDown, bar_chart, line_chart, top_down};
 use anyhow::{Context, bail};
 use clap::Args;
 use srgnav::decision::frames::{Frame, accuracy, frames};
-use srgnav::decision::rooms::per_detection;
+use srgnav::decision::per_detection;
 use srgnav::decision::{Detection, EstimatorParams, NaiveBayes, Rcn, RcnLabeler, RegionEstimator, RoomEstimator, RoomModel, RoomParams};
-use srgnav::evaluation::labelling::{fit_room_params, label_quality};
 use srgnav::evaluation::metrics::{spl, success_within};
 use srgnav::evaluation::report::{
     AblationRow, Aim, CostPlan, CostRow, GoalRow, Paired, Plan, QualityRow, Row, SplitPlan, ablation_table, cost_table, effort_table,
@@ -16,6 +15,7 @@ use srgnav::evaluation::{
     Episode, EpisodeResult, EvalConfig, Knowledge, Policy, Summary, World, evaluate, make_episodes, read_episodes, trace_episode,
     write_episodes, write_results,
 };
+use srgnav::evaluation::{fit_room_params, label_quality};
 use srgnav::model::Model;
 use srgnav::navigator::RegionLabeler;
 use srgnav::scene::{Scene, WallMap, load_scenes};

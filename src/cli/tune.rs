@@ -2,7 +2,7 @@
 
 use anyhow::Context;
 use clap::Args;
-use srgnav::evaluation::tune::tune_choice;
+use srgnav::evaluation::tune_choice;
 use srgnav::evaluation::{EvalConfig, World, make_episodes};
 use srgnav::model::Model;
 use srgnav::scene::load_scenes;

@@ -1,19 +1,20 @@
 //! The online decision, used unchanged by the evaluator and the ROS node: which regions are
 //! visible (Algorithm 1) and which of them leads to the target.
 
-pub mod estimation;
+mod estimation;
 pub mod frames;
-pub mod live;
-pub mod neighbours;
-pub mod ranking;
-pub mod rcn;
-pub mod rooms;
+mod live;
+pub(crate) mod neighbours;
+mod ranking;
+pub(crate) mod rcn;
+pub(crate) mod rooms;
 
 pub use estimation::{
     Detection, Estimate, EstimatorError, EstimatorParams, IgnoreReason, ObjectEstimate, RegionClass, RegionEstimator, Smoothing,
     VisibleRegion,
 };
 pub use live::{Change, LiveAlgorithm1, LiveLabeler, LiveRooms, ObjectId};
+pub use neighbours::nearest_neighbours;
 pub use ranking::{Ranked, Ranker};
 pub use rcn::{Rcn, RcnLabeler};
-pub use rooms::{NaiveBayes, Room, RoomEstimator, RoomModel, RoomParams};
+pub use rooms::{NaiveBayes, Room, RoomEstimator, RoomModel, RoomParams, group_rooms, per_detection};

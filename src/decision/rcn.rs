@@ -10,8 +10,8 @@ use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::path::Path;
 
-pub const RCN_FORMAT: &str = "srgnav-rcn";
-pub const RCN_FORMAT_VERSION: u32 = 1;
+pub(crate) const RCN_FORMAT: &str = "srgnav-rcn";
+pub(crate) const RCN_FORMAT_VERSION: u32 = 1;
 
 /// One GCN layer: Z = Â (H W + b).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -134,14 +134,14 @@ impl RcnLabeler {
 }
 
 /// Â = D^-1/2 (A + I) D^-1/2 of an undirected k-nearest-neighbour graph, as neighbour lists.
-pub struct NormalisedGraph {
+pub(crate) struct NormalisedGraph {
     /// (neighbour, weight) per node, itself included.
     pub rows: Vec<Vec<(usize, f32)>>,
 }
 
 impl NormalisedGraph {
     /// `neighbours[i]` are i's nearest neighbours; edges are made symmetric.
-    pub fn new(neighbours: &[Vec<usize>]) -> Self {
+    pub(crate) fn new(neighbours: &[Vec<usize>]) -> Self {
         let n = neighbours.len();
         let mut adjacent: Vec<Vec<usize>> = (0..n).map(|i| vec![i]).collect();
         for (i, near) in neighbours.iter().enumerate() {
@@ -162,7 +162,7 @@ impl NormalisedGraph {
 }
 
 /// The GCN forward pass: one-hot input, Z = Â (H W + b), ReLU between layers; logits row-major.
-pub fn forward(layers: &[RcnLayer], classes: &[usize], graph: &NormalisedGraph) -> Vec<f32> {
+pub(crate) fn forward(layers: &[RcnLayer], classes: &[usize], graph: &NormalisedGraph) -> Vec<f32> {
     let n = classes.len();
     let mut h: Vec<f32> = Vec::new();
     for (l, layer) in layers.iter().enumerate() {

@@ -254,7 +254,7 @@ pub(crate) fn linked(p: &[f64; 2], q: &[f64; 2], distance: f64) -> bool {
 /// `blocked`: union-find over a grid of `distance`-sized cells, so each point is compared only
 /// with those of its own and the eight neighbouring cells. Components come in order of their
 /// first point, points in order; points with a non-finite coordinate are left out.
-pub fn single_linkage(points: &[[f64; 2]], distance: f64, blocked: impl Fn([f64; 2], [f64; 2]) -> bool) -> Vec<Vec<usize>> {
+pub(crate) fn single_linkage(points: &[[f64; 2]], distance: f64, blocked: impl Fn([f64; 2], [f64; 2]) -> bool) -> Vec<Vec<usize>> {
     let cell = |p: [f64; 2]| [(p[0] / distance).floor() as i64, (p[1] / distance).floor() as i64];
     let mut grid: FxHashMap<[i64; 2], Vec<usize>> = FxHashMap::default();
     for (i, p) in points.iter().enumerate() {

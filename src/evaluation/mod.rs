@@ -1,20 +1,22 @@
 //! ObjectNav evaluation in process: episodes, a simulator over the scene model, the paper's
 //! metrics, and the policies compared (docs/evaluation.md).
 
-pub mod episodes;
+mod episodes;
 mod ground_truth;
-pub mod labelling;
-pub mod mapping;
+mod labelling;
+mod mapping;
 pub mod metrics;
 pub mod report;
-pub mod simulator;
-pub mod tune;
-pub mod world;
+mod simulator;
+mod tune;
+mod world;
 
 pub use episodes::{Episode, OBJECTNAV_CATEGORIES, RecordFileError, make_episodes, read_episodes, write_episodes};
 pub use ground_truth::GroundTruthLabeler;
+pub use labelling::{fit_room_params, label_quality};
 pub use metrics::{EndReason, EpisodeOutcome, Estimate, GoalCounts, Summary};
 pub use simulator::{Command, EpisodeRun, EpisodeSim, Frame, SimError, Trace, run_navigator, run_oracle, run_random_actions};
+pub use tune::tune_choice;
 pub use world::{DetectorNoise, SimParams, World};
 
 use crate::decision::{EstimatorError, EstimatorParams, Ranker, RcnLabeler, RegionEstimator, RoomEstimator, RoomModel, RoomParams};

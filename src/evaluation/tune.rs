@@ -9,8 +9,8 @@ use crate::model::{ChoiceFit, ChoiceParams, Model};
 use crate::scene::Scene;
 
 /// The candidates compared: every pair of these sharpnesses and standoffs.
-pub const SHARPNESS: [f64; 7] = [1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0];
-pub const STANDOFF: [f64; 4] = [1.0, 2.0, 4.0, 8.0];
+pub(super) const SHARPNESS: [f64; 7] = [1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0];
+pub(super) const STANDOFF: [f64; 4] = [1.0, 2.0, 4.0, 8.0];
 
 /// One candidate's result on the training episodes.
 #[derive(Clone, Debug, PartialEq)]

@@ -48,7 +48,7 @@ impl WallMap {
 
 /// Objects whose centre is this close behind a wall are still in sight, metres: pictures and
 /// screens hang on walls, and Matterport3D's room outlines leave their centres just outside.
-pub const WALL_SLACK: f64 = 0.3;
+pub(super) const WALL_SLACK: f64 = 0.3;
 
 /// For each waypoint, the objects within `sight_range` (horizontal) and in line of sight, in any
 /// direction. Line of sight is a ray cast against the walls where the scene has them (generated

@@ -5,14 +5,18 @@
 mod fit;
 
 #[cfg(feature = "train")]
-pub mod gcn;
-pub mod graph;
-pub mod pairs;
+mod gcn;
+mod graph;
+mod pairs;
 #[cfg(feature = "train")]
-pub mod rcn;
+mod rcn;
 
 pub use crate::model::{EpochRecord, GcnParams};
 #[cfg(feature = "train")]
 pub use fit::{FitOptions, Fitted, fit, held_out_split};
+#[cfg(feature = "train")]
+pub use gcn::{TrainError, Trained, train};
 pub use graph::{NodeSet, normalized_adjacency, pruned_adjacency};
-pub use pairs::{Pair, PairSet, pair_similarity, training_pairs};
+pub use pairs::{Pair, PairSet, cosine, pair_similarity, training_pairs};
+#[cfg(feature = "train")]
+pub use rcn::{RcnParams, train_rcn};
