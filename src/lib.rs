@@ -12,7 +12,9 @@
 //! - [`srg`]: the [`Srg`](srg::Srg), counted from scenes and trajectories (step 2).
 //! - [`model`]: the trained [`Model`](model::Model) file; loading it needs no burn.
 //! - [`decision`]: [`RegionEstimator`](decision::RegionEstimator), the paper's Algorithm 1
-//!   (step 4), and the [`Ranker`](decision::Ranker) (step 5).
+//!   (step 4), the room posterior ([`RoomEstimator`](decision::RoomEstimator)), both also kept
+//!   up to date from a memory's changes ([`LiveLabeler`](decision::LiveLabeler)), and the
+//!   [`Ranker`](decision::Ranker) (step 5).
 //! - [`navigator`]: the [`Navigator`](navigator::Navigator), the online method (step 6).
 //! - [`training`]: GCN embeddings in burn (feature `train`).
 //! - [`evaluation`]: the simulator, ObjectNav episodes and their metrics.

@@ -1,8 +1,8 @@
 //! Seeded generator of plausible single-level homes, in two layouts ([`LayoutKind`]):
 //!
 //! - `home` (the default): an open-plan public zone of living room, dining room and kitchen,
-//!   rooms that open off those, and bedrooms and bathrooms along corridors ([`home`]);
-//! - `hub`, the first layout: every room opens off one hallway or living room ([`hub`]).
+//!   rooms that open off those, and bedrooms and bathrooms along corridors (`home.rs`);
+//! - `hub`, the first layout: every room opens off one hallway or living room (`hub.rs`).
 //!
 //! Objects are drawn from the per-region priors in `config/house_priors.yaml`. Every room is
 //! a rectangle with walls on all sides and gaps in them (doors, or wide open-plan openings);
