@@ -242,6 +242,22 @@ impl LiveRooms {
         if self.objects.get(&id) == now.as_ref() {
             return false;
         }
+        // moved but linked to the same objects (a re-seen object, mostly): its room is as it was
+        if let (Some((label, old)), Some((new_label, position))) = (self.objects.get(&id), &now)
+            && label == new_label
+            && self.room_of.contains_key(&id)
+        {
+            let old = *old;
+            let before = self.links_at(id, &old);
+            self.points.remove(id, &old);
+            self.points.insert(id, *position);
+            if self.links_at(id, position) == before {
+                self.objects.insert(id, (new_label.clone(), *position));
+                return false;
+            }
+            self.points.remove(id, position);
+            self.points.insert(id, old);
+        }
         if let Some((_, old)) = self.objects.remove(&id) {
             self.points.remove(id, &old);
             if let Some(room) = self.room_of.remove(&id) {
@@ -256,14 +272,19 @@ impl LiveRooms {
 
     /// The objects linked to `id`: within the link distance in x and y.
     fn links(&self, id: u64) -> Vec<u64> {
+        self.links_at(id, &self.objects[&id].1)
+    }
+
+    /// The objects other than `id` that an object at `p` would be linked to, in id order.
+    fn links_at(&self, id: u64, p: &[f64; 3]) -> Vec<u64> {
         let link = self.estimator.params().link_distance;
-        let p = self.objects[&id].1;
         let mut neighbours = Vec::new();
-        self.points.near(&p, link, |other, q| {
+        self.points.near(p, link, |other, q| {
             if other != id && linked(&[p[0], p[1]], &[q[0], q[1]], link) {
                 neighbours.push(other);
             }
         });
+        neighbours.sort_unstable();
         neighbours
     }
 }
