@@ -24,7 +24,7 @@ if [ ! -f "$work/trajectories_all.jsonl" ]; then
   echo "data: the shipped model's 40 houses, and 170 houses for the scaling runs"
   $srgnav generate --seed 1 --count 170 --out-dir "$work/houses" > /dev/null
   mkdir -p "$work/houses40"
-  for i in $(seq -f "%06g" 1 40); do cp "$work/houses/house_$i.json" "$work/houses40/"; done
+  for i in $(seq -f "%06g" 1 40); do cp "$work/houses/home_$i.json" "$work/houses40/"; done
   $srgnav trajectories --scenes "$work/houses40" -o "$work/trajectories40.jsonl" > /dev/null
   $srgnav srg --scenes "$work/houses40" --trajectories "$work/trajectories40.jsonl" -o "$work/srg40.json" > /dev/null
   $srgnav trajectories --scenes "$work/houses" -o "$work/trajectories_all.jsonl" > /dev/null

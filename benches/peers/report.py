@@ -208,17 +208,18 @@ def write(out_md, m, decision, train, ros, memory, training_rows):
     for r in decision:
         same = all(r[f"{v}_same_labels"] == r["objects"] and r[f"{v}_same_ranking"] for v in ("loop", "vectorised"))
         lines.append(f"| {r['objects']} | {r['srgnav_us']:.1f} | {r['srgnav_neighbours_us']:.1f} | {r['loop_us']:.0f} | {r['ratio']:.0f}x | {r['vectorised_us']:.0f} | {r['vectorised_ratio']:.0f}x | {'yes' if same else 'no'} |")
-    lines += ["", verdict(d100["ratio"] >= 50, f"the aim is 50x faster than the straightforward numpy at 100 objects; this run: "
-                          f"{d100['ratio']:.0f}x (and {d100['vectorised_ratio']:.0f}x faster than the vectorised one)."),
+    met_loop, met_vectorised = d100["ratio"] >= 100, d100["vectorised_ratio"] >= 30
+    lines += ["", verdict(met_loop and met_vectorised, "the aims (#14) at 100 objects are at least 100x the per-object numpy and at least 30x "
+                          f"the vectorised one; this run: {d100['ratio']:.0f}x and {d100['vectorised_ratio']:.0f}x."),
               ""]
     largest = max(decision, key=lambda r: r["objects"])
     share = d100["srgnav_neighbours_us"] / d100["srgnav_us"] if d100["srgnav_us"] > 0 else float("nan")
-    # what this run measured, said only where the aim is missed (nothing here is a fixed figure)
-    if d100["ratio"] < 50:
+    # what this run measured, said only where an aim is missed (nothing here is a fixed figure)
+    if not (met_loop and met_vectorised):
         lines += [f"Why not, from this run: srgnav's 100-object decision took {d100['srgnav_us']:.1f} µs, {share:.0%} of it the search for",
-                  "each object's 4 nearest neighbours (the column above), the rest the posteriors.",
-                  f"Against the vectorised numpy it is {d100['vectorised_ratio']:.0f}x faster at 100 objects and "
-                  f"{largest['vectorised_ratio']:.0f}x at {largest['objects']:,}.", ""]
+                  "each object's 4 nearest neighbours (the column above), the rest the posteriors (one exponential per region class",
+                  "and object) and the per-object results. numpy's fixed cost per call weighs less as frames grow: at "
+                  f"{largest['objects']:,} objects srgnav is {largest['ratio']:.0f}x the per-object numpy and {largest['vectorised_ratio']:.0f}x the vectorised one.", ""]
     lines += [
         "## 2. GCN training",
         "",
