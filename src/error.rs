@@ -27,6 +27,14 @@ impl ParamError {
         }
     }
 
+    /// Each value at most `limit` (for distances whose squares must stay finite).
+    pub fn check_at_most(values: &[(&str, f64)], limit: f64) -> Result<(), ParamError> {
+        match values.iter().find(|(_, v)| v.is_nan() || *v > limit) {
+            Some((name, v)) => Err(ParamError::new(*name, format!("must be at most {limit}, got {v}"))),
+            None => Ok(()),
+        }
+    }
+
     /// Each value finite and >= 0.
     pub fn check_non_negative(values: &[(&str, f64)]) -> Result<(), ParamError> {
         match values.iter().find(|(_, v)| !(v.is_finite() && *v >= 0.0)) {

@@ -183,3 +183,19 @@ fn ranking_orders_visible_regions_by_cosine_with_the_target() {
     assert_eq!(ranked.iter().map(|r| r.visible).collect::<Vec<_>>(), vec![1, 0]);
     assert!(ranker.target_scores("spaceship").is_none());
 }
+
+/// A neighbour distance whose square would overflow, or a k beyond any frame, is refused and
+/// named, rather than making each search walk a plane of cells or reserve k entries.
+#[test]
+fn distances_and_k_beyond_any_building_are_refused() {
+    let srg = Srg::from_scenes(&[scene_a()]);
+    let refused = |params: EstimatorParams| RegionEstimator::new(&srg, params).unwrap_err().to_string();
+    let far = refused(EstimatorParams { max_distance: 1e200, ..EstimatorParams::default() });
+    assert!(far.contains("max_distance") && far.contains("at most"), "{far}");
+    let many = refused(EstimatorParams { k: 1_000_000, ..EstimatorParams::default() });
+    assert!(many.starts_with("k") || many.contains(" k "), "{many}");
+    assert!(RegionEstimator::new(&srg, EstimatorParams { max_distance: 1e6, k: 1000, ..EstimatorParams::default() }).is_ok());
+    let rooms = srgnav::decision::RoomParams { link_distance: 1e200, ..Default::default() };
+    let wide = srgnav::decision::RoomEstimator::new(&srg, rooms).unwrap_err().to_string();
+    assert!(wide.contains("link_distance"), "{wide}");
+}

@@ -41,7 +41,8 @@ fn frames() -> impl Strategy<Value = Vec<Vec<Seen>>> {
 /// A memory's merge distance (a wide one moves objects further as it fuses detections) and
 /// capacity (a small one forgets often).
 fn memories() -> impl Strategy<Value = (f64, usize)> {
-    (prop::sample::select(vec![0.5, 1.5]), prop::sample::select(vec![4usize, 15, 200]))
+    // 60 and 200 hold more than the 32 objects above which a from-scratch search uses a grid
+    (prop::sample::select(vec![0.5, 1.5]), prop::sample::select(vec![4usize, 15, 60, 200, 200]))
 }
 
 /// Feeds the frames to a memory and a live labeler, and after each compares every remembered
@@ -73,11 +74,11 @@ proptest! {
     #[test]
     fn live_algorithm_1_equals_estimating_from_scratch(
         frames in frames(),
-        k in prop::sample::select(vec![0usize, 1, 4]),
-        max_distance in prop::sample::select(vec![0.4, 1.5, 10.0]),
+        k in prop::sample::select(vec![0usize, 1, 4, 7]),
+        max_distance in prop::sample::select(vec![0.0, 0.4, 1.5, 10.0, 40.0]),
         confidence_weighting in any::<bool>(),
         memory in memories(),
-        spread in prop::sample::select(vec![0.0, 0.3, 1.0]),
+        spread in prop::sample::select(vec![0.0, 0.3, 1.0, 1.0, 2.5]),
     ) {
         let params = EstimatorParams { k, max_distance, confidence_weighting, ..EstimatorParams::default() };
         check(&RegionEstimator::new(&SRG, params).unwrap(), &frames, memory, spread)?;
@@ -88,7 +89,7 @@ proptest! {
         frames in frames(),
         link_distance in prop::sample::select(vec![0.3, 1.0, 2.5]),
         memory in memories(),
-        spread in prop::sample::select(vec![0.0, 0.3, 1.0]),
+        spread in prop::sample::select(vec![0.0, 0.3, 1.0, 1.0, 2.5]),
     ) {
         let params = RoomParams { link_distance, ..RoomParams::default() };
         check(&RoomEstimator::new(&SRG, params).unwrap(), &frames, memory, spread)?;
@@ -124,28 +125,39 @@ fn the_navigators_beliefs_are_those_of_its_whole_memory() {
     assert!(forgotten, "the memory filled and forgot");
 }
 
-/// Past 1,024 objects a from-scratch estimate searches a k-d tree instead of sweeping; the
-/// live estimate still equals it, ties included (the objects lie on a lattice, some at one point).
+/// Past 1,024 objects a from-scratch estimate searches a k-d tree instead of a grid; the live
+/// estimate still equals it, ties included: the objects lie on a lattice, two classes at each
+/// place, sightings fused (and so moved), and a full memory forgetting while above 1,024.
 #[test]
 fn the_live_estimate_equals_the_tree_search_of_a_large_memory() {
     let labels = labels();
-    let estimator = RegionEstimator::new(&SRG, EstimatorParams::default()).unwrap();
-    let mut memory = ObjectMemory::new(0.05, 1500);
-    let mut live = estimator.live().unwrap();
-    let mut kept: HashMap<ObjectId, Option<Vec<f64>>> = HashMap::new();
-    for frame in 0..14u32 {
-        for i in 0..100u32 {
-            let n = frame * 100 + i;
-            let label = labels[(n % 6) as usize].clone();
-            let position = [f64::from(n % 40) * 0.5, f64::from(n / 40 % 40) * 0.5, 0.0];
-            memory.add(&Detection { label, position, confidence: None });
+    for labeler in [
+        Box::new(RegionEstimator::new(&SRG, EstimatorParams::default()).unwrap()) as Box<dyn RegionLabeler>,
+        Box::new(RoomEstimator::new(&SRG, RoomParams::default()).unwrap()),
+    ] {
+        let mut memory = ObjectMemory::new(0.3, 1100);
+        let mut live = labeler.live().unwrap();
+        let mut kept: HashMap<ObjectId, Option<Vec<f64>>> = HashMap::new();
+        let mut largest = 0;
+        for frame in 0..16u32 {
+            // 70 new objects, two classes at each place, and 30 of the last frame's seen again 10 cm off
+            let new = (0..70u32).map(|i| (frame * 70 + i, 0.0));
+            let again = (0..30u32).filter(|_| frame > 0).map(|i| ((frame - 1) * 70 + i, 0.1));
+            for (n, jitter) in new.chain(again) {
+                let label = labels[(n % 2) as usize].clone();
+                let position = [f64::from(n / 2 % 40) * 0.5 + jitter, f64::from(n / 80) * 0.5, 0.0];
+                memory.add(&Detection { label, position, confidence: None });
+            }
+            kept.extend(live.apply(&memory.take_changes()));
+            largest = largest.max(memory.objects().len());
+            let scratch = labeler.distributions(&memory.as_detections());
+            for (o, expected) in memory.objects().iter().zip(scratch) {
+                assert_eq!(kept[&o.id], expected, "frame {frame}, object {:?}", o.id);
+            }
         }
-        kept.extend(live.apply(&memory.take_changes()));
-    }
-    assert!(memory.objects().len() > 1024, "{} objects", memory.objects().len());
-    let scratch = estimator.distributions(&memory.as_detections());
-    for (o, expected) in memory.objects().iter().zip(scratch) {
-        assert_eq!(kept[&o.id], expected, "object {:?}", o.id);
+        assert!(largest > 1024, "{largest} objects at most");
+        assert!(memory.objects().len() < 16 * 70, "the memory forgot some of the 1,120 objects");
+        assert!(memory.objects().iter().any(|o| o.sightings > 1), "sightings fused");
     }
 }
 

@@ -100,9 +100,19 @@ impl EstimatorParams {
     /// Checks ranges, naming the parameter at fault.
     pub fn validate(&self) -> Result<(), ParamError> {
         ParamError::check_non_negative(&[("max_distance", self.max_distance)])?;
+        ParamError::check_at_most(&[("max_distance", self.max_distance)], MAX_DISTANCE)?;
+        ParamError::check_at_most(&[("k", self.k as f64)], MAX_K as f64)?;
         ParamError::check_positive(&[("smoothing.strength", self.smoothing.strength())])
     }
 }
+
+/// The farthest a neighbour or a link may be, metres: beyond any building, and small enough
+/// that every squared distance within it is finite.
+pub const MAX_DISTANCE: f64 = 1e6;
+
+/// The most neighbours Algorithm 1 may take as evidence: more would be "all of them", and
+/// each object's evidence list is sized for k.
+pub const MAX_K: usize = 1000;
 
 /// Why a detection was not used.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]

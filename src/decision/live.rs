@@ -70,8 +70,8 @@ pub struct LiveAlgorithm1 {
 impl LiveAlgorithm1 {
     pub fn new(estimator: RegionEstimator) -> Self {
         // cells of an eighth of the evidence radius: a ball of a few metres covers a few cells
-        let eighth = estimator.params().max_distance / 8.0;
-        let cell = if eighth.is_finite() { eighth.max(0.25) } else { 1e3 };
+        // (max_distance is finite: the estimator's parameters are checked)
+        let cell = (estimator.params().max_distance / 8.0).max(0.25);
         let scratch = vec![0.0; estimator.region_labels().len()];
         LiveAlgorithm1 { estimator, points: PointGrid::new(cell), objects: FxHashMap::default(), balls: FxHashMap::default(), scratch }
     }
@@ -83,12 +83,12 @@ impl LiveAlgorithm1 {
             Change::Forgotten(ObjectId(id)) => (*id, None),
         };
         match (self.objects.get_mut(&id), admitted) {
-            (Some(e), Some((_, weight, position))) => {
-                if e.position == position && e.weight == weight {
+            (Some(e), Some((row, weight, position))) => {
+                if e.position == position && e.weight == weight && e.row == row {
                     return None;
                 }
                 let old = e.position;
-                (e.position, e.weight) = (position, weight);
+                (e.position, e.weight, e.row) = (position, weight, row);
                 self.points.remove(id, &old);
                 self.points.insert(id, position);
                 Some((id, Some(old), Some(position)))
@@ -246,17 +246,13 @@ impl LiveRooms {
         if let (Some((label, old)), Some((new_label, position))) = (self.objects.get(&id), &now)
             && label == new_label
             && self.room_of.contains_key(&id)
+            && self.links_at(id, old) == self.links_at(id, position)
         {
             let old = *old;
-            let before = self.links_at(id, &old);
             self.points.remove(id, &old);
             self.points.insert(id, *position);
-            if self.links_at(id, position) == before {
-                self.objects.insert(id, (new_label.clone(), *position));
-                return false;
-            }
-            self.points.remove(id, position);
-            self.points.insert(id, old);
+            self.objects.insert(id, (new_label.clone(), *position));
+            return false;
         }
         if let Some((_, old)) = self.objects.remove(&id) {
             self.points.remove(id, &old);

@@ -10,10 +10,11 @@ pub(crate) mod rcn;
 pub(crate) mod rooms;
 
 pub use estimation::{
-    Detection, Estimate, EstimatorError, EstimatorParams, IgnoreReason, ObjectEstimate, RegionClass, RegionEstimator, Smoothing,
-    VisibleRegion,
+    Detection, Estimate, EstimatorError, EstimatorParams, IgnoreReason, MAX_DISTANCE, MAX_K, ObjectEstimate, RegionClass, RegionEstimator,
+    Smoothing, VisibleRegion,
 };
 pub use live::{Change, LiveAlgorithm1, LiveLabeler, LiveRooms, ObjectId};
+pub(crate) use neighbours::grid_cell;
 pub use neighbours::nearest_neighbours;
 pub use ranking::{Ranked, Ranker};
 pub use rcn::{Rcn, RcnLabeler};

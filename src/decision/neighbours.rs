@@ -51,31 +51,23 @@ fn by_tree(points: &[[f64; 3]], k: usize, radius_squared: f64) -> Vec<Vec<usize>
         })
         .collect();
     let tree: ImmutableKdTree<f64, 3> = ImmutableKdTree::new_from_slice(&sites);
-    (0..points.len())
-        .map(|u| {
-            let own = site_of[u];
-            let mut near: Vec<usize> = members[own].iter().copied().filter(|&v| v != u).take(k).collect();
-            if near.len() < k {
-                near.extend(nearest_other_sites(&tree, &sites[own], own, &members, k - near.len(), radius_squared));
-            }
-            near
-        })
-        .collect()
+    (0..points.len()).map(|u| nearest_by_sites(&tree, &sites[site_of[u]], u, &members, k, radius_squared)).collect()
 }
 
-/// The `wanted` nearest points of the sites other than `own`, within the radius: asks the tree
-/// for more sites until those strictly nearer than the farthest returned are enough (or the
-/// radius holds no more).
-fn nearest_other_sites(
+/// The `k` nearest points other than `u` within the radius, from the tree of sites: asks for
+/// more sites until the points of those strictly nearer than the farthest site returned are
+/// enough (or the radius holds no more). Each site gives at most `k`, its lowest indices, so a
+/// crowd at one site costs O(k).
+fn nearest_by_sites(
     tree: &ImmutableKdTree<f64, 3>,
     point: &[f64; 3],
-    own: usize,
+    u: usize,
     members: &[Vec<usize>],
-    wanted: usize,
+    k: usize,
     radius_squared: f64,
 ) -> Vec<usize> {
-    // own site, `wanted` others, and one more to bound them
-    let mut asked = wanted.saturating_add(2);
+    // its own site, k others, and one more to bound them
+    let mut asked = k.saturating_add(2);
     loop {
         let quantity = NonZeroUsize::new(asked).expect("asked > 0");
         let found = tree.nearest_n_within::<SquaredEuclidean>(point, radius_squared, quantity, true);
@@ -83,12 +75,12 @@ fn nearest_other_sites(
         let bound = found.last().map_or(f64::INFINITY, |n| n.distance);
         let mut candidates: Vec<(f64, usize)> = found
             .iter()
-            .filter(|n| n.item as usize != own && (complete || n.distance < bound))
-            .flat_map(|n| members[n.item as usize].iter().map(move |&v| (n.distance, v)))
+            .filter(|n| complete || n.distance < bound)
+            .flat_map(|n| members[n.item as usize].iter().copied().filter(|&v| v != u).take(k).map(move |v| (n.distance, v)))
             .collect();
-        if complete || candidates.len() >= wanted {
+        if complete || candidates.len() >= k {
             candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            return candidates.into_iter().take(wanted).map(|(_, v)| v).collect();
+            return candidates.into_iter().take(k).map(|(_, v)| v).collect();
         }
         asked = asked.saturating_mul(2);
     }
@@ -96,7 +88,7 @@ fn nearest_other_sites(
 
 /// Every pair measured: the rule, plainly, and the quickest way for a handful of points.
 fn by_scan(points: &[[f64; 3]], k: usize, radius_squared: f64) -> Vec<Vec<usize>> {
-    let mut best: Vec<(f64, usize)> = Vec::with_capacity(k + 1);
+    let mut best: Vec<(f64, usize)> = Vec::with_capacity(k.min(points.len()) + 1);
     (0..points.len())
         .map(|u| {
             best.clear();
@@ -106,11 +98,16 @@ fn by_scan(points: &[[f64; 3]], k: usize, radius_squared: f64) -> Vec<Vec<usize>
                     keep_nearest(&mut best, k, (d, v));
                 }
             }
-            let mut near = Vec::with_capacity(k + 1); // room for the object itself, as evidence
-            near.extend(best.iter().map(|&(_, v)| v));
-            near
+            as_evidence(&best)
         })
         .collect()
+}
+
+/// The indices found, with room for the object itself in front (Algorithm 1's evidence).
+fn as_evidence(best: &[(f64, usize)]) -> Vec<usize> {
+    let mut near = Vec::with_capacity(best.len() + 1);
+    near.extend(best.iter().map(|&(_, v)| v));
+    near
 }
 
 /// A grid over the frame's bounding box with about two points per cell, searched in rings of
@@ -126,8 +123,9 @@ fn by_grid(points: &[[f64; 3]], k: usize, radius_squared: f64) -> Vec<Vec<usize>
         }
     }
     let span = [high[0] - low[0], high[1] - low[1]];
-    // about two points per cell of the box, and at most 2n + 1 cells along either side
-    let cell = (2.0 * span[0] * span[1] / n as f64).sqrt().max(span[0].max(span[1]) / (2 * n) as f64);
+    // about two points per cell of the box, and at most 2n + 1 cells along either side (the
+    // product of the spans is not formed, so that vast spans do not overflow)
+    let cell = ((2.0 * span[0] / n as f64).sqrt() * span[1].sqrt()).max(span[0].max(span[1]) / (2 * n) as f64);
     let cell = if cell > 0.0 && cell.is_finite() { cell } else { 1.0 }; // all at one place
     let size = [0, 1].map(|axis| ((span[axis] / cell) as usize).min(2 * n) + 1);
     let cell_of = |p: &[f64; 3]| [0, 1].map(|axis| (((p[axis] - low[axis]) / cell) as usize).min(size[axis] - 1));
@@ -142,42 +140,47 @@ fn by_grid(points: &[[f64; 3]], k: usize, radius_squared: f64) -> Vec<Vec<usize>
         sorted[filled[c]] = i;
         filled[c] += 1;
     }
-    let max_rings = size[0].max(size[1]);
-    let mut best: Vec<(f64, usize)> = Vec::with_capacity(k + 1);
+    // rings beyond the radius, or beyond the grid, hold nothing to find
+    let rings = (radius_squared.sqrt() / cell).ceil().min(size[0].max(size[1]) as f64) as i64;
+    let mut best: Vec<(f64, usize)> = Vec::with_capacity(k.min(n) + 1);
     (0..n)
         .map(|u| {
             let p = &points[u];
             let [cx, cy] = cell_of(p);
             best.clear();
-            let visit = |x: usize, y: usize, best: &mut Vec<(f64, usize)>| {
-                let c = x * size[1] + y;
-                for &v in &sorted[start[c]..start[c + 1]] {
-                    let d = squared_distance(p, &points[v]);
-                    if v != u && d <= radius_squared {
-                        keep_nearest(best, k, (d, v));
+            for ring in 0..=rings {
+                ring_of_cells(cx as i64, cy as i64, ring, |x, y| {
+                    if x < 0 || y < 0 || x as usize >= size[0] || y as usize >= size[1] {
+                        return;
                     }
-                }
-            };
-            for ring in 0..=max_rings {
-                let (x0, x1) = (cx.saturating_sub(ring), (cx + ring).min(size[0] - 1));
-                let (y0, y1) = (cy.saturating_sub(ring), (cy + ring).min(size[1] - 1));
-                for x in x0..=x1 {
-                    let edge = x + ring == cx || x == cx + ring;
-                    for y in y0..=y1 {
-                        if edge || y + ring == cy || y == cy + ring {
-                            visit(x, y, &mut best);
+                    let c = x as usize * size[1] + y as usize;
+                    for &v in &sorted[start[c]..start[c + 1]] {
+                        let d = squared_distance(p, &points[v]);
+                        if v != u && d <= radius_squared {
+                            keep_nearest(&mut best, k, (d, v));
                         }
                     }
-                }
-                if ring_is_enough(ring, cell, radius_squared, best.get(k - 1).map(|b| b.0)) {
+                });
+                if ring_is_enough(ring as usize, cell, radius_squared, best.get(k - 1).map(|b| b.0)) {
                     break;
                 }
             }
-            let mut near = Vec::with_capacity(k + 1); // room for the object itself, as evidence
-            near.extend(best.iter().map(|&(_, v)| v));
-            near
+            as_evidence(&best)
         })
         .collect()
+}
+
+/// Calls `visit` on each cell of the ring `ring` cells out from (cx, cy): the border of the
+/// square of side 2 ring + 1 (the cell itself for ring 0).
+fn ring_of_cells(cx: i64, cy: i64, ring: i64, mut visit: impl FnMut(i64, i64)) {
+    for x in cx - ring..=cx + ring {
+        if x == cx - ring || x == cx + ring {
+            (cy - ring..=cy + ring).for_each(|y| visit(x, y));
+        } else {
+            visit(x, cy - ring);
+            visit(x, cy + ring);
+        }
+    }
 }
 
 /// Offers `entry` to `best`, the `k` nearest so far in (squared distance, id) order. An
@@ -226,7 +229,7 @@ impl PointGrid {
     /// The cell of `p`; far-off points share the outermost cells, so that no cell arithmetic
     /// overflows.
     pub(crate) fn cell_of(&self, p: &[f64; 3]) -> [i64; 2] {
-        [p[0], p[1]].map(|c| (c / self.cell).floor().clamp(-1e12, 1e12) as i64)
+        [grid_cell(p[0], self.cell), grid_cell(p[1], self.cell)]
     }
 
     pub(crate) fn insert(&mut self, id: u64, p: [f64; 3]) {
@@ -270,7 +273,7 @@ impl PointGrid {
     /// searched outwards until none can hold a nearer point.
     pub(crate) fn nearest(&self, p: &[f64; 3], k: usize, max_distance: f64, except: u64) -> Vec<(f64, u64)> {
         let radius_squared = max_distance * max_distance;
-        let mut best: Vec<(f64, u64)> = Vec::with_capacity(k + 1);
+        let mut best: Vec<(f64, u64)> = Vec::with_capacity(k.min(self.len) + 1);
         let offer = |best: &mut Vec<(f64, u64)>, id: u64, q: &[f64; 3]| {
             let d = squared_distance(p, q);
             if id != except && d <= radius_squared {
@@ -287,23 +290,22 @@ impl PointGrid {
         }
         let [cx, cy] = self.cell_of(p);
         for ring in 0..=rings {
-            let mut visit_cell = |x: i64, y: i64| {
+            ring_of_cells(cx, cy, ring, |x, y| {
                 self.cells.get(&[x, y]).into_iter().flatten().for_each(|(id, q)| offer(&mut best, *id, q));
-            };
-            for x in cx - ring..=cx + ring {
-                if x == cx - ring || x == cx + ring {
-                    (cy - ring..=cy + ring).for_each(|y| visit_cell(x, y));
-                } else {
-                    visit_cell(x, cy - ring);
-                    visit_cell(x, cy + ring);
-                }
-            }
+            });
             if ring_is_enough(ring as usize, self.cell, radius_squared, best.get(k - 1).map(|b| b.0)) {
                 break;
             }
         }
         best
     }
+}
+
+/// The cell of coordinate `c` in cells of side `cell`. Far-off coordinates share the outermost
+/// cells, so that no neighbour arithmetic (a cell plus a ring) overflows; every grid here
+/// uses it.
+pub(crate) fn grid_cell(c: f64, cell: f64) -> i64 {
+    (c / cell).floor().clamp(-1e12, 1e12) as i64
 }
 
 /// The squared distance, summed in the order every search here sums it (so that equal inputs
@@ -351,6 +353,27 @@ mod tests {
                 .collect();
             assert_eq!(found, swept, "grid: n {n}, k {k}, d {d}");
         }
+    }
+
+    #[test]
+    fn distances_that_square_to_zero_tie_by_index_in_the_tree_too() {
+        // 1e-170 squared underflows to 0: point 0 is as near to point 2 as point 1 is
+        let mut points = vec![[1e-170, 0.0, 0.0], [0.0; 3], [0.0; 3]];
+        points.extend((0..1100).map(|i| [10.0 + f64::from(i), 5.0, 0.0]));
+        assert_eq!(by_tree(&points, 1, 100.0)[2], by_scan(&points, 1, 100.0)[2]);
+        assert_eq!(by_tree(&points, 1, 100.0)[2], vec![0]);
+    }
+
+    #[test]
+    fn vast_spans_and_huge_k_cost_no_more_than_the_points_found() {
+        // spans whose product overflows, and no point within reach of another
+        let points: Vec<[f64; 3]> = (0..1000).map(|i| [f64::from(i) * 1e157, f64::from(i % 7) * 1e157, 0.0]).collect();
+        assert!(by_grid(&points, 4, 1e8).iter().all(Vec::is_empty));
+        // k far above the points: each list holds what was found, not k
+        let few: Vec<[f64; 3]> = (0..40).map(|i| [f64::from(i), 0.0, 0.0]).collect();
+        let near = nearest_neighbours(&few, 1_000_000, 2.5);
+        assert_eq!(near[0], vec![1, 2]);
+        assert!(near.iter().all(|n| n.capacity() <= 5), "lists sized by what they hold");
     }
 
     #[test]

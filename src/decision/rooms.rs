@@ -16,6 +16,7 @@
 //!   counts with Laplace smoothing, and the same class prior, on the same rooms.
 
 use super::estimation::{Detection, EstimatorError};
+use super::neighbours::grid_cell;
 use crate::error::ParamError;
 use crate::srg::Srg;
 use rustc_hash::FxHashMap;
@@ -45,6 +46,7 @@ impl RoomParams {
             ("smoothing", self.smoothing),
             ("temperature", self.temperature),
         ])
+        .and_then(|()| ParamError::check_at_most(&[("link_distance", self.link_distance)], super::estimation::MAX_DISTANCE))
         .map_err(|e| e.within("rooms"))
     }
 }
@@ -255,7 +257,7 @@ pub(crate) fn linked(p: &[f64; 2], q: &[f64; 2], distance: f64) -> bool {
 /// with those of its own and the eight neighbouring cells. Components come in order of their
 /// first point, points in order; points with a non-finite coordinate are left out.
 pub(crate) fn single_linkage(points: &[[f64; 2]], distance: f64, blocked: impl Fn([f64; 2], [f64; 2]) -> bool) -> Vec<Vec<usize>> {
-    let cell = |p: [f64; 2]| [(p[0] / distance).floor() as i64, (p[1] / distance).floor() as i64];
+    let cell = |p: [f64; 2]| [grid_cell(p[0], distance), grid_cell(p[1], distance)];
     let mut grid: FxHashMap<[i64; 2], Vec<usize>> = FxHashMap::default();
     for (i, p) in points.iter().enumerate() {
         if p.iter().all(|c| c.is_finite()) {

@@ -1,6 +1,6 @@
 //! Objects remembered across observations: repeated detections of one object are fused.
 
-use crate::decision::{Change, Detection, ObjectId};
+use crate::decision::{Change, Detection, ObjectId, grid_cell};
 use rustc_hash::{FxHashMap, FxHashSet};
 
 /// One remembered object: the running mean of the detections fused into it.
@@ -85,9 +85,8 @@ impl ObjectMemory {
         self.generation
     }
 
-    /// Far-off points share the outermost cells, so that no neighbour arithmetic overflows.
     fn cell(&self, p: &[f64; 3]) -> [i64; 3] {
-        p.map(|c| (c / self.merge_distance).floor().clamp(-1e12, 1e12) as i64)
+        p.map(|c| grid_cell(c, self.merge_distance))
     }
 
     /// Where the object `id` is in [`ObjectMemory::objects`], while remembered.

@@ -72,8 +72,11 @@ pub enum EstimationScope {
     /// The detections of the current observation, as in the paper; each remembered object
     /// accumulates the estimates of every frame it was seen in.
     Frame,
-    /// All remembered objects together, kept up to date as memory changes (each change
-    /// re-estimates what it concerns, where the labeler can; otherwise the whole memory again).
+    /// All remembered objects together. Algorithm 1 and the room posterior are kept up to date
+    /// from every change to memory (an object added, fused and so moved, or forgotten), each
+    /// re-estimating only what it concerns; a labeler without a live form (the RCN, the ground
+    /// truth) labels the whole memory again when objects are added or forgotten, not when a
+    /// fused detection moves one.
     Memory,
 }
 
