@@ -5,7 +5,7 @@
 //! refused rather than silently navigating with wrong numbers.
 
 use crate::srg::Srg;
-pub use crate::versioned::{ModelError, ModelErrorKind, sha256_file};
+pub use crate::versioned::{Inconsistency, ModelError, ModelErrorKind, sha256_file};
 use crate::versioned::{load_checked, save_checked};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -103,12 +103,20 @@ impl Model {
     /// Reads and checks a model file.
     pub fn load(path: &Path) -> Result<Model, ModelError> {
         let model: Model = load_checked(path, MODEL_FORMAT, MODEL_FORMAT_VERSION)?;
-        model.check().map_err(|problem| ModelError { path: path.to_owned(), kind: ModelErrorKind::Inconsistent, problem })?;
+        model.check().map_err(|Inconsistency(problem)| ModelError {
+            path: path.to_owned(),
+            kind: ModelErrorKind::Inconsistent,
+            problem,
+        })?;
         Ok(model)
     }
 
     /// Labels, embeddings and SRG agree, and every number is finite.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), Inconsistency> {
+        self.first_problem().map_err(Inconsistency)
+    }
+
+    fn first_problem(&self) -> Result<(), String> {
         self.srg.check().map_err(|(place, problem)| format!("srg.{place}: {problem}"))?;
         if self.region_labels != self.srg.region_labels() {
             return Err("region_labels differ from the SRG's region classes".into());

@@ -51,6 +51,12 @@ pub enum ModelErrorKind {
     Inconsistent,
 }
 
+/// What is inconsistent in a model's contents (labels, shapes, counts or numbers), found by
+/// its `check`; a file that loads with one is refused as [`ModelErrorKind::Inconsistent`].
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct Inconsistency(pub String);
+
 #[derive(Debug, thiserror::Error)]
 #[error("model file {}: {problem}", path.display())]
 pub struct ModelError {

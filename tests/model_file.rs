@@ -111,10 +111,10 @@ fn a_choice_and_a_temperature_that_make_no_sense_are_refused() {
     let mut m = model();
     m.check().unwrap();
     m.training.parameters.temperature = f64::NAN;
-    assert!(m.check().unwrap_err().contains("temperature"));
+    assert!(m.check().unwrap_err().to_string().contains("temperature"));
     let mut m = model();
     m.choice = Some(ChoiceFit { params: ChoiceParams { sharpness: 2.0, standoff: -1.0 }, scenes: 1, episodes: 1, spl: 0.5 });
-    assert!(m.check().unwrap_err().contains("standoff"));
+    assert!(m.check().unwrap_err().to_string().contains("standoff"));
     // a tuned model round-trips, and an untuned one writes no `choice` member
     let mut tuned = model();
     tuned.choice = Some(ChoiceFit { params: ChoiceParams { sharpness: 8.0, standoff: 2.0 }, scenes: 40, episodes: 800, spl: 0.74 });

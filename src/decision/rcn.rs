@@ -5,7 +5,7 @@
 
 use super::Detection;
 use super::neighbours::nearest_neighbours;
-use crate::versioned::{ModelError, ModelErrorKind, load_checked, save_checked};
+use crate::versioned::{Inconsistency, ModelError, ModelErrorKind, load_checked, save_checked};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::path::Path;
@@ -55,12 +55,16 @@ impl Rcn {
 
     pub fn load(path: &Path) -> Result<Rcn, ModelError> {
         let rcn: Rcn = load_checked(path, RCN_FORMAT, RCN_FORMAT_VERSION)?;
-        rcn.check().map_err(|problem| ModelError { path: path.to_owned(), kind: ModelErrorKind::Inconsistent, problem })?;
+        rcn.check().map_err(|Inconsistency(problem)| ModelError { path: path.to_owned(), kind: ModelErrorKind::Inconsistent, problem })?;
         Ok(rcn)
     }
 
     /// Layer shapes chain from the object classes to the region classes; numbers are finite.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), Inconsistency> {
+        self.first_problem().map_err(Inconsistency)
+    }
+
+    fn first_problem(&self) -> Result<(), String> {
         let mut width = self.object_labels.len();
         for (i, layer) in self.layers.iter().enumerate() {
             if layer.inputs != width || layer.weight.len() != layer.inputs * layer.outputs || layer.bias.len() != layer.outputs {

@@ -242,9 +242,27 @@ pub struct RosArgs {
     pub node_name: Option<String>,
 }
 
+/// Why the node's settings cannot be used: each names the argument, file or parameter at fault.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SettingsError {
+    /// A command-line argument.
+    #[error("{0}")]
+    Argument(String),
+    /// A parameter file that cannot be read or is not laid out as ROS lays them out.
+    #[error("parameter file {}: {problem}", path.display())]
+    File { path: PathBuf, problem: String },
+    /// One parameter's value.
+    #[error("parameter `{name}` {problem}")]
+    Parameter { name: String, problem: String },
+}
+
 /// Parses the arguments after the program name. Arguments outside `--ros-args ... [--]` are
 /// refused, so a typo is not silently ignored.
-pub fn parse_ros_args(args: &[String]) -> Result<RosArgs, String> {
+pub fn parse_ros_args(args: &[String]) -> Result<RosArgs, SettingsError> {
+    parse_ros_args_text(args).map_err(SettingsError::Argument)
+}
+
+fn parse_ros_args_text(args: &[String]) -> Result<RosArgs, String> {
     let mut out = RosArgs::default();
     let mut in_ros = false;
     let mut i = 0;
@@ -291,13 +309,14 @@ pub fn parse_ros_args(args: &[String]) -> Result<RosArgs, String> {
 
 /// Applies parameter files (entries for `node_name`, its full name or `/**`) then `-p` values
 /// over the defaults. Unknown parameters are errors naming them.
-pub fn resolve_params(args: &RosArgs, node_name: &str, full_name: &str) -> Result<NodeParams, String> {
+pub fn resolve_params(args: &RosArgs, node_name: &str, full_name: &str) -> Result<NodeParams, SettingsError> {
     let mut values: BTreeMap<String, serde_yaml_ng::Value> = BTreeMap::new();
     for file in &args.params_files {
-        let text = std::fs::read_to_string(file).map_err(|e| format!("parameter file {}: {e}", file.display()))?;
-        let doc: serde_yaml_ng::Value = serde_yaml_ng::from_str(&text).map_err(|e| format!("parameter file {}: {e}", file.display()))?;
+        let fail = |problem: String| SettingsError::File { path: file.clone(), problem };
+        let text = std::fs::read_to_string(file).map_err(|e| fail(e.to_string()))?;
+        let doc: serde_yaml_ng::Value = serde_yaml_ng::from_str(&text).map_err(|e| fail(e.to_string()))?;
         let Some(map) = doc.as_mapping() else {
-            return Err(format!("parameter file {}: expected `<node>: ros__parameters: ...` at the top", file.display()));
+            return Err(fail("expected `<node>: ros__parameters: ...` at the top".into()));
         };
         for (key, section) in map {
             let key = key.as_str().unwrap_or_default();
@@ -306,10 +325,10 @@ pub fn resolve_params(args: &RosArgs, node_name: &str, full_name: &str) -> Resul
                 continue;
             }
             let Some(params) = section.get("ros__parameters").and_then(|p| p.as_mapping()) else {
-                return Err(format!("parameter file {}: `{key}` has no `ros__parameters` mapping", file.display()));
+                return Err(fail(format!("`{key}` has no `ros__parameters` mapping")));
             };
             for (name, value) in params {
-                let name = name.as_str().ok_or_else(|| format!("parameter file {}: a parameter name is not a string", file.display()))?;
+                let name = name.as_str().ok_or_else(|| fail("a parameter name is not a string".into()))?;
                 values.insert(name.to_string(), value.clone());
             }
         }
@@ -325,10 +344,11 @@ pub fn resolve_params(args: &RosArgs, node_name: &str, full_name: &str) -> Resul
     };
     // one at a time first, so an error names the parameter
     for (name, value) in &values {
-        as_params(vec![(name.clone(), value.clone())]).map_err(|e| format!("parameter `{name}` = {}: {e}", yaml_text(value)))?;
+        as_params(vec![(name.clone(), value.clone())])
+            .map_err(|e| SettingsError::Parameter { name: name.clone(), problem: format!("= {}: {e}", yaml_text(value)) })?;
     }
-    let params = as_params(values.into_iter().collect()).map_err(|e| format!("parameters: {e}"))?;
-    params.validate().map_err(|e| format!("parameter `{}` {}", e.name, e.problem))?;
+    let params = as_params(values.into_iter().collect()).map_err(|e| SettingsError::Argument(format!("parameters: {e}")))?;
+    params.validate().map_err(|e| SettingsError::Parameter { name: e.name, problem: e.problem })?;
     Ok(params)
 }
 
@@ -412,9 +432,9 @@ mod tests {
         assert_eq!(parsed.remaps, [("detections".to_string(), "/camera/objects".to_string())]);
         assert_eq!(parsed.namespace.as_deref(), Some("/robot1"));
         assert_eq!(parsed.node_name.as_deref(), Some("finder"));
-        assert!(parse_ros_args(&args(&["--ros-args", "-p", "k=5"])).unwrap_err().contains("name:=value"));
-        assert!(parse_ros_args(&args(&["--verbose"])).unwrap_err().contains("--verbose"));
-        assert!(parse_ros_args(&args(&["--ros-args", "--enclave", "x"])).unwrap_err().contains("--enclave"));
+        assert!(parse_ros_args(&args(&["--ros-args", "-p", "k=5"])).unwrap_err().to_string().contains("name:=value"));
+        assert!(parse_ros_args(&args(&["--verbose"])).unwrap_err().to_string().contains("--verbose"));
+        assert!(parse_ros_args(&args(&["--ros-args", "--enclave", "x"])).unwrap_err().to_string().contains("--enclave"));
     }
 
     #[test]
@@ -428,15 +448,17 @@ mod tests {
         assert_eq!(p.robot_frame, "base_link", "untouched parameters keep their defaults");
 
         let unknown = RosArgs { params_files: vec![file.clone()], params: vec![("kk".into(), "3".into())], ..Default::default() };
-        assert!(resolve_params(&unknown, "srgnav", "/srgnav").unwrap_err().contains("kk"));
+        assert!(resolve_params(&unknown, "srgnav", "/srgnav").unwrap_err().to_string().contains("kk"));
         let bad = RosArgs { params_files: vec![file.clone()], params: vec![("max_distance".into(), "-1".into())], ..Default::default() };
-        assert!(resolve_params(&bad, "srgnav", "/srgnav").unwrap_err().contains("max_distance"));
+        let error = resolve_params(&bad, "srgnav", "/srgnav").unwrap_err();
+        assert!(matches!(&error, SettingsError::Parameter { name, .. } if name == "max_distance"), "{error}");
         let wrong_type = RosArgs { params_files: vec![file], params: vec![("k".into(), "many".into())], ..Default::default() };
         let error = resolve_params(&wrong_type, "srgnav", "/srgnav").unwrap_err();
-        assert!(error.contains("`k`") && error.contains("many"), "{error}");
+        assert!(matches!(&error, SettingsError::Parameter { name, problem } if name == "k" && problem.contains("many")), "{error}");
         let missing = RosArgs { params_files: vec![dir.path().join("none.yaml")], ..Default::default() };
-        assert!(resolve_params(&missing, "srgnav", "/srgnav").unwrap_err().contains("none.yaml"));
-        assert!(resolve_params(&RosArgs::default(), "srgnav", "/srgnav").unwrap_err().contains("model_path"));
+        let error = resolve_params(&missing, "srgnav", "/srgnav").unwrap_err();
+        assert!(matches!(&error, SettingsError::File { path, .. } if path.ends_with("none.yaml")), "{error}");
+        assert!(resolve_params(&RosArgs::default(), "srgnav", "/srgnav").unwrap_err().to_string().contains("model_path"));
     }
 
     #[test]

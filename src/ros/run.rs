@@ -78,11 +78,11 @@ struct Names {
 }
 
 fn setup(args: &[String]) -> Result<(NodeCore, Names), (u8, String)> {
-    let ros = parse_ros_args(args).map_err(|e| (2, e))?;
+    let ros = parse_ros_args(args).map_err(|e| (2, e.to_string()))?;
     let node = ros.node_name.clone().unwrap_or_else(|| "srgnav".into());
     let namespace = ros.namespace.clone().unwrap_or_else(|| "/".into());
     let full = format!("{}/{node}", namespace.trim_end_matches('/'));
-    let params: NodeParams = resolve_params(&ros, &node, &full).map_err(|e| (2, e))?;
+    let params: NodeParams = resolve_params(&ros, &node, &full).map_err(|e| (2, e.to_string()))?;
     let model = Model::load(std::path::Path::new(&params.model_path)).map_err(|e| (1, e.to_string()))?;
     let topic = |name: &str| resolve_topic(name, &namespace, &node, &ros.remaps);
     let names = Names {
