@@ -271,14 +271,15 @@ def write(out_md, m, decision, train, ros, memory, training_rows):
               "every object of the message into Python objects before any numpy runs. The load generator is rclpy too, so its",
               f"share is in every row. srgnav_node uses {rust100['rss_kb'] / py100['rss_kb']:.0%} of the rclpy node's memory and "
               f"{rust100['cpu_share'] / max(py100['cpu_share'], 1e-9):.0%} of its CPU at 100 Hz;",
-              "when every object is new its memory (2,000 objects at capacity) is re-estimated whole on every message, and",
-              f"it costs as much as the rclpy node or more ({100 * fresh100['cpu_share']:.0f}% CPU, p99 {fresh100['p99_ms']:.2f} ms this run).",
+              "when every object is new (its memory full at 2,000 objects and forgetting), each new object re-labels only",
+              f"the objects near it (decision::live): {100 * fresh100['cpu_share']:.0f}% CPU and a p99 of {fresh100['p99_ms']:.2f} ms this run, "
+              f"against the rclpy node's {100 * py100['cpu_share']:.0f}% and {py100['p99_ms']:.2f} ms on frames it has seen.",
               "", f"![p99 latency against rate]({pics.name}/ros_latency.png)", ""]
     lines += [
         "## 4. Scaling",
         "",
-        "A decision with N objects in memory (each timed decision adds 10 objects never seen, so the whole memory is",
-        "estimated anew, as after every new object):",
+        "A decision with N objects in memory, each timed decision bringing 10 objects never seen (the paper's rule over",
+        "Algorithm 1, whose labels are kept up to date: the new objects re-label only those near them):",
         "",
         "| objects in memory | decision (ms) |",
         "|---:|---:|",

@@ -125,8 +125,14 @@ fn by_grid(points: &[[f64; 3]], k: usize, radius_squared: f64) -> Vec<Vec<usize>
     let span = [high[0] - low[0], high[1] - low[1]];
     // about two points per cell of the box, and at most 2n + 1 cells along either side (the
     // product of the spans is not formed, so that vast spans do not overflow)
-    let cell = ((2.0 * span[0] / n as f64).sqrt() * span[1].sqrt()).max(span[0].max(span[1]) / (2 * n) as f64);
-    let cell = if cell > 0.0 && cell.is_finite() { cell } else { 1.0 }; // all at one place
+    let cell = ((span[0] / n as f64).sqrt() * std::f64::consts::SQRT_2 * span[1].sqrt()).max(span[0].max(span[1]) / (2 * n) as f64);
+    let cell = match cell {
+        0.0 => 1.0, // all at one place: one cell
+        // a span past f64's range, or cells so small their squares vanish: the grid's bound on
+        // distances would not hold, and the scan's does
+        _ if !cell.is_finite() || cell * cell == 0.0 => return by_scan(points, k, radius_squared),
+        _ => cell,
+    };
     let size = [0, 1].map(|axis| ((span[axis] / cell) as usize).min(2 * n) + 1);
     let cell_of = |p: &[f64; 3]| [0, 1].map(|axis| (((p[axis] - low[axis]) / cell) as usize).min(size[axis] - 1));
     // the points by cell, each cell's in index order (a counting sort)
@@ -140,19 +146,19 @@ fn by_grid(points: &[[f64; 3]], k: usize, radius_squared: f64) -> Vec<Vec<usize>
         sorted[filled[c]] = i;
         filled[c] += 1;
     }
-    // rings beyond the radius, or beyond the grid, hold nothing to find
-    let rings = (radius_squared.sqrt() / cell).ceil().min(size[0].max(size[1]) as f64) as i64;
+    // rings beyond the radius (one more, against rounding in the cell arithmetic) or beyond the
+    // grid hold nothing to find
+    let rings = ((radius_squared.sqrt() / cell).ceil() + 1.0).min(size[0].max(size[1]) as f64) as i64;
     let mut best: Vec<(f64, usize)> = Vec::with_capacity(k.min(n) + 1);
     (0..n)
         .map(|u| {
             let p = &points[u];
             let [cx, cy] = cell_of(p);
             best.clear();
-            for ring in 0..=rings {
-                ring_of_cells(cx as i64, cy as i64, ring, |x, y| {
-                    if x < 0 || y < 0 || x as usize >= size[0] || y as usize >= size[1] {
-                        return;
-                    }
+            let bounds = [[0, size[0] as i64 - 1], [0, size[1] as i64 - 1]];
+            let to_farthest_edge = (cx.max(size[0] - 1 - cx)).max(cy.max(size[1] - 1 - cy)) as i64;
+            for ring in 0..=rings.min(to_farthest_edge) {
+                ring_of_cells(cx as i64, cy as i64, ring, bounds, |x, y| {
                     let c = x as usize * size[1] + y as usize;
                     for &v in &sorted[start[c]..start[c + 1]] {
                         let d = squared_distance(p, &points[v]);
@@ -170,15 +176,24 @@ fn by_grid(points: &[[f64; 3]], k: usize, radius_squared: f64) -> Vec<Vec<usize>
         .collect()
 }
 
-/// Calls `visit` on each cell of the ring `ring` cells out from (cx, cy): the border of the
-/// square of side 2 ring + 1 (the cell itself for ring 0).
-fn ring_of_cells(cx: i64, cy: i64, ring: i64, mut visit: impl FnMut(i64, i64)) {
-    for x in cx - ring..=cx + ring {
-        if x == cx - ring || x == cx + ring {
-            (cy - ring..=cy + ring).for_each(|y| visit(x, y));
-        } else {
-            visit(x, cy - ring);
-            visit(x, cy + ring);
+/// Calls `visit` on each cell of the ring `ring` cells out from (cx, cy), the border of the
+/// square of side 2 ring + 1 (the cell itself for ring 0), that lies within `bounds` (the
+/// first and last cell on each axis): a ring mostly off the grid costs only the cells on it.
+fn ring_of_cells(cx: i64, cy: i64, ring: i64, bounds: [[i64; 2]; 2], mut visit: impl FnMut(i64, i64)) {
+    let [[x_lo, x_hi], [y_lo, y_hi]] = bounds;
+    let (x0, x1) = ((cx - ring).max(x_lo), (cx + ring).min(x_hi));
+    for y in [cy - ring, cy + ring] {
+        if (y_lo..=y_hi).contains(&y) {
+            (x0..=x1).for_each(|x| visit(x, y));
+        }
+        if ring == 0 {
+            return;
+        }
+    }
+    let (y0, y1) = ((cy - ring + 1).max(y_lo), (cy + ring - 1).min(y_hi));
+    for x in [cx - ring, cx + ring] {
+        if (x_lo..=x_hi).contains(&x) {
+            (y0..=y1).for_each(|y| visit(x, y));
         }
     }
 }
@@ -283,14 +298,15 @@ impl PointGrid {
         if k == 0 {
             return best;
         }
-        let rings = (max_distance / self.cell).ceil().min(1e6) as i64;
+        // one ring more than the radius reaches, against rounding in the cell arithmetic
+        let rings = ((max_distance / self.cell).ceil() + 1.0).min(1e6) as i64;
         if (2 * rings + 1).pow(2) as usize >= self.cells.len() {
             self.cells.values().flatten().for_each(|(id, q)| offer(&mut best, *id, q));
             return best;
         }
         let [cx, cy] = self.cell_of(p);
         for ring in 0..=rings {
-            ring_of_cells(cx, cy, ring, |x, y| {
+            ring_of_cells(cx, cy, ring, [[-CELL_LIMIT, CELL_LIMIT]; 2], |x, y| {
                 self.cells.get(&[x, y]).into_iter().flatten().for_each(|(id, q)| offer(&mut best, *id, q));
             });
             if ring_is_enough(ring as usize, self.cell, radius_squared, best.get(k - 1).map(|b| b.0)) {
@@ -305,8 +321,11 @@ impl PointGrid {
 /// cells, so that no neighbour arithmetic (a cell plus a ring) overflows; every grid here
 /// uses it.
 pub(crate) fn grid_cell(c: f64, cell: f64) -> i64 {
-    (c / cell).floor().clamp(-1e12, 1e12) as i64
+    (c / cell).floor().clamp(-(CELL_LIMIT as f64), CELL_LIMIT as f64) as i64
 }
+
+/// The outermost cell index of the unbounded grids.
+const CELL_LIMIT: i64 = 1_000_000_000_000;
 
 /// The squared distance, summed in the order every search here sums it (so that equal inputs
 /// give bit-equal distances and the same ties).
@@ -369,6 +388,15 @@ mod tests {
         // spans whose product overflows, and no point within reach of another
         let points: Vec<[f64; 3]> = (0..1000).map(|i| [f64::from(i) * 1e157, f64::from(i % 7) * 1e157, 0.0]).collect();
         assert!(by_grid(&points, 4, 1e8).iter().all(Vec::is_empty));
+        // spans past f64's range (the scan answers), and cells whose squares vanish
+        let vast: Vec<[f64; 3]> = (0..1000).map(|i| [f64::from(i - 500) * 3e305, f64::from(i % 50) * 100.0, 0.0]).collect();
+        assert_eq!(by_grid(&vast, 4, 1e12), by_scan(&vast, 4, 1e12));
+        let tiny: Vec<[f64; 3]> = (0..40).map(|i| [f64::from(i) * 1e-170, 0.0, 0.0]).collect();
+        assert_eq!(by_grid(&tiny, 3, 0.0), by_scan(&tiny, 3, 0.0), "squared distances that underflow to 0 are within 0");
+        // a line of 1,000 with k above what any point finds: each ring is a cell or two of the grid
+        // (walking whole rings, this took some 16 billion cell visits)
+        let line: Vec<[f64; 3]> = (0..1000).map(|i| [f64::from(i) * 0.1, 0.0, 0.0]).collect();
+        assert_eq!(by_grid(&line, 1000, 200.0 * 200.0)[0].len(), 999);
         // k far above the points: each list holds what was found, not k
         let few: Vec<[f64; 3]> = (0..40).map(|i| [f64::from(i), 0.0, 0.0]).collect();
         let near = nearest_neighbours(&few, 1_000_000, 2.5);

@@ -4,6 +4,7 @@
 //! Rust from the exported weights, so the navigator needs no burn for it either.
 
 use super::Detection;
+use super::estimation::{MAX_DISTANCE, MAX_K};
 use super::neighbours::nearest_neighbours;
 use crate::versioned::{Inconsistency, ModelError, ModelErrorKind, load_checked, save_checked};
 use serde::{Deserialize, Serialize};
@@ -83,8 +84,11 @@ impl Rcn {
         if self.layers.is_empty() || width != self.region_labels.len() {
             return Err(format!("the last layer has {width} outputs for {} region classes", self.region_labels.len()));
         }
-        if !(self.max_distance.is_finite() && self.max_distance >= 0.0) {
-            return Err("max_distance must be finite and >= 0".into());
+        if !(self.max_distance.is_finite() && (0.0..=MAX_DISTANCE).contains(&self.max_distance)) {
+            return Err(format!("max_distance must be finite, >= 0 and at most {MAX_DISTANCE}"));
+        }
+        if self.k > MAX_K {
+            return Err(format!("k must be at most {MAX_K}, got {}", self.k));
         }
         Ok(())
     }

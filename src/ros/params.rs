@@ -173,6 +173,9 @@ impl NodeParams {
         if !self.min_confidence.is_finite() {
             return Err(ParamError::new("min_confidence", "must be a finite number"));
         }
+        // Algorithm 1's own limits (k, max_distance), checked here so that the node refuses
+        // them before loading a model, named as the parameters they are
+        self.estimator_params().validate()?;
         if self.policy != "srgnav" && self.policy != "paper" {
             return Err(ParamError::new("policy", format!("must be `srgnav` or `paper`, got `{}`", self.policy)));
         }
@@ -452,6 +455,9 @@ mod tests {
         let bad = RosArgs { params_files: vec![file.clone()], params: vec![("max_distance".into(), "-1".into())], ..Default::default() };
         let error = resolve_params(&bad, "srgnav", "/srgnav").unwrap_err();
         assert!(matches!(&error, SettingsError::Parameter { name, .. } if name == "max_distance"), "{error}");
+        let many = RosArgs { params_files: vec![file.clone()], params: vec![("k".into(), "5000".into())], ..Default::default() };
+        let error = resolve_params(&many, "srgnav", "/srgnav").unwrap_err();
+        assert!(matches!(&error, SettingsError::Parameter { name, problem } if name == "k" && problem.contains("at most")), "{error}");
         let wrong_type = RosArgs { params_files: vec![file], params: vec![("k".into(), "many".into())], ..Default::default() };
         let error = resolve_params(&wrong_type, "srgnav", "/srgnav").unwrap_err();
         assert!(matches!(&error, SettingsError::Parameter { name, problem } if name == "k" && problem.contains("many")), "{error}");

@@ -4,6 +4,7 @@
 //! [`crate::decision::Rcn`], which runs without burn.
 
 use super::gcn::{Gcn, TrainError, scalar};
+use crate::decision::EstimatorParams;
 use crate::decision::frames::{Frame, frames, held_out_scenes};
 use crate::decision::neighbours::nearest_neighbours;
 use crate::decision::rcn::{NormalisedGraph, Rcn, RcnLayer, RcnTraining};
@@ -59,6 +60,10 @@ pub fn train_rcn(scenes: &[Scene], params: &RcnParams, mut on_epoch: impl FnMut(
     if !(params.learning_rate.is_finite() && params.learning_rate > 0.0) {
         return Err(TrainError::Parameter("learning_rate must be a positive number".into()));
     }
+    // the graph's neighbours are found as Algorithm 1's evidence is, within its limits
+    EstimatorParams { k: params.k, max_distance: params.max_distance, ..EstimatorParams::default() }
+        .validate()
+        .map_err(|e| TrainError::Parameter(e.to_string()))?;
     let started = Instant::now();
     let object_labels: Vec<String> =
         scenes.iter().flat_map(|s| s.objects.iter().map(|o| o.category.clone())).collect::<BTreeSet<_>>().into_iter().collect();
