@@ -175,7 +175,7 @@ fn observe(detections: &[Detection]) -> Observation<'_> {
 }
 
 fn pairs_json(pairs: &[Pair]) -> serde_json::Value {
-    pairs.iter().map(|p| json!([p.a, p.b, p.target(), p.weight()])).collect()
+    pairs.iter().map(|p| json!([p.a.index(), p.b.index(), p.target(), p.weight()])).collect()
 }
 
 fn train(srg: &Srg, trajectories: &[Trajectory], epochs: usize, inputs_out: &std::path::Path) -> anyhow::Result<serde_json::Value> {

@@ -85,9 +85,9 @@ fn adjacency_prunes_light_edges_and_normalises_symmetrically() {
     let n = nodes.len();
     let a = normalized_adjacency(&srg, &nodes, 0.5);
     let at = |i: usize, j: usize| a[i * n + j] as f64;
-    let (kitchen, sink) = (nodes.region("kitchen").unwrap(), nodes.object("sink").unwrap());
-    let (bedroom, picture) = (nodes.region("bedroom").unwrap(), nodes.object("picture").unwrap());
-    let counter = nodes.object("counter").unwrap();
+    let (kitchen, sink) = (nodes.region("kitchen").unwrap().index(), nodes.object("sink").unwrap().index());
+    let (bedroom, picture) = (nodes.region("bedroom").unwrap().index(), nodes.object("picture").unwrap().index());
+    let counter = nodes.object("counter").unwrap().index();
     assert_eq!(at(kitchen, sink), 0.0, "weight 0.5 is pruned (<= 0.5)");
     assert_eq!(at(bedroom, picture), 0.0, "weight 1/3 is pruned");
     // kitchen keeps counter (1.0) and hallway (2/3): degree 1 + 1 + 2/3; counter: 1 + 1

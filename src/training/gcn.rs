@@ -94,8 +94,8 @@ impl PairTensors {
             Tensor::<1>::from_data(TensorData::new(pairs.iter().map(|x| f(x) as f32).collect::<Vec<_>>(), [p]), device)
         };
         PairTensors {
-            a: ints(|x| x.a),
-            b: ints(|x| x.b),
+            a: ints(|x| x.a.index()),
+            b: ints(|x| x.b.index()),
             target: floats(Pair::target),
             weight: floats(Pair::weight),
             total_weight: pairs.iter().map(Pair::weight).sum(),
@@ -169,8 +169,8 @@ fn check_inputs(adjacency: &[f32], nodes: usize, train: &[Pair], held_out: &[Pai
     if train.is_empty() {
         return Err(TrainError::NoPairs);
     }
-    if let Some(p) = train.iter().chain(held_out).find(|p| p.a >= nodes || p.b >= nodes) {
-        return Err(TrainError::PairOutOfRange { a: p.a, b: p.b, nodes });
+    if let Some(p) = train.iter().chain(held_out).find(|p| p.a.index() >= nodes || p.b.index() >= nodes) {
+        return Err(TrainError::PairOutOfRange { a: p.a.index(), b: p.b.index(), nodes });
     }
     let bad = |what: &str| Err(TrainError::Parameter(what.into()));
     if params.epochs == 0 {

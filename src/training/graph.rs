@@ -3,6 +3,19 @@
 use crate::srg::Srg;
 use std::collections::HashMap;
 
+/// A node of the GCN's graph: an index into [`NodeSet`], region classes first. Not a
+/// [`RegionClass`](crate::decision::RegionClass) (an estimator's label index) nor a region of a
+/// scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct GcnNode(pub usize);
+
+impl GcnNode {
+    /// Its row in the adjacency and embedding matrices.
+    pub fn index(self) -> usize {
+        self.0
+    }
+}
+
 /// GCN nodes: region classes first, then object classes, each sorted.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NodeSet {
@@ -31,14 +44,14 @@ impl NodeSet {
         self.len() == 0
     }
 
-    /// Node index of a region class.
-    pub fn region(&self, label: &str) -> Option<usize> {
-        self.region_index.get(label).copied()
+    /// The node of a region class.
+    pub fn region(&self, label: &str) -> Option<GcnNode> {
+        self.region_index.get(label).copied().map(GcnNode)
     }
 
-    /// Node index of an object class.
-    pub fn object(&self, label: &str) -> Option<usize> {
-        self.object_index.get(label).copied()
+    /// The node of an object class.
+    pub fn object(&self, label: &str) -> Option<GcnNode> {
+        self.object_index.get(label).copied().map(GcnNode)
     }
 }
 
@@ -56,7 +69,7 @@ pub fn pruned_adjacency(srg: &Srg, nodes: &NodeSet, prune_at: f64) -> Vec<f64> {
             crate::srg::EdgeKind::Includes => nodes.object(&edge.to),
             crate::srg::EdgeKind::Adjacent => nodes.region(&edge.to),
         };
-        if let (Some(i), Some(j)) = (from, to) {
+        if let (Some(GcnNode(i)), Some(GcnNode(j))) = (from, to) {
             a[i * n + j] = edge.weight;
             a[j * n + i] = edge.weight;
         }

@@ -16,7 +16,7 @@ pub use crate::model::{EpochRecord, GcnParams};
 pub use fit::{FitOptions, Fitted, fit, held_out_split};
 #[cfg(feature = "train")]
 pub use gcn::{TrainError, Trained, train};
-pub use graph::{NodeSet, normalized_adjacency, pruned_adjacency};
+pub use graph::{GcnNode, NodeSet, normalized_adjacency, pruned_adjacency};
 pub use pairs::{Pair, PairSet, cosine, pair_similarity, training_pairs};
 #[cfg(feature = "train")]
 pub use rcn::{RcnParams, train_rcn};

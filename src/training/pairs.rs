@@ -10,7 +10,7 @@
 //! The same node pair recurs across many trajectories, so pairs are summed into counts: a
 //! pair's training target is positives / (positives + negatives), its weight their sum.
 
-use super::graph::NodeSet;
+use super::graph::{GcnNode, NodeSet};
 use crate::trajectory::Trajectory;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -19,8 +19,8 @@ use std::collections::BTreeMap;
 /// One node pair with how often it was drawn as positive and as negative.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Pair {
-    pub a: usize,
-    pub b: usize,
+    pub a: GcnNode,
+    pub b: GcnNode,
     pub positive: f64,
     pub negative: f64,
 }
@@ -46,8 +46,8 @@ pub struct PairSet {
 /// Builds the pairs; `seed` draws the regions swapped into invalid prefixes.
 pub fn training_pairs<'a>(nodes: &NodeSet, trajectories: impl IntoIterator<Item = &'a Trajectory>, seed: u64) -> PairSet {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut counts: BTreeMap<(usize, usize), (f64, f64)> = BTreeMap::new();
-    let mut add = |a: usize, b: usize, positive: bool| {
+    let mut counts: BTreeMap<(GcnNode, GcnNode), (f64, f64)> = BTreeMap::new();
+    let mut add = |a: GcnNode, b: GcnNode, positive: bool| {
         if a == b {
             return;
         }
@@ -56,7 +56,7 @@ pub fn training_pairs<'a>(nodes: &NodeSet, trajectories: impl IntoIterator<Item 
     };
     let mut skipped = 0;
     for t in trajectories {
-        let path: Option<Vec<usize>> = t.regions.iter().map(|r| nodes.region(r)).collect();
+        let path: Option<Vec<GcnNode>> = t.regions.iter().map(|r| nodes.region(r)).collect();
         let (Some(path), Some(target)) = (path, nodes.object(&t.target)) else {
             skipped += 1;
             continue;
@@ -69,7 +69,7 @@ pub fn training_pairs<'a>(nodes: &NodeSet, trajectories: impl IntoIterator<Item 
             }
         }
         add(last, target, true);
-        let off_path: Vec<usize> = (0..nodes.regions.len()).filter(|r| !path.contains(r)).collect();
+        let off_path: Vec<GcnNode> = (0..nodes.regions.len()).map(GcnNode).filter(|r| !path.contains(r)).collect();
         if off_path.is_empty() {
             continue;
         }
@@ -87,7 +87,7 @@ pub fn training_pairs<'a>(nodes: &NodeSet, trajectories: impl IntoIterator<Item 
 pub fn pair_similarity(embeddings: &[Vec<f32>], pairs: &[Pair]) -> (Option<f64>, Option<f64>) {
     let mut sums = [(0.0, 0.0); 2];
     for pair in pairs {
-        let similarity = cosine(&embeddings[pair.a], &embeddings[pair.b]);
+        let similarity = cosine(&embeddings[pair.a.index()], &embeddings[pair.b.index()]);
         let side = usize::from(pair.target() < 0.5);
         sums[side].0 += similarity * pair.weight();
         sums[side].1 += pair.weight();
