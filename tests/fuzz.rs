@@ -13,7 +13,7 @@ use srgnav::ros::core::NodeCore;
 use srgnav::ros::msgs::{
     DetectedObject, DetectedObjectArray, Header, MapMetaData, OccupancyGridMsg, Odometry, Point, PoseStamped, StringMsg,
 };
-use srgnav::ros::params::{NodeParams, RosArgs, parse_ros_args, resolve_params};
+use srgnav::ros::params::{NodeParams, RosArgs, SettingsError, parse_ros_args, resolve_params};
 use srgnav::scene::Scene;
 use srgnav::scene::generator::{HousePriors, LayoutKind, generate_house};
 use srgnav::scene::mp3d::{ImportOptions, import};
@@ -23,7 +23,10 @@ use std::sync::LazyLock;
 use std::time::Instant;
 
 fn cases() -> u32 {
-    std::env::var("SRGNAV_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(256)
+    match std::env::var("SRGNAV_FUZZ_CASES") {
+        Ok(v) => v.parse().unwrap_or_else(|_| panic!("SRGNAV_FUZZ_CASES must be a whole number up to {}, got `{v}`", u32::MAX)),
+        Err(_) => 256,
+    }
 }
 
 fn config() -> ProptestConfig {
@@ -96,11 +99,33 @@ fn mutations() -> impl Strategy<Value = Vec<Mutation>> {
 }
 
 /// Writes `bytes` to a file named `name` in a fresh directory, for the loaders that read paths.
+/// As text: the loaders read UTF-8, and raw bytes would mostly be refused before any parser ran.
 fn written(name: &str, bytes: &[u8]) -> (tempfile::TempDir, PathBuf) {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join(name);
-    std::fs::write(&path, bytes).unwrap();
+    std::fs::write(&path, String::from_utf8_lossy(bytes).as_bytes()).unwrap();
     (dir, path)
+}
+
+/// The shipped model's file split into its header fields and the exact text of its body.
+static MODEL_PARTS: LazyLock<(String, u32, String)> = LazyLock::new(|| {
+    #[derive(serde::Deserialize)]
+    struct File {
+        format: String,
+        version: u32,
+        model: Box<serde_json::value::RawValue>,
+    }
+    let file: File = serde_json::from_slice(&MODEL).unwrap();
+    (file.format, file.version, file.model.get().to_owned())
+});
+
+/// A model file around `body`, with the checksum recomputed: so that a mutated body reaches the
+/// schema and the consistency checks, not only the checksum.
+fn model_file_around(body: &str) -> String {
+    use sha2::Digest;
+    let (format, version, _) = &*MODEL_PARTS;
+    let digest: String = sha2::Sha256::digest(body.as_bytes()).iter().map(|b| format!("{b:02x}")).collect();
+    format!(r#"{{"format":"{format}","version":{version},"sha256":"{digest}","model":{body}}}"#)
 }
 
 /// The error names the file it is about.
@@ -150,9 +175,16 @@ proptest! {
         }
     }
 
+    /// Half the cases mutate the whole file (header, checksum), half the body only, with the
+    /// checksum recomputed.
     #[test]
-    fn fuzz_model_file(m in mutations()) {
-        let (_dir, path) = written("fuzzed_model.json", &mutate(&MODEL, &m));
+    fn fuzz_model_file(m in mutations(), body_only in any::<bool>()) {
+        let bytes = if body_only {
+            model_file_around(&String::from_utf8_lossy(&mutate(MODEL_PARTS.2.as_bytes(), &m))).into_bytes()
+        } else {
+            mutate(&MODEL, &m)
+        };
+        let (_dir, path) = written("fuzzed_model.json", &bytes);
         if let Err(e) = Model::load(&path) {
             names(&e, &path)?;
         }
@@ -171,19 +203,25 @@ proptest! {
         let config = std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("config/srgnav.yaml")).unwrap();
         let (_dir, path) = written("fuzzed_params.yaml", &mutate(&config, &m));
         let args = RosArgs { params_files: vec![path.clone()], ..RosArgs::default() };
-        if let Err(e) = resolve_params(&args, "srgnav", "/srgnav") {
-            prop_assert!(!e.to_string().is_empty());
+        // an error names the file, or the parameter at fault
+        match resolve_params(&args, "srgnav", "/srgnav") {
+            Err(SettingsError::File { path: named, .. }) => prop_assert_eq!(named, path),
+            Err(SettingsError::Parameter { name, .. }) => prop_assert!(!name.is_empty()),
+            Err(SettingsError::Argument(text)) => prop_assert!(text.starts_with("parameters: "), "{}", text),
+            Ok(_) => {}
         }
     }
 
+    /// Mostly after `--ros-args`, where the interesting parsing is; an error quotes what it refuses.
     #[test]
-    fn fuzz_ros_args(tokens in prop::collection::vec(prop_oneof![
+    fn fuzz_ros_args(ros in prop::bool::weighted(0.9), tokens in prop::collection::vec(prop_oneof![
         Just("--ros-args".to_string()), Just("--".to_string()), Just("-p".to_string()), Just("-r".to_string()),
         Just("--params-file".to_string()), Just("k:=5".to_string()), Just("__ns:=/robot".to_string()),
         Just(":=".to_string()), Just("a:=b:=c".to_string()), "\\PC{0,12}",
     ], 0..10)) {
-        if let Err(e) = parse_ros_args(&tokens) {
-            prop_assert!(!e.to_string().is_empty());
+        let args: Vec<String> = ros.then(|| "--ros-args".to_string()).into_iter().chain(tokens).collect();
+        if let Err(e) = parse_ros_args(&args) {
+            prop_assert!(e.to_string().contains('`'), "{}", e);
         }
     }
 
@@ -233,4 +271,19 @@ proptest! {
 
 fn cdr<T: serde::Serialize>(message: &T) -> Vec<u8> {
     cdr_encoding::to_vec::<T, LittleEndian>(message).unwrap()
+}
+
+/// Every seed is valid, so that the mutations start from inputs the loaders accept.
+#[test]
+fn every_seed_is_valid() {
+    assert!(Scene::from_json(&HOUSE.to_json(), Path::new("seed.json")).is_ok());
+    let (_d, house) = written("seed.house", HOUSE_FILE.as_bytes());
+    assert!(import(&house, None, &ImportOptions::default()).is_ok());
+    let (_d, model) = written("seed_model.json", model_file_around(&MODEL_PARTS.2).as_bytes());
+    assert!(Model::load(&model).is_ok(), "the model rebuilt around its own body loads");
+    let (_d, trajectories) = written("seed.jsonl", &TRAJECTORIES);
+    assert_eq!(read_jsonl(&trajectories).unwrap().len(), 20);
+    let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/srgnav.yaml");
+    let args = RosArgs { params_files: vec![config], ..RosArgs::default() };
+    assert!(resolve_params(&args, "srgnav", "/srgnav").is_ok());
 }
