@@ -13,9 +13,7 @@ cargo build --release --quiet --bin srgnav_node --example peer_bench
 target/release/examples/peer_bench decision --model models/default_model.json --frames-out "$work/frames.json" > /dev/null
 bash launch_scripts/setup_ros_python.sh > /dev/null
 ros_env=$(bash launch_scripts/setup_ros_python.sh --print-env)
-# shellcheck disable=SC1090
-(set +u; . "$ros_env"; echo "$SRGNAV_PYTHON") > "$work/python"
-ros_python=$(cat "$work/python")
+ros_python=$(set +u; . "$ros_env"; echo "$SRGNAV_PYTHON")
 export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-63}
 
 run() { # $1: label, $2...: extra arguments of ros_load.py

@@ -269,12 +269,18 @@ fn believed(o: &srgnav::navigator::Remembered) -> String {
     labels[best].clone()
 }
 
-#[test]
-fn a_full_memory_that_forgets_as_many_as_it_learns_still_labels_the_new_objects() {
+/// A navigator for sinks whose memory of 10 is full of chairs 10 m apart, seen once each.
+fn full_of_chairs() -> Navigator {
     let params = NavigatorParams { memory_capacity: 10, ..Default::default() };
     let mut nav = Navigator::new("sink", Box::new(estimator()), Box::new(NearestChooser), params).unwrap();
     let chairs: Vec<Detection> = (0..10).map(|i| seen("chair", 10.0 * f64::from(i), 0.0)).collect();
     nav.decide(&at([0.0; 3], &chairs, 0));
+    nav
+}
+
+#[test]
+fn a_full_memory_that_forgets_as_many_as_it_learns_still_labels_the_new_objects() {
+    let mut nav = full_of_chairs();
     assert_eq!(nav.memory().objects().len(), 10);
     // one bed: one chair is forgotten, the count stays 10, and the bed must be labelled all the same
     nav.decide(&at([0.0; 3], &[seen("bed", 500.0, 0.0)], 1));
@@ -306,10 +312,7 @@ fn per_frame_beliefs_go_to_their_own_objects_when_a_full_memory_renumbers_them()
 
 #[test]
 fn a_full_memory_forgets_the_longest_unseen_of_the_least_seen_not_what_it_just_saw() {
-    let params = NavigatorParams { memory_capacity: 10, ..Default::default() };
-    let mut nav = Navigator::new("sink", Box::new(estimator()), Box::new(NearestChooser), params).unwrap();
-    let chairs: Vec<Detection> = (0..10).map(|i| seen("chair", 10.0 * f64::from(i), 0.0)).collect();
-    nav.decide(&at([0.0; 3], &chairs, 0));
+    let mut nav = full_of_chairs();
     // the sink comes into a full memory, then another chair: the sink, seen once like the
     // chairs but last, stays; the chairs seen longest ago go
     nav.decide(&at([0.0; 3], &[seen("sink", 500.0, 0.0)], 1));
