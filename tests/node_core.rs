@@ -60,6 +60,7 @@ fn a_target_and_detections_give_a_goal_then_reached() {
     // an unchanged decision is not re-sent, until the keep-alive period passes
     assert!(subgoal(&core.on_detections(&frame("map", &[]), now)).is_none());
     assert!(core.on_tick(now + Duration::from_millis(500)).is_empty());
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now + Duration::from_millis(2900));
     assert!(subgoal(&core.on_tick(now + Duration::from_secs(3))).is_some());
     // the sink seen within reach ends the episode
     let out = core.on_detections(&frame("map", &[("sink", 0.5, 0.2)]), now);
@@ -343,8 +344,10 @@ fn the_frame_that_ended_an_episode_sent_again_is_answered_again_and_older_frames
     };
     core.on_pose(Time { sec: 5, nanosec: 0 }, &pose(0.0, 0.0, 0.0), now);
     assert_eq!(subgoal(&core.on_detections(&stamped_frame(5, &[("bed", 6.0, 0.0)]), now)).map(|s| s.mode), Some(RegionSubgoal::EXPLORING));
-    // a frame from before the one decided on (late, or from a simulator that restarted)
-    let out = core.on_detections(&stamped_frame(4, &[("sink", 0.3, 0.0)]), now);
+    // a frame from before the one decided on, by less than a clock jump: late
+    let mut late = stamped_frame(4, &[("sink", 0.3, 0.0)]);
+    late.header.stamp.nanosec = 500_000_000;
+    let out = core.on_detections(&late, now);
     assert!(subgoal(&out).is_none() && out.iter().any(|o| matches!(o, Output::Warn(w) if w.contains("before the last"))), "{out:?}");
     core.on_pose(Time { sec: 6, nanosec: 0 }, &pose(0.0, 0.0, 0.0), now);
     let reached = subgoal(&core.on_detections(&stamped_frame(6, &[("sink", 0.3, 0.0)]), now)).cloned().expect("decided");
@@ -386,7 +389,148 @@ fn outputs_are_stamped_by_the_injected_clock() {
     let out = core.on_detections(&frame("map", &[("bed", -8.0, 0.0), ("chair", -8.5, 0.5)]), now);
     assert!(subgoal(&out).is_none_or(|s| s.header.stamp == at_noon()));
     // the keep-alive re-sends the subgoal and its goal stamped now
+    core.on_pose(six, &pose(0.0, 0.0, 0.0), now + Duration::from_millis(2900));
     let out = core.on_tick(now + Duration::from_secs(3));
     assert_eq!(subgoal(&out).expect("kept alive").header.stamp, at_noon());
     assert!(out.iter().any(|o| matches!(o, Output::Goal(g) if g.header.stamp == at_noon())));
+}
+
+fn status(outputs: &[Output]) -> Option<&str> {
+    outputs.iter().find_map(|o| match o {
+        Output::Status(s) => Some(s.as_str()),
+        _ => None,
+    })
+}
+
+#[test]
+fn an_episode_whose_poses_stop_sends_no_goals_and_says_why_until_they_return() {
+    let mut core = core();
+    let t0 = Instant::now();
+    let at = |ms: u64| t0 + Duration::from_millis(ms);
+    core.on_target("sink", t0);
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), t0);
+    assert!(goal(&core.on_detections(&kitchen_and_bedroom(), t0)).is_some());
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), at(900));
+    assert!(core.on_tick(at(1500)).is_empty(), "poses within pose_timeout: nothing to say yet");
+    // no pose since 900 ms: paused, said once, and the keep-alive stops re-sending the goal
+    let out = core.on_tick(at(2000));
+    assert!(status(&out).is_some_and(|s| s.starts_with("paused: no pose on `pose`")), "{out:?}");
+    assert!(out.iter().any(|o| matches!(o, Output::Warn(w) if w.contains("no goals until poses return"))));
+    for ms in [2500, 4000, 6000, 9000] {
+        assert!(core.on_tick(at(ms)).is_empty(), "nothing at {ms} ms while paused");
+    }
+    assert!(goal(&core.on_detections(&kitchen_and_bedroom(), at(9000))).is_none(), "a frame without a fresh pose is not decided");
+    // poses return: resumed, and the waiting frame's decision goes out again, goal included,
+    // though it is the decision made before the pause
+    let out = core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), at(9500));
+    assert!(status(&out).is_some_and(|s| s.contains("poses are back on `pose` after 8.6 s")), "{out:?}");
+    assert!(goal(&out).is_some() && out.iter().any(|o| matches!(o, Output::Status(s) if s.starts_with("exploring"))), "{out:?}");
+    // an episode that never got a pose is paused too, from its target's arrival
+    let mut fresh = self::core();
+    fresh.on_target("sink", t0);
+    assert!(fresh.on_tick(at(800)).is_empty());
+    assert!(status(&fresh.on_tick(at(1200))).is_some_and(|s| s.starts_with("paused")));
+    assert!(status(&fresh.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), at(1300))).is_some_and(|s| s.contains("for the first time")));
+    // no episode, no pause
+    let mut idle = self::core();
+    assert!(idle.on_tick(at(5000)).is_empty());
+}
+
+#[test]
+fn a_clock_that_jumps_back_starts_ordering_over_and_a_frame_far_ahead_blocks_nothing() {
+    let mut core = core_with(NodeParams { policy: "paper".into(), publish_every_decision: true, ..NodeParams::default() });
+    let now = Instant::now();
+    let warned = |out: &[Output], what: &str| out.iter().any(|o| matches!(o, Output::Warn(w) if w.contains(what)));
+    core.on_target("sink", now);
+    let decide_at = |core: &mut NodeCore, sec: i32| {
+        core.on_pose(Time { sec, nanosec: 0 }, &pose(0.0, 0.0, 0.0), now);
+        core.on_detections(&stamped(kitchen_and_bedroom(), sec), now)
+    };
+    assert!(subgoal(&decide_at(&mut core, 1_000)).is_some());
+    // half a second back is a frame out of order: dropped
+    let mut late = stamped(kitchen_and_bedroom(), 999);
+    late.header.stamp.nanosec = 600_000_000;
+    assert!(warned(&core.on_detections(&late, now), "before the last one decided on"));
+    // a simulator reset: time starts again from 3 s; decided, with a warning naming the jump
+    let out = decide_at(&mut core, 3);
+    assert!(warned(&out, "jumped back 997.0 s") && subgoal(&out).is_some(), "{out:?}");
+    assert!(subgoal(&decide_at(&mut core, 4)).is_some(), "and the new time's frames go on being decided");
+    // a frame (and pose) stamped in the year 2100 is decided once; it does not hold the next
+    // frames of the present back as out of order
+    let year_2100 = 4_102_444_800_i64 as i32; // i32 wraps: still a stamp far from every other
+    assert!(subgoal(&decide_at(&mut core, year_2100)).is_some());
+    let out = decide_at(&mut core, 5);
+    assert!(subgoal(&out).is_some(), "{out:?}");
+}
+
+/// Every float field of every message the node reads, set to NaN, +inf or -inf in an otherwise
+/// good message: dropped with a warning, no decision from it, and the next good message works.
+#[test]
+fn nan_and_inf_in_every_float_field_are_dropped_with_a_warning() {
+    type Break = fn(&mut Inputs, f64);
+    struct Inputs {
+        object: srgnav::ros::msgs::DetectedObject,
+        pose: Pose,
+        map: srgnav::ros::msgs::OccupancyGridMsg,
+    }
+    let fields: [(&str, Break); 15] = [
+        ("object.position.x", |m, v| m.object.position.x = v),
+        ("object.position.y", |m, v| m.object.position.y = v),
+        ("object.position.z", |m, v| m.object.position.z = v),
+        ("object.confidence", |m, v| m.object.confidence = v as f32),
+        ("pose.position.x", |m, v| m.pose.position.x = v),
+        ("pose.position.y", |m, v| m.pose.position.y = v),
+        ("pose.position.z", |m, v| m.pose.position.z = v),
+        ("pose.orientation.x", |m, v| m.pose.orientation.x = v),
+        ("pose.orientation.y", |m, v| m.pose.orientation.y = v),
+        ("pose.orientation.z", |m, v| m.pose.orientation.z = v),
+        ("pose.orientation.w", |m, v| m.pose.orientation.w = v),
+        ("map.info.resolution", |m, v| m.map.info.resolution = v as f32),
+        ("map.info.origin.position.z", |m, v| m.map.info.origin.position.z = v),
+        ("map.info.origin.orientation.z", |m, v| m.map.info.origin.orientation.z = v),
+        ("map.info.origin.orientation.w", |m, v| m.map.info.origin.orientation.w = v),
+    ];
+    let now = Instant::now();
+    let warned = |out: &[Output]| out.iter().any(|o| matches!(o, Output::Warn(_)));
+    for (field, break_it) in fields {
+        for value in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let good = Inputs {
+                object: DetectedObject {
+                    label: "sink".into(),
+                    confidence: 0.9,
+                    position: Point { x: 2.5, y: 1.5, z: 0.5 },
+                    id: String::new(),
+                },
+                pose: pose(0.5, 1.5, 0.0),
+                map: corridor_map(Time::default()),
+            };
+            let mut bad = Inputs { object: good.object.clone(), pose: good.pose, map: good.map.clone() };
+            break_it(&mut bad, value);
+            let mut core = core_with(NodeParams { publish_every_decision: true, ..NodeParams::default() });
+            core.on_target("sink", now);
+            let context = format!("{field} = {value}");
+            let part = field.split('.').next().unwrap();
+            let map = if part == "map" { &bad.map } else { &good.map };
+            let out = core.on_map(map.clone(), now);
+            assert_eq!(warned(&out), part == "map", "{context}: {out:?}");
+            let out = core.on_pose(Time::default(), if part == "pose" { &bad.pose } else { &good.pose }, now);
+            assert_eq!(warned(&out), part == "pose", "{context}: {out:?}");
+            let objects = vec![if part == "object" { bad.object.clone() } else { good.object.clone() }];
+            let message = DetectedObjectArray { header: Header { frame_id: "map".into(), ..Header::default() }, objects };
+            let out = core.on_detections(&message, now);
+            match part {
+                "object" => assert!(warned(&out) && subgoal(&out).is_none(), "{context}: {out:?}"),
+                // without a pose the frame waits; with a good one it is decided on
+                "pose" => assert!(subgoal(&out).is_none(), "{context}: {out:?}"),
+                _ => assert!(subgoal(&out).is_some(), "{context}: decided without the map: {out:?}"),
+            }
+            // the good message after it works: the node was not poisoned
+            core.on_map(good.map.clone(), now);
+            core.on_pose(Time::default(), &good.pose, now);
+            let mut again = message.clone();
+            again.objects = vec![good.object.clone()];
+            let out = core.on_detections(&again, now);
+            assert_eq!(subgoal(&out).map(|s| s.mode), Some(RegionSubgoal::APPROACHING), "{context}: {out:?}");
+        }
+    }
 }

@@ -61,6 +61,11 @@ pub struct NodeCore {
     map: Option<(Time, OccupancyGrid)>,
     /// The sender's stamp of the last frame decided on (unset when it had none).
     decided_stamp: Time,
+    /// When the episode under way began (its target came).
+    episode_started: Option<Instant>,
+    /// Whether the episode is paused because poses stopped coming: no goals go out until they
+    /// return.
+    paused: bool,
     /// The frontiers last drawn, to redraw only on change.
     drawn_frontiers: Vec<[f64; 2]>,
     warned: HashMap<&'static str, Instant>,
@@ -78,6 +83,11 @@ pub enum SetupError {
 }
 
 const WARN_EVERY: Duration = Duration::from_secs(5);
+
+/// A detection frame stamped this many seconds or more before the last one decided on is not a
+/// frame out of order (the sensor streams keep only a few) but a clock that jumped back, as
+/// simulated time does when a simulator resets: ordering starts over from the new time.
+const TIME_JUMP_BACK: f64 = 1.0;
 
 impl NodeCore {
     pub fn new(params: NodeParams, model: Model) -> Result<Self, SetupError> {
@@ -98,6 +108,8 @@ impl NodeCore {
             held: None,
             map: None,
             decided_stamp: Time::default(),
+            episode_started: None,
+            paused: false,
             drawn_frontiers: Vec::new(),
             warned: HashMap::new(),
             clock: Time::now,
@@ -141,6 +153,9 @@ impl NodeCore {
         }
         let o = &msg.info.origin;
         let q = o.orientation;
+        if ![o.position.x, o.position.y, o.position.z, q.x, q.y, q.z, q.w].iter().all(|v| v.is_finite()) {
+            return self.warn("map", "dropped a map whose origin has a non-finite value".into(), now);
+        }
         if (q.z.abs() > 1e-6 || q.x.abs() > 1e-6 || q.y.abs() > 1e-6) && q.w.abs() < 1.0 - 1e-6 {
             return self.warn(
                 "map_rotated",
@@ -198,6 +213,8 @@ impl NodeCore {
         self.last = None;
         self.held = None;
         self.decided_stamp = Time::default();
+        self.paused = false;
+        self.episode_started = None;
         // the episode's steps count from its first pose: a simulator that puts the robot at a
         // new start must not be charged for the jump, nor decided for from the old end
         self.pose = None;
@@ -226,6 +243,7 @@ impl NodeCore {
             Ok(navigator) => {
                 self.navigator = Some(navigator);
                 self.target = Some(target.to_string());
+                self.episode_started = Some(now);
                 // the first decision waits for the episode's first pose and frame
                 let mut out =
                     vec![Output::Info(format!("new episode: find a {target}")), Output::Status(format!("searching for a {target}"))];
@@ -256,8 +274,40 @@ impl NodeCore {
             let turned = previous.orientation.angle_to(&orientation);
             self.steps += StepModel::default().steps_for_motion(moved, turned);
         }
+        let gap = self.pose.as_ref().map(|p| now.saturating_duration_since(p.received));
         self.pose = Some(PoseSample { stamp, position, orientation, received: now });
-        self.release_held(now)
+        let mut out = self.resume(gap);
+        out.extend(self.release_held(now));
+        out
+    }
+
+    /// Poses are back after a pause: the next decision is published whatever it is, goal
+    /// included, since the last one went out before the pause.
+    fn resume(&mut self, gap: Option<Duration>) -> Vec<Output> {
+        if !std::mem::take(&mut self.paused) {
+            return Vec::new();
+        }
+        self.last = None;
+        let after = gap.map_or_else(|| "for the first time".to_string(), |g| format!("after {:.1} s", g.as_secs_f64()));
+        let text = format!("poses are back on `{}` {after}: resuming", self.params.pose_topic);
+        vec![Output::Info(text.clone()), Output::Status(text)]
+    }
+
+    /// An episode whose poses stopped (none for `pose_timeout`, or none since its target) is
+    /// paused: goals stop, keep-alives included, and the status says why, once.
+    fn pause_without_poses(&mut self, now: Instant) -> Option<Vec<Output>> {
+        let started = self.episode_started.filter(|_| self.navigator.is_some())?;
+        let since = self.pose.as_ref().map_or(started, |p| p.received);
+        let quiet = now.saturating_duration_since(since).as_secs_f64();
+        if quiet <= self.params.pose_timeout {
+            return None;
+        }
+        if std::mem::replace(&mut self.paused, true) {
+            return Some(Vec::new());
+        }
+        let (topic, timeout) = (&self.params.pose_topic, self.params.pose_timeout);
+        let text = format!("paused: no pose on `{topic}` for {quiet:.1} s (pose_timeout {timeout} s); no goals until poses return");
+        Some(vec![Output::Warn(text.clone()), Output::Status(text)])
     }
 
     /// A frame of detections: moved to the map frame, checked, and decided on. A frame with no
@@ -277,24 +327,35 @@ impl NodeCore {
         if self.navigator.is_none() {
             return Vec::new();
         }
+        let mut out = Vec::new();
         if is_after(last_stamp, stamp) {
-            return self.warn("order", "dropped a detection frame stamped before the last one decided on".into(), now);
+            let back = last_stamp.as_secs_f64() - stamp.as_secs_f64();
+            if back < TIME_JUMP_BACK {
+                return self.warn("order", "dropped a detection frame stamped before the last one decided on".into(), now);
+            }
+            let text =
+                format!("the detections' clock jumped back {back:.1} s (a simulated-time reset?): frames are ordered from the new time on");
+            out.extend(self.warn("time_jump", text, now));
+            self.decided_stamp = Time::default();
         }
         let frame = msg.header.frame_id.trim_start_matches('/');
         let in_robot_frame = frame == self.params.robot_frame;
         if !in_robot_frame && frame != self.params.map_frame && !frame.is_empty() {
             let (map, robot) = (self.params.map_frame.clone(), self.params.robot_frame.clone());
-            return self.warn("frame", format!("dropped detections in frame `{frame}`: expected `{map}` or `{robot}`"), now);
+            out.extend(self.warn("frame", format!("dropped detections in frame `{frame}`: expected `{map}` or `{robot}`"), now));
+            return out;
         }
         // the pose (and map) of the frame's time may still be on its way (other topics): wait
         if !self.pose_fresh(now) || !self.inputs_ready(msg.header.stamp) {
-            return match self.held.replace((msg.clone(), now)) {
+            match self.held.replace((msg.clone(), now)) {
                 // one frame is held at a time: the older one is decided on with the pose there is
-                Some((older, since)) if older.header.stamp != msg.header.stamp => self.decide_or_drop(&older, since, now),
-                _ => Vec::new(),
-            };
+                Some((older, since)) if older.header.stamp != msg.header.stamp => out.extend(self.decide_or_drop(&older, since, now)),
+                _ => {}
+            }
+            return out;
         }
-        self.decide_on(msg, now)
+        out.extend(self.decide_on(msg, now));
+        out
     }
 
     /// Whether a pose had come within `pose_timeout` before `at`.
@@ -374,6 +435,9 @@ impl NodeCore {
         {
             let (frame, arrived) = self.held.take().expect("checked");
             return self.decide_or_drop(&frame, arrived, now);
+        }
+        if let Some(out) = self.pause_without_poses(now) {
+            return out;
         }
         let due = self.last_sent.is_none_or(|t| now.duration_since(t).as_secs_f64() >= self.params.keepalive_period);
         match (&self.last, due) {

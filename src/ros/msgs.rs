@@ -16,6 +16,11 @@ impl Time {
         let since = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
         Time { sec: since.as_secs() as i32, nanosec: since.subsec_nanos() }
     }
+
+    /// Seconds since the epoch of its clock (negative `sec` included).
+    pub fn as_secs_f64(self) -> f64 {
+        f64::from(self.sec) + f64::from(self.nanosec) * 1e-9
+    }
 }
 
 /// `std_msgs/Header`
