@@ -9,7 +9,7 @@ cases=${CASES:-1000000}
 # the fuzz profile: release speed, with overflow checks and debug assertions
 cargo test --profile fuzz --test fuzz --no-run --quiet || { echo "fuzz targets do not build"; exit 1; }
 status=0
-targets=${TARGETS:-fuzz_scene_file fuzz_house_file fuzz_model_file fuzz_trajectories_file fuzz_params_file fuzz_ros_args fuzz_node_messages}
+targets=${TARGETS:-fuzz_scene_file fuzz_house_file fuzz_model_file fuzz_trajectories_file fuzz_params_file fuzz_ros_args fuzz_node_messages fuzz_connectivity_file fuzz_episodes_file fuzz_world_requests}
 for target in $targets; do
   start=$(date +%s.%N)
   out=$(SRGNAV_FUZZ_CASES=$cases cargo test --profile fuzz --quiet --test fuzz -- --exact "$target" 2>&1)

@@ -8,6 +8,7 @@
 
 use byteorder::LittleEndian;
 use proptest::prelude::*;
+use srgnav::evaluation::{SimParams, World, make_episodes, read_episodes, write_episodes};
 use srgnav::model::Model;
 use srgnav::ros::core::NodeCore;
 use srgnav::ros::msgs::{
@@ -18,8 +19,10 @@ use srgnav::scene::Scene;
 use srgnav::scene::generator::{HousePriors, LayoutKind, generate_house};
 use srgnav::scene::mp3d::{ImportOptions, import};
 use srgnav::trajectory::{TrajectoryOptions, read_jsonl, valid_trajectories, write_jsonl};
+use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
-use std::sync::LazyLock;
+use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
+use std::sync::{LazyLock, Mutex};
 use std::time::Instant;
 
 fn cases() -> u32 {
@@ -155,8 +158,122 @@ P  0  0 0  door  0 0 0  1 1 2  0 0 0 0\n\
 P  pano_a  0 0  0  1.0 2.0 1.5  0 0 0 0 0\n\
 O  0 0 -1  1 2 3  1 0 0  0 1 0  0.5 0.5 0.5  -1 0 0 0 0 0 0 0\n";
 
+/// [`HOUSE_FILE`] with a second panorama, for its connectivity file.
+static TWO_PANORAMAS: LazyLock<String> =
+    LazyLock::new(|| HOUSE_FILE.replacen("H - - 0 1 ", "H - - 0 2 ", 1) + "P  pano_b  1 0  0  3.0 2.0 1.5  0 0 0 0 0\n");
+/// The Matterport3D Simulator's connectivity of the two panoramas: linked both ways.
+const CONNECTIVITY: &str = r#"[{"image_id":"pano_a","pose":[1,0,0,1.0,0,1,0,2.0,0,0,1,1.5,0,0,0,1],"included":true,"visible":[false,true],"unobstructed":[false,true],"height":1.5},
+{"image_id":"pano_b","pose":[1,0,0,3.0,0,1,0,2.0,0,0,1,1.5,0,0,0,1],"included":true,"visible":[true,false],"unobstructed":[true,false],"height":1.5}]"#;
+
+/// 20 episodes of the house, as their file holds them.
+static EPISODES: LazyLock<Vec<u8>> = LazyLock::new(|| {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("episodes.jsonl");
+    write_episodes(&path, &make_episodes(&World::new(&HOUSE, SimParams::default()), 20, 1, None, |_| true)).unwrap();
+    std::fs::read(&path).unwrap()
+});
+
+/// `srgnav sim-serve` on the house, one session for all executions: a fuzzed request must get
+/// one answer line, and the session must go on.
+struct SimServe {
+    _dir: tempfile::TempDir,
+    child: Child,
+    input: ChildStdin,
+    output: BufReader<ChildStdout>,
+}
+
+impl SimServe {
+    fn start() -> Self {
+        let dir = tempfile::tempdir().unwrap();
+        let scene = dir.path().join("house.json");
+        std::fs::write(&scene, HOUSE.to_json()).unwrap();
+        let mut child = Command::new(env!("CARGO_BIN_EXE_srgnav"))
+            .args(["sim-serve", "--scenes"])
+            .arg(&scene)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let (input, output) = (child.stdin.take().unwrap(), BufReader::new(child.stdout.take().unwrap()));
+        SimServe { _dir: dir, child, input, output }
+    }
+
+    /// Sends one line and returns its answer, parsed: `None` when the session ended.
+    fn ask(&mut self, line: &[u8]) -> Option<serde_json::Value> {
+        self.input.write_all(line).ok()?;
+        self.input.write_all(b"\n").ok()?;
+        self.input.flush().ok()?;
+        let mut answer = String::new();
+        self.output.read_line(&mut answer).ok().filter(|&n| n > 0)?;
+        serde_json::from_str(&answer).ok()
+    }
+}
+
+impl Drop for SimServe {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+    }
+}
+
+/// The requests a session is fuzzed from: starts of the house's episodes and commands of every mode.
+fn sim_requests() -> Vec<String> {
+    let episodes = String::from_utf8_lossy(&EPISODES).lines().take(3).map(|e| format!(r#"{{"start":{e}}}"#)).collect::<Vec<_>>();
+    let commands = ["exploring", "frontier", "approaching", "searching", "reached", "gave_up", "exhausted"]
+        .iter()
+        .map(|m| format!(r#"{{"command":{{"mode":"{m}","goal":[2.0,1.0,0.0],"look_around":false}}}}"#));
+    episodes.into_iter().chain(commands).collect()
+}
+
 proptest! {
     #![proptest_config(config())]
+
+    #[test]
+    fn fuzz_connectivity_file(m in mutations()) {
+        let (_dir, house) = written("two_panoramas.house", TWO_PANORAMAS.as_bytes());
+        let (_d, connectivity) = written("fuzzed_connectivity.json", &mutate(CONNECTIVITY.as_bytes(), &m));
+        if let Err(e) = import(&house, Some(&connectivity), &ImportOptions::default()) {
+            names(&e, &connectivity)?;
+        }
+    }
+
+    #[test]
+    fn fuzz_episodes_file(m in mutations()) {
+        let (_d, path) = written("fuzzed_episodes.jsonl", &mutate(&EPISODES, &m));
+        if let Err(e) = read_episodes(&path) {
+            names(&e, &path)?;
+        }
+    }
+
+    /// The world's protocol: a fuzzed request line (a start or a command) is answered with a
+    /// frame, an end or an error naming the line, and the session goes on. Every fourth case
+    /// first sends a valid start, so that commands reach a running episode.
+    #[test]
+    fn fuzz_world_requests(which in 0..10usize, m in mutations(), restart in prop::bool::weighted(0.25)) {
+        static SESSION: LazyLock<Mutex<SimServe>> = LazyLock::new(|| Mutex::new(SimServe::start()));
+        let mut session = SESSION.lock().unwrap_or_else(|e| e.into_inner());
+        let requests = sim_requests();
+        if restart {
+            let answer = session.ask(requests[0].as_bytes());
+            prop_assert!(answer.as_ref().is_some_and(|a| a.get("frame").is_some()), "a valid start: {:?}", answer);
+        }
+        // one request a line: a mutation's line breaks would make it several
+        let line: Vec<u8> = mutate(requests[which % requests.len()].as_bytes(), &m)
+            .into_iter()
+            .map(|b| if b == b'\n' || b == b'\r' { b' ' } else { b })
+            .collect();
+        let line = String::from_utf8_lossy(&line).into_owned();
+        if line.trim().is_empty() {
+            return Ok(()); // a blank line is skipped, unanswered, by design
+        }
+        let answer = session.ask(line.as_bytes());
+        prop_assert!(answer.is_some(), "sim-serve ended or answered with something other than JSON, on {:?}", line);
+        let answer = answer.unwrap();
+        let kind = ["frame", "end", "error"].into_iter().find(|k| answer.get(k).is_some());
+        prop_assert!(kind.is_some(), "an answer that is no frame, end or error: {}", answer);
+        if let Some(error) = answer.get("error") {
+            prop_assert!(error.as_str().is_some_and(|e| e.starts_with("line ")), "the error names the line: {}", error);
+        }
+    }
 
     #[test]
     fn fuzz_scene_file(m in mutations()) {
@@ -281,9 +398,35 @@ fn every_seed_is_valid() {
     assert!(import(&house, None, &ImportOptions::default()).is_ok());
     let (_d, model) = written("seed_model.json", model_file_around(&MODEL_PARTS.2).as_bytes());
     assert!(Model::load(&model).is_ok(), "the model rebuilt around its own body loads");
+    let (_d, two) = written("two_panoramas.house", TWO_PANORAMAS.as_bytes());
+    let (_d, connectivity) = written("seed_connectivity.json", CONNECTIVITY.as_bytes());
+    let linked = import(&two, Some(&connectivity), &ImportOptions::default()).expect("the connectivity seed imports");
+    assert_eq!(linked.scene.nav.waypoints.len(), 2);
+    let (_d, episodes) = written("seed_episodes.jsonl", &EPISODES);
+    assert_eq!(read_episodes(&episodes).unwrap().len(), 20);
+    let mut session = SimServe::start();
+    let requests = sim_requests();
+    for request in &requests {
+        // each command right after a start, so that it reaches a running episode
+        let start = session.ask(requests[0].as_bytes()).expect("answered");
+        assert!(start.get("frame").is_some(), "{start}");
+        let answer = session.ask(request.as_bytes()).expect("answered");
+        assert!(answer.get("frame").is_some() || answer.get("end").is_some(), "{request}: {answer}");
+    }
     let (_d, trajectories) = written("seed.jsonl", &TRAJECTORIES);
     assert_eq!(read_jsonl(&trajectories).unwrap().len(), 20);
     let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/srgnav.yaml");
     let args = RosArgs { params_files: vec![config], ..RosArgs::default() };
     assert!(resolve_params(&args, "srgnav", "/srgnav").is_ok());
+}
+
+/// Found by `fuzz_connectivity_file`: a connectivity file naming a panorama the house lacks was
+/// refused naming the house's `P lines`, not the connectivity file and the entry at fault.
+#[test]
+fn found_by_fuzzing_an_unknown_panorama_is_refused_naming_the_connectivity_file_and_entry() {
+    let (_dir, house) = written("two_panoramas.house", TWO_PANORAMAS.as_bytes());
+    let (_d, connectivity) = written("renamed.json", CONNECTIVITY.replacen("pano_b", "qano_b", 1).as_bytes());
+    let error = import(&house, Some(&connectivity), &ImportOptions::default()).expect_err("refused").to_string();
+    assert!(error.contains("renamed.json: [1].image_id: panorama `qano_b` has no P line"), "{error}");
+    assert!(error.contains("two_panoramas.house"), "and it names the house: {error}");
 }

@@ -170,5 +170,6 @@ fn the_real_house_cut_in_half_is_refused_naming_what_is_missing() {
     std::fs::write(&other, r#"[{"image_id": "not_here", "included": true, "unobstructed": [false], "visible": [false], "pose": []}]"#)
         .unwrap();
     let error = import(&dir.join("17DRP5sb8fy.house"), Some(&other), &ImportOptions::default()).unwrap_err().to_string();
-    assert!(error.contains("not_here") && error.contains("another scene"), "{error}");
+    assert!(error.contains("other_connectivity.json: [0].image_id") && error.contains("not_here"), "{error}");
+    assert!(error.contains("another scene") && error.contains("17DRP5sb8fy.house"), "{error}");
 }

@@ -126,9 +126,10 @@ pub fn import(house: &Path, connectivity: Option<&Path>, options: &ImportOptions
         problem,
     })?;
     let links = match connectivity {
-        Some(path) => {
-            Some(parse_connectivity(&read(path)?).map_err(|(place, problem)| ImportError { path: path.to_owned(), place, problem })?)
-        }
+        Some(path) => Some((
+            path,
+            parse_connectivity(&read(path)?).map_err(|(place, problem)| ImportError { path: path.to_owned(), place, problem })?,
+        )),
         None => None,
     };
     let name = house.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
@@ -331,7 +332,7 @@ fn build_scene(
     name: String,
     house_path: &Path,
     mut house: HouseFile,
-    links: Option<Vec<Panorama>>,
+    links: Option<(&Path, Vec<Panorama>)>,
     options: &ImportOptions,
 ) -> Result<Import, ImportError> {
     let region_count = house.regions.len() as i64;
@@ -355,10 +356,10 @@ fn build_scene(
 
     let panoramas: HashMap<&str, (i64, Point)> = house.panoramas.iter().map(|(n, r, p)| (n.as_str(), (*r, *p))).collect();
     let nav = match links {
-        Some(links) => nav_from_links(&links, &panoramas, &region_of).map_err(|problem| ImportError {
-            path: house_path.to_owned(),
-            place: "P lines".into(),
-            problem,
+        Some((links_path, links)) => nav_from_links(&links, &panoramas, &region_of).map_err(|(place, problem)| ImportError {
+            path: links_path.to_owned(),
+            place,
+            problem: format!("{problem} (house {})", house_path.display()),
         })?,
         None => NavGraph {
             waypoints: house
@@ -405,7 +406,7 @@ fn nav_from_links(
     links: &[Panorama],
     panoramas: &HashMap<&str, (i64, Point)>,
     region_of: &dyn Fn(i64) -> Option<usize>,
-) -> Result<NavGraph, String> {
+) -> Result<NavGraph, (String, String)> {
     let mut index_of = vec![None; links.len()];
     let mut waypoints = Vec::new();
     for (i, pano) in links.iter().enumerate() {
@@ -414,7 +415,8 @@ fn nav_from_links(
         }
         // a connectivity file of another scene names panoramas this house does not have
         let &(region, position) = panoramas.get(pano.name.as_str()).ok_or_else(|| {
-            format!("connectivity panorama `{}` has no P line in the house: is it the connectivity file of another scene?", pano.name)
+            let problem = format!("panorama `{}` has no P line in the house: is this the connectivity file of another scene?", pano.name);
+            (format!("[{i}].image_id"), problem)
         })?;
         if let Some(region) = region_of(region) {
             index_of[i] = Some(waypoints.len());
