@@ -42,6 +42,8 @@ def parser() -> argparse.ArgumentParser:
     timing = p.add_argument_group("timing")
     timing.add_argument("--discovery-timeout", type=float, default=60.0, help="seconds to wait for srgnav_node's topics to match")
     timing.add_argument("--reply-timeout", type=float, default=2.0, help="seconds to wait for the node's answer to a frame before sending it again")
+    timing.add_argument("--retries", type=int, default=2, help="times an episode is run again from its start when the node falls "
+                                                                "silent in it (killed, restarted), once the node is back")
     p.add_argument("--quiet", action="store_true", help="no progress line per episode")
     return p
 
@@ -57,6 +59,8 @@ def main(argv=None) -> int:
         parser().error("--position-noise and --false-positives must be >= 0, --miss-rate in [0, 1]")
     if options.max_steps is not None and options.max_steps < 1:
         parser().error("--max-steps must be >= 1")
+    if options.retries < 0:
+        parser().error("--retries must be >= 0")
     signal.signal(signal.SIGTERM, _stop)
     from . import node  # rclpy is only needed from here on: --help works without ROS
     try:

@@ -77,6 +77,18 @@ class MockWorld(Node):
             raise NodeSilent(f"srgnav_node's {self.options.status_topic} said nothing within {self.options.discovery_timeout} s")
         self.spin_until(lambda: False, HISTORY_SETTLE)
 
+    def wait_for_restart(self, silent: NodeSilent):
+        """Waits until a node answers again: a node started anew has nothing of the episode, and
+        its matching of our writers starts over, so a cancel is sent until it says "idle"."""
+        self.statuses.clear()
+        deadline = time.monotonic() + self.options.discovery_timeout
+        while time.monotonic() < deadline:
+            self.target_pub.publish(String(data=""))
+            if self.spin_until(lambda: "idle" in self.statuses, self.options.reply_timeout):
+                self.answered = False  # until it has answered a frame, be as patient as at the start
+                return
+        raise NodeSilent(f"{silent}; and no node answered within {self.options.discovery_timeout:.0f} s")
+
     def start_episode(self, target: str):
         """Cancels whatever the node was doing, waits until it says it is idle, then sets the
         target and waits until it says so. The cancel must be seen to land: a world that
@@ -200,6 +212,22 @@ def run_episode(node: MockWorld, sim: w.Simulator, episode: dict) -> w.End:
         frame = reply
 
 
+def run_episode_again_if_the_node_restarts(node: MockWorld, sim: w.Simulator, episode: dict, retries: int) -> w.End:
+    """An episode whose node falls silent (killed, restarted) is run again from its start once
+    the node is back: the simulator is seeded, so the run again is the run the episode would
+    have had, and its outcome still agrees with the in-process evaluator's."""
+    for attempt in range(retries + 1):
+        try:
+            return run_episode(node, sim, episode)
+        except NodeSilent as silent:
+            if attempt == retries:
+                raise
+            print(f"srgnav_sim: {silent}; waiting for the node, then running episode {episode['id']} again from its start",
+                  file=sys.stderr, flush=True)
+            node.wait_for_restart(silent)
+    raise AssertionError("unreachable")
+
+
 def run(options) -> int:
     scene = w.scene_name(options.scene)
     episodes = w.load_episodes(options.episodes, scene)
@@ -219,7 +247,7 @@ def run(options) -> int:
         todo = [e for e in episodes if (e["scene"], e["id"]) not in done]
         successes = 0
         for number, episode in enumerate(todo, 1):
-            end = run_episode(node, sim, episode)
+            end = run_episode_again_if_the_node_restarts(node, sim, episode, options.retries)
             outcome = end.outcome
             record = {"scene": scene, "episode": episode["id"], "target": episode["target"], "policy": "srgnav",
                       "via": "ros", "outcome": outcome, "metrics": end.metrics}
