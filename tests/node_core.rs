@@ -455,10 +455,9 @@ fn a_clock_that_jumps_back_starts_ordering_over_and_a_frame_far_ahead_blocks_not
     let out = decide_at(&mut core, 3);
     assert!(warned(&out, "jumped back 997.0 s") && subgoal(&out).is_some(), "{out:?}");
     assert!(subgoal(&decide_at(&mut core, 4)).is_some(), "and the new time's frames go on being decided");
-    // a frame (and pose) stamped in the year 2100 is decided once; it does not hold the next
-    // frames of the present back as out of order
-    let year_2100 = 4_102_444_800_i64 as i32; // i32 wraps: still a stamp far from every other
-    assert!(subgoal(&decide_at(&mut core, year_2100)).is_some());
+    // a frame (and pose) stamped at the last second a ROS stamp holds (2038) is decided once;
+    // it does not hold the next frames of the present back as out of order
+    assert!(subgoal(&decide_at(&mut core, i32::MAX)).is_some());
     let out = decide_at(&mut core, 5);
     assert!(subgoal(&out).is_some(), "{out:?}");
 }
@@ -533,4 +532,36 @@ fn nan_and_inf_in_every_float_field_are_dropped_with_a_warning() {
             assert_eq!(subgoal(&out).map(|s| s.mode), Some(RegionSubgoal::APPROACHING), "{context}: {out:?}");
         }
     }
+}
+
+#[test]
+fn a_publisher_flooding_the_detections_topic_does_not_crowd_out_another() {
+    let mut core = core_with(NodeParams { policy: "paper".into(), publish_every_decision: true, ..NodeParams::default() });
+    let t0 = Instant::now();
+    core.on_target("sink", t0);
+    let (flood, camera) = ([7u8; 16], [9u8; 16]);
+    let (mut decided, mut warnings) = ([0usize; 2], Vec::new());
+    for i in 0..10_000u32 {
+        // one second: 10 kHz from the flood, 100 Hz from the camera, each frame stamped anew
+        let now = t0 + Duration::from_micros(100 * u64::from(i));
+        let stamp = Time { sec: 100, nanosec: i * 100_000 };
+        core.on_pose(stamp, &pose(0.0, 0.0, 0.0), now);
+        let out = core.on_detections_from(flood, &stamped_at(kitchen_and_bedroom(), stamp), now);
+        decided[0] += usize::from(subgoal(&out).is_some());
+        warnings.extend(out.into_iter().filter_map(|o| if let Output::Warn(w) = o { Some(w) } else { None }));
+        if i % 100 == 50 {
+            // unstamped: decided on with the latest pose, whatever the flood's stamps
+            let out = core.on_detections_from(camera, &kitchen_and_bedroom(), now);
+            decided[1] += usize::from(subgoal(&out).is_some());
+        }
+    }
+    assert_eq!(decided[1], 100, "every frame of the camera is decided on");
+    assert!((1_000..=1_011).contains(&decided[0]), "the flood is cut to max_frame_rate (1,000 Hz): {}", decided[0]);
+    assert!(warnings.iter().any(|w| w.contains("more than max_frame_rate (1000 Hz)")), "{warnings:?}");
+    assert!(warnings.len() <= 2, "the warning is throttled: {}", warnings.len());
+}
+
+fn stamped_at(mut msg: DetectedObjectArray, stamp: Time) -> DetectedObjectArray {
+    msg.header.stamp = stamp;
+    msg
 }

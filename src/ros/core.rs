@@ -2,6 +2,7 @@
 //! message gives a list of outputs to publish or log. Every malformed input is dropped with a
 //! (throttled) warning; nothing here panics on a message.
 
+use super::budget::{FrameBudget, PublisherId};
 use super::msgs::{
     ColorRgba, DetectedObjectArray, Header, Marker, MarkerArray, OccupancyGridMsg, Point, Pose, PoseStamped, Quaternion, RegionEstimate,
     RegionSubgoal, Time, Vector3 as Scale,
@@ -68,6 +69,10 @@ pub struct NodeCore {
     paused: bool,
     /// The frontiers last drawn, to redraw only on change.
     drawn_frontiers: Vec<[f64; 2]>,
+    /// Each publisher's share of the detections topic.
+    budget: FrameBudget,
+    /// Frames dropped for being over their publisher's budget, since the last warning.
+    over_budget: u64,
     warned: HashMap<&'static str, Instant>,
     /// The ROS time to stamp outputs with: the wall clock, or a test's.
     clock: fn() -> Time,
@@ -95,6 +100,8 @@ impl NodeCore {
         let estimator = Arc::new(RegionEstimator::new(&model.srg, params.estimator_params())?);
         let rooms = Arc::new(RoomEstimator::new(&model.srg, RoomParams::default())?);
         Ok(NodeCore {
+            budget: FrameBudget::new(params.max_frame_rate),
+            over_budget: 0,
             params,
             model,
             estimator,
@@ -308,6 +315,25 @@ impl NodeCore {
         let (topic, timeout) = (&self.params.pose_topic, self.params.pose_timeout);
         let text = format!("paused: no pose on `{topic}` for {quiet:.1} s (pose_timeout {timeout} s); no goals until poses return");
         Some(vec![Output::Warn(text.clone()), Output::Status(text)])
+    }
+
+    /// A frame of detections from `publisher`: dropped unread when over the publisher's
+    /// budget (`max_frame_rate`), else as [`NodeCore::on_detections`].
+    pub fn on_detections_from(&mut self, publisher: PublisherId, msg: &DetectedObjectArray, now: Instant) -> Vec<Output> {
+        if self.budget.admits(publisher, now) {
+            return self.on_detections(msg, now);
+        }
+        self.over_budget += 1;
+        let (dropped, rate) = (self.over_budget, self.params.max_frame_rate);
+        let out = self.warn(
+            "flood",
+            format!("dropped {dropped} detection frames from a publisher sending more than max_frame_rate ({rate} Hz)"),
+            now,
+        );
+        if !out.is_empty() {
+            self.over_budget = 0;
+        }
+        out
     }
 
     /// A frame of detections: moved to the map frame, checked, and decided on. A frame with no

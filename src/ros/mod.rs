@@ -1,6 +1,7 @@
 //! The ROS 2 adapter: message mirrors, parameters and `--ros-args`, the node's message logic,
 //! and the DDS wiring. The navigation itself is [`crate::navigator`], unchanged.
 
+pub mod budget;
 pub mod core;
 pub mod msgs;
 pub mod params;

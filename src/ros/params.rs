@@ -45,6 +45,10 @@ pub struct NodeParams {
     pub memory_capacity: i64,
     /// Objects read from one detection message; the rest are dropped (bounded work per message).
     pub max_detections_per_message: i64,
+    /// Detection frames one publisher may send per second (with a burst of 10); beyond it its
+    /// frames are dropped unread, so that a publisher flooding the topic cannot crowd out the
+    /// others. 0: no limit.
+    pub max_frame_rate: f64,
     /// Frame of goals and remembered objects.
     pub map_frame: String,
     /// Detections in this frame are moved to the map frame with the latest pose.
@@ -105,6 +109,7 @@ impl Default for NodeParams {
             explored_radius: navigator.explored_radius,
             memory_capacity: navigator.memory_capacity as i64,
             max_detections_per_message: 500,
+            max_frame_rate: 1000.0,
             map_frame: "map".into(),
             robot_frame: "base_link".into(),
             pose_type: "pose_stamped".into(),
@@ -167,6 +172,7 @@ impl NodeParams {
         }
         ParamError::check_non_negative(&[
             ("min_frontier_size", self.min_frontier_size),
+            ("max_frame_rate", self.max_frame_rate),
             ("potential_scale", self.potential_scale),
             ("gain_scale", self.gain_scale),
         ])?;

@@ -192,7 +192,7 @@ async fn run(mut core: NodeCore, names: Names) -> Result<(), String> {
     loop {
         let outputs = tokio::select! {
             Some(result) = detections.next() => match result {
-                Ok((msg, _)) => core.on_detections(&msg, Instant::now()),
+                Ok((msg, info)) => core.on_detections_from(info.publisher_gid().to_bytes16(), &msg, Instant::now()),
                 Err(e) => vec![Output::Warn(format!("a detection message could not be read: {e:?}"))],
             },
             Some(result) = poses.next() => match result {
