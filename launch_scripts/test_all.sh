@@ -12,6 +12,11 @@ cargo fmt --check 2>&1 | tee -a "$log" || { echo "cargo fmt --check: run cargo f
 cargo clippy --release --all-targets --quiet -- -D warnings 2>&1 | tee -a "$log" || status=1
 cargo test --release --all-targets --no-fail-fast 2>&1 | tee -a "$log" || status=1
 cargo test --release --doc 2>&1 | tee -a "$log" || status=1
+# DDS security (SROS2): the node and its peers built with the sros2 feature, in a target dir of
+# their own, so that the plain node the Python tests run is not replaced
+sros2=(--release --no-default-features --features sros2)
+CARGO_TARGET_DIR=target/sros2 cargo clippy "${sros2[@]}" --lib --bins --test sros2 --quiet -- -D warnings 2>&1 | tee -a "$log" || status=1
+CARGO_TARGET_DIR=target/sros2 cargo test "${sros2[@]}" --test sros2 2>&1 | tee -a "$log" || status=1
 # the Python tests run the release binaries and the benchmark harness
 cargo build --release --quiet --bins --examples 2>&1 | tee -a "$log" || status=1
 # the node as a robot would build it: no burn, no plotting, no CLI; the Python tests then run

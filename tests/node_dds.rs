@@ -290,3 +290,38 @@ fn bad_start_up_inputs_exit_with_a_clear_error() {
     assert_eq!(code, Some(2));
     assert!(err.contains("--bogus"), "{err}");
 }
+
+/// Security asked for is never silently dropped: with Enforce a missing enclave stops the node,
+/// naming it; a node built without the `sros2` feature refuses a keystore it cannot use.
+#[test]
+fn security_asked_for_is_enforced_or_refused_never_ignored() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = model_file(dir.path());
+    let keystore = dir.path().join("keystore");
+    let run = |enclave: &str, strategy: &str| {
+        let args = ["--ros-args", "-p", &format!("model_path:={}", model.display()), "--enclave", enclave];
+        let out = Command::new(env!("CARGO_BIN_EXE_srgnav_node"))
+            .args(args)
+            .env("ROS_DOMAIN_ID", domain(3).to_string())
+            .env("ROS_SECURITY_ENABLE", "true")
+            .env("ROS_SECURITY_STRATEGY", strategy)
+            .env("ROS_SECURITY_KEYSTORE", &keystore)
+            .output()
+            .unwrap();
+        (out.status.code(), String::from_utf8_lossy(&out.stderr).to_string())
+    };
+    let (code, err) = run("/srgnav/srgnav_node", "Enforce");
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("enclave `/srgnav/srgnav_node` lacks") && err.contains("identity_ca.cert.pem"), "{err}");
+    // a whole enclave, for a node built without DDS security
+    let enclave = keystore.join("enclaves/srgnav/srgnav_node");
+    std::fs::create_dir_all(&enclave).unwrap();
+    for file in srgnav::ros::security::ENCLAVE_FILES {
+        std::fs::write(enclave.join(file), "placeholder").unwrap();
+    }
+    if !cfg!(feature = "sros2") {
+        let (code, err) = run("/srgnav/srgnav_node", "Enforce");
+        assert_eq!(code, Some(1), "{err}");
+        assert!(err.contains("built without DDS security") && err.contains("--features sros2"), "{err}");
+    }
+}

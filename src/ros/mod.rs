@@ -6,3 +6,4 @@ pub mod core;
 pub mod msgs;
 pub mod params;
 pub mod run;
+pub mod security;

@@ -249,6 +249,8 @@ pub struct RosArgs {
     pub remaps: Vec<(String, String)>,
     pub namespace: Option<String>,
     pub node_name: Option<String>,
+    /// `--enclave NAME` (or `-e`): the SROS2 enclave, when security is on.
+    pub enclave: Option<String>,
 }
 
 /// Why the node's settings cannot be used: each names the argument, file or parameter at fault.
@@ -293,6 +295,11 @@ fn parse_ros_args_text(args: &[String]) -> Result<RosArgs, String> {
                 out.params_files.push(PathBuf::from(file));
                 i += 1;
             }
+            (true, "-e" | "--enclave") => {
+                let name = args.get(i + 1).ok_or_else(|| format!("`{arg}` needs an enclave name"))?;
+                out.enclave = Some(name.clone());
+                i += 1;
+            }
             (true, "-p" | "--param") => {
                 out.params.push(pair(arg, args.get(i + 1))?);
                 i += 1;
@@ -306,7 +313,7 @@ fn parse_ros_args_text(args: &[String]) -> Result<RosArgs, String> {
                 }
                 i += 1;
             }
-            (true, other) => return Err(format!("unsupported ROS argument `{other}` (supported: --params-file, -p, -r)")),
+            (true, other) => return Err(format!("unsupported ROS argument `{other}` (supported: --params-file, -p, -r, --enclave)")),
             (false, other) => {
                 return Err(format!("unexpected argument `{other}`: give settings as `--ros-args -p name:=value` or `--params-file FILE`"));
             }

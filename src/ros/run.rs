@@ -5,6 +5,7 @@
 use super::core::{NodeCore, Output};
 use super::msgs::{DetectedObjectArray, MarkerArray, OccupancyGridMsg, Odometry, PACKAGE, PoseStamped, RegionSubgoal, StringMsg};
 use super::params::{NodeParams, parse_ros_args, resolve_params, resolve_topic};
+use super::security::{self, Security};
 use crate::model::Model;
 use futures::stream::{LocalBoxStream, StreamExt};
 use ros2_client::qos::{Durability, History, WhenFull};
@@ -75,6 +76,7 @@ struct Names {
     regions: String,
     frontiers: String,
     map: String,
+    security: Security,
 }
 
 fn setup(args: &[String]) -> Result<(NodeCore, Names), (u8, String)> {
@@ -83,6 +85,7 @@ fn setup(args: &[String]) -> Result<(NodeCore, Names), (u8, String)> {
     let namespace = ros.namespace.clone().unwrap_or_else(|| "/".into());
     let full = format!("{}/{node}", namespace.trim_end_matches('/'));
     let params: NodeParams = resolve_params(&ros, &node, &full).map_err(|e| (2, e.to_string()))?;
+    let security = security::resolve(|name| std::env::var(name).ok(), ros.enclave.as_deref()).map_err(|e| (2, e.to_string()))?;
     let model = Model::load(std::path::Path::new(&params.model_path)).map_err(|e| (1, e.to_string()))?;
     let topic = |name: &str| resolve_topic(name, &namespace, &node, &ros.remaps);
     let names = Names {
@@ -95,11 +98,33 @@ fn setup(args: &[String]) -> Result<(NodeCore, Names), (u8, String)> {
         regions: topic("~/regions"),
         frontiers: topic("~/frontiers"),
         map: topic(&params.map_topic),
+        security,
         namespace,
         node,
     };
     let core = NodeCore::new(params, model).map_err(|e| (2, e.to_string()))?;
     Ok((core, names))
+}
+
+/// The context options with the enclave's security; SROS2 keys are not encrypted, so the key
+/// file's password is empty.
+#[cfg(feature = "sros2")]
+fn secured(options: ContextOptions, security: &Security) -> Result<ContextOptions, String> {
+    Ok(match security {
+        Security::Enclave(dir) => options.enable_security(dir, String::new()),
+        Security::Off | Security::Unsecured(_) => options,
+    })
+}
+
+#[cfg(not(feature = "sros2"))]
+fn secured(options: ContextOptions, security: &Security) -> Result<ContextOptions, String> {
+    match security {
+        Security::Enclave(dir) => Err(format!(
+            "ROS_SECURITY_ENABLE is true (enclave {}), but this srgnav_node was built without DDS security: build it with `--features sros2`",
+            dir.display()
+        )),
+        Security::Off | Security::Unsecured(_) => Ok(options),
+    }
 }
 
 fn dds<E: std::fmt::Debug>(what: &str) -> impl Fn(E) -> String + '_ {
@@ -112,7 +137,8 @@ async fn run(mut core: NodeCore, names: Names) -> Result<(), String> {
         Ok(v) if !v.trim().is_empty() => v.trim().parse::<u16>().map_err(|_| format!("ROS_DOMAIN_ID `{v}` is not a domain number"))?,
         _ => 0,
     };
-    let context = Context::with_options(ContextOptions::new().domain_id(domain)).map_err(dds("creating the DDS context"))?;
+    let options = secured(ContextOptions::new().domain_id(domain), &names.security)?;
+    let context = Context::with_options(options).map_err(dds("creating the DDS context (with its security, if on)"))?;
     let node_name = NodeName::new(&names.namespace, &names.node).map_err(dds("node name"))?;
     let mut node = context.new_node(node_name, NodeOptions::new().enable_rosout(true)).map_err(dds("creating the node"))?;
     let spinner = node.spinner().map_err(dds("node spinner"))?;
@@ -182,6 +208,11 @@ async fn run(mut core: NodeCore, names: Names) -> Result<(), String> {
             names.status
         ),
     );
+    match &names.security {
+        Security::Enclave(dir) => log(LogLevel::Info, &format!("DDS security on, enclave {}", dir.display())),
+        Security::Unsecured(why) => log(LogLevel::Warn, &format!("running WITHOUT DDS security: {why}")),
+        Security::Off => {}
+    }
     // the state before any target, latched: `~/status` always has something to say
     if let Err(e) = status_pub.publish(StringMsg { data: "idle".into() }) {
         eprintln!("[srgnav] warn: publishing failed: {e:?}");
