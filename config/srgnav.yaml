@@ -19,7 +19,7 @@ srgnav:
     explored_radius: 2.0
     memory_capacity: 2000
     max_detections_per_message: 500
-    max_frame_rate: 1000.0                   # detection frames per second per publisher; beyond it dropped unread (0: no limit)
+    max_frame_rate: 200.0                    # detection frames a second per publisher, beyond it dropped (0: no limit, lockstep simulators)
     # frames and poses
     map_frame: map
     robot_frame: base_link

@@ -43,19 +43,26 @@ fn main() {
     let detections = node.create_publisher::<DetectedObjectArray>(&topic, Some(QOS)).unwrap();
     futures::executor::block_on(node.wait_for_subscription("/detections"));
     let (started, period) = (Instant::now(), Duration::from_secs_f64(1.0 / rate));
-    let mut sent = 0u64;
+    let (mut tries, mut sent, mut said) = (0u64, 0u64, 0u64);
+    let report = |sent: u64| {
+        let elapsed = started.elapsed().as_secs_f64();
+        println!("{kind}: sent {sent} in {elapsed:.1} s ({:.0} Hz)", sent as f64 / elapsed);
+    };
     while started.elapsed().as_secs_f64() < seconds {
         let mut message = frame.clone();
         if message.header.stamp == Time::default() {
             message.header.stamp = Time::now();
         }
-        if detections.publish(message).is_ok() {
-            sent += 1;
+        tries += 1;
+        sent += u64::from(detections.publish(message).is_ok());
+        // what it sent so far, every second: the bench stops it when it has measured
+        if started.elapsed().as_secs() > said {
+            said = started.elapsed().as_secs();
+            report(sent);
         }
-        let next = period.mul_f64((sent + 1) as f64);
-        std::thread::sleep(next.saturating_sub(started.elapsed()));
+        std::thread::sleep(period.mul_f64(tries as f64).saturating_sub(started.elapsed()));
     }
-    println!("{kind}: sent {sent} in {:.1} s ({:.0} Hz)", started.elapsed().as_secs_f64(), sent as f64 / started.elapsed().as_secs_f64());
+    report(sent);
 }
 
 /// The frame `kind` sends; an unset stamp is replaced by the send time.

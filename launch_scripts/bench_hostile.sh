@@ -16,20 +16,22 @@ ros_env=$(bash launch_scripts/setup_ros_python.sh --print-env)
 ros_python=$(set +u; . "$ros_env"; echo "$SRGNAV_PYTHON")
 export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-65}
 
+node= hostile=
+trap 'kill $node $hostile 2> /dev/null || true' EXIT
 run() { # $1: kind (or "alone"), $2: its rate
-  local kind=$1 rate=$2 hostile=
+  local kind=$1 rate=$2
+  hostile=
   target/release/srgnav_node --ros-args --params-file config/srgnav.yaml -p model_path:=models/default_model.json \
     -p publish_every_decision:=true 2> "$work/node_$kind.log" &
-  local node=$!
+  node=$!
   if [ "$kind" != alone ]; then
-    # from the node's start to past the end of the measured window (ros_load.py first waits
-    # for discovery and warms up)
-    target/release/examples/hostile_traffic "$kind" $((seconds + 8)) "$rate" > "$work/hostile_$kind.txt" &
+    # until stopped, after the measured window; it says what it sent every second
+    target/release/examples/hostile_traffic "$kind" 100000 "$rate" > "$work/hostile_$kind.txt" &
     hostile=$!
   fi
   (set +u; . "$ros_env"; "$ros_python" benches/peers/ros_load.py --frames "$work/frames.json" --pid $node \
     --rates 100 --seconds "$seconds") > "$work/$kind.json"
-  [ -z "$hostile" ] || wait $hostile
+  if [ -n "$hostile" ]; then kill $hostile; wait $hostile 2> /dev/null || true; fi
   kill -TERM $node
   wait $node || echo "$kind: the node exited with status $?"
 }
@@ -43,7 +45,7 @@ import json, sys
 work, entries = sys.argv[1], [e.split(":") for e in sys.argv[2:]]
 runs = {kind: json.load(open(f"{work}/{kind}.json"))[0] for kind, _ in entries}
 alone = runs["alone"]["p99_ms"]
-sent = {kind: open(f"{work}/hostile_{kind}.txt").read().strip() for kind, _ in entries if kind != "alone"}
+sent = {kind: (open(f"{work}/hostile_{kind}.txt").read().strip().splitlines() or ["nothing"])[-1] for kind, _ in entries if kind != "alone"}
 print(f"{'hostile traffic':<28} {'normal p99':>10} {'x alone':>8} {'answered':>9} {'node CPU':>9}  aim")
 for kind, rate in entries:
     r = runs[kind]

@@ -27,7 +27,7 @@ $srgnav episodes --scenes "$scene" --model "$model" --count 10 --seed 3 -o "$RUN
 
 echo "== srgnav_node and the mock world over ROS 2 (domain $ROS_DOMAIN_ID)"
 target/release/srgnav_node --ros-args --params-file config/srgnav.yaml -p "model_path:=$model" \
-  -p publish_every_decision:=true -p wait_for_map:=true 2> "$RUNS/node.log" &
+  -p publish_every_decision:=true -p wait_for_map:=true -p max_frame_rate:=0 2> "$RUNS/node.log" &
 node_pid=$!
 trap 'kill "$node_pid" 2>/dev/null; wait "$node_pid" 2>/dev/null || true' EXIT
 rm -rf "$RUNS/traces"

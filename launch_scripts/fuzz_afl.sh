@@ -24,7 +24,7 @@ for target in $targets; do
     cargo afl fuzz -i "$work/$target/in" -o "$work/$target" "${budget[@]}" "$harness" "$target" > "$work/$target.log" 2>&1 \
     || { echo "$target: afl-fuzz failed, see $work/$target.log"; tail -5 "$work/$target.log"; status=1; continue; }
   stats=$work/$target/default/fuzzer_stats
-  field() { awk -F' *: *' -v k="$1" '$1 == k { print $2 }' "$stats"; }
+  field() { awk -F' *: *' -v k="$1" '$1 == k { v = $2 } END { print (v == "" ? 0 : v) }' "$stats"; }
   crashes=$(field saved_crashes)
   elapsed=$(( $(field last_update) - $(field start_time) ))
   printf '%-14s %12s %8s %8s %9s %8s\n' "$target" "$(field execs_done)" "$elapsed" "$(field corpus_count)" "$(field bitmap_cvg)" "$crashes"

@@ -23,7 +23,7 @@ trap 'kill -TERM $node 2>/dev/null || true' EXIT
 (set +u; . "$ros_env"; "$ros_python" benches/peers/ros_load.py --frames "$work/frames.json" --pid $node --rates 100 \
   --seconds "$seconds" --fresh --cycle 100 --sample-every 10 --targets sink,bed,toilet,tv_monitor --new-target-every 60) \
   > "$work/load.json"
-kill -TERM $node
-wait $node
+kill -TERM $node || echo "soak: the node had already stopped" >&2
+wait $node  # its exit status: a node that died in the run fails the soak
 trap - EXIT
 "$ros_python" benches/soak_report.py "$work/load.json" --json "$work/soak.json" --svg "$work/soak.svg"

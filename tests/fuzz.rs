@@ -107,13 +107,17 @@ fn fuzz(target: Target, which: usize, m: &[Mutation]) -> Result<(), TestCaseErro
 }
 
 /// `srgnav sim-serve` on the house, one session for all executions: a fuzzed request must get
-/// one answer line, and the session must go on.
+/// one answer line, and the session must go on. Answers are read on a thread of their own, so
+/// that a session that hangs fails the test instead of hanging it.
 struct SimServe {
     _dir: tempfile::TempDir,
     child: Child,
     input: ChildStdin,
-    output: BufReader<ChildStdout>,
+    answers: std::sync::mpsc::Receiver<String>,
 }
+
+/// Longer than any one request takes (a start plans an episode in a small house).
+const ANSWER_WITHIN: std::time::Duration = std::time::Duration::from_secs(20);
 
 impl SimServe {
     fn start() -> Self {
@@ -127,17 +131,25 @@ impl SimServe {
             .stdout(Stdio::piped())
             .spawn()
             .unwrap();
-        let (input, output) = (child.stdin.take().unwrap(), BufReader::new(child.stdout.take().unwrap()));
-        SimServe { _dir: dir, child, input, output }
+        let (input, output): (ChildStdin, ChildStdout) = (child.stdin.take().unwrap(), child.stdout.take().unwrap());
+        let (send, answers) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            for line in BufReader::new(output).lines().map_while(Result::ok) {
+                if send.send(line).is_err() {
+                    break;
+                }
+            }
+        });
+        SimServe { _dir: dir, child, input, answers }
     }
 
-    /// Sends one line and returns its answer, parsed: `None` when the session ended.
+    /// Sends one line and returns its answer, parsed: `None` when the session ended, hung or
+    /// answered with something other than JSON.
     fn ask(&mut self, line: &[u8]) -> Option<serde_json::Value> {
         self.input.write_all(line).ok()?;
         self.input.write_all(b"\n").ok()?;
         self.input.flush().ok()?;
-        let mut answer = String::new();
-        self.output.read_line(&mut answer).ok().filter(|&n| n > 0)?;
+        let answer = self.answers.recv_timeout(ANSWER_WITHIN).ok()?;
         serde_json::from_str(&answer).ok()
     }
 }
@@ -243,7 +255,7 @@ proptest! {
             return Ok(()); // a blank line is skipped, unanswered, by design
         }
         let answer = session.ask(line.as_bytes());
-        prop_assert!(answer.is_some(), "sim-serve ended or answered with something other than JSON, on {:?}", line);
+        prop_assert!(answer.is_some(), "sim-serve ended, hung or answered with something other than JSON, on {:?}", line);
         let answer = answer.unwrap();
         let kind = ["frame", "end", "error"].into_iter().find(|k| answer.get(k).is_some());
         prop_assert!(kind.is_some(), "an answer that is no frame, end or error: {}", answer);
@@ -298,4 +310,14 @@ fn found_by_fuzzing_an_unknown_panorama_is_refused_naming_the_connectivity_file_
     let error = import(&house, Some(&connectivity), &ImportOptions::default()).expect_err("refused").to_string();
     assert!(error.contains("renamed.json: [1].image_id: panorama `qano_b` has no P line"), "{error}");
     assert!(error.contains("two_panoramas.house"), "and it names the house: {error}");
+}
+
+/// Found in review of `fuzz_connectivity_file` (one byte from `pano_b` to `pano_a`): a panorama
+/// listed twice was refused by the scene's own check, naming the house.
+#[test]
+fn found_by_fuzzing_review_a_panorama_listed_twice_is_refused_naming_the_connectivity_file() {
+    let (_dir, house) = written("two_panoramas.house", TWO_PANORAMAS.as_bytes());
+    let (_d, connectivity) = written("twice.json", CONNECTIVITY.replacen("pano_b", "pano_a", 1).as_bytes());
+    let error = import(&house, Some(&connectivity), &ImportOptions::default()).expect_err("refused").to_string();
+    assert!(error.contains("twice.json: [1].image_id: panorama `pano_a` is listed twice"), "{error}");
 }

@@ -150,6 +150,8 @@ fn a_held_frame_whose_pose_never_comes_is_decided_on_after_pose_timeout() {
     core.on_pose(Time { sec: 1, nanosec: 0 }, &pose(0.0, 0.0, 0.0), now);
     assert!(core.on_detections(&stamped(frame("map", &[("sink", 4.0, 0.0)]), 5), now).is_empty());
     assert!(goal(&core.on_tick(now + Duration::from_millis(100))).is_none(), "still waiting within pose_timeout");
+    // poses go on coming, none of the frame's time
+    core.on_pose(Time { sec: 1, nanosec: 0 }, &pose(0.0, 0.0, 0.0), now + Duration::from_millis(1000));
     let out = core.on_tick(now + Duration::from_millis(1500));
     assert_eq!(subgoal(&out).map(|s| s.mode), Some(RegionSubgoal::APPROACHING));
 }
@@ -294,8 +296,9 @@ fn with_wait_for_map_a_frame_waits_for_a_map_as_new_as_it() {
 
 #[test]
 fn with_wait_for_map_a_frame_whose_map_never_comes_is_dropped_not_decided() {
-    let (mut core, waiting, now, _) = waiting_for_the_map();
+    let (mut core, waiting, now, new) = waiting_for_the_map();
     assert!(core.on_detections(&waiting, now).is_empty());
+    core.on_pose(new, &pose(0.5, 1.5, 0.0), now + Duration::from_millis(1000)); // poses go on
     let out = core.on_tick(now + Duration::from_millis(1500));
     assert!(subgoal(&out).is_none(), "not decided with the old map");
     assert!(out.iter().any(|o| matches!(o, Output::Warn(w) if w.contains("wait_for_map"))), "{out:?}");
@@ -420,11 +423,13 @@ fn an_episode_whose_poses_stop_sends_no_goals_and_says_why_until_they_return() {
         assert!(core.on_tick(at(ms)).is_empty(), "nothing at {ms} ms while paused");
     }
     assert!(goal(&core.on_detections(&kitchen_and_bedroom(), at(9000))).is_none(), "a frame without a fresh pose is not decided");
-    // poses return: resumed, and the waiting frame's decision goes out again, goal included,
-    // though it is the decision made before the pause
+    assert!(core.on_tick(at(9200)).is_empty(), "nor decided later while paused");
+    // poses return: resumed; the frame that came while paused was dropped, and the goal goes out
+    // again with the next keep-alive
     let out = core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), at(9500));
     assert!(status(&out).is_some_and(|s| s.contains("poses are back on `pose` after 8.6 s")), "{out:?}");
-    assert!(goal(&out).is_some() && out.iter().any(|o| matches!(o, Output::Status(s) if s.starts_with("exploring"))), "{out:?}");
+    assert!(goal(&out).is_none(), "Nav2 kept the goal: not re-sent at once: {out:?}");
+    assert!(goal(&core.on_tick(at(9600))).is_some(), "the keep-alive is due");
     // an episode that never got a pose is paused too, from its target's arrival
     let mut fresh = self::core();
     fresh.on_target("sink", t0);
@@ -472,7 +477,7 @@ fn nan_and_inf_in_every_float_field_are_dropped_with_a_warning() {
         pose: Pose,
         map: srgnav::ros::msgs::OccupancyGridMsg,
     }
-    let fields: [(&str, Break); 15] = [
+    let fields: [(&str, Break); 19] = [
         ("object.position.x", |m, v| m.object.position.x = v),
         ("object.position.y", |m, v| m.object.position.y = v),
         ("object.position.z", |m, v| m.object.position.z = v),
@@ -485,7 +490,11 @@ fn nan_and_inf_in_every_float_field_are_dropped_with_a_warning() {
         ("pose.orientation.z", |m, v| m.pose.orientation.z = v),
         ("pose.orientation.w", |m, v| m.pose.orientation.w = v),
         ("map.info.resolution", |m, v| m.map.info.resolution = v as f32),
+        ("map.info.origin.position.x", |m, v| m.map.info.origin.position.x = v),
+        ("map.info.origin.position.y", |m, v| m.map.info.origin.position.y = v),
         ("map.info.origin.position.z", |m, v| m.map.info.origin.position.z = v),
+        ("map.info.origin.orientation.x", |m, v| m.map.info.origin.orientation.x = v),
+        ("map.info.origin.orientation.y", |m, v| m.map.info.origin.orientation.y = v),
         ("map.info.origin.orientation.z", |m, v| m.map.info.origin.orientation.z = v),
         ("map.info.origin.orientation.w", |m, v| m.map.info.origin.orientation.w = v),
     ];
@@ -535,7 +544,7 @@ fn nan_and_inf_in_every_float_field_are_dropped_with_a_warning() {
 }
 
 #[test]
-fn a_publisher_flooding_the_detections_topic_does_not_crowd_out_another() {
+fn a_flooding_publisher_is_cut_to_max_frame_rate_and_another_keeps_every_frame() {
     let mut core = core_with(NodeParams { policy: "paper".into(), publish_every_decision: true, ..NodeParams::default() });
     let t0 = Instant::now();
     core.on_target("sink", t0);
@@ -556,12 +565,47 @@ fn a_publisher_flooding_the_detections_topic_does_not_crowd_out_another() {
         }
     }
     assert_eq!(decided[1], 100, "every frame of the camera is decided on");
-    assert!((1_000..=1_011).contains(&decided[0]), "the flood is cut to max_frame_rate (1,000 Hz): {}", decided[0]);
-    assert!(warnings.iter().any(|w| w.contains("more than max_frame_rate (1000 Hz)")), "{warnings:?}");
+    assert!((200..=211).contains(&decided[0]), "the flood is cut to max_frame_rate (200 Hz) and a burst: {}", decided[0]);
+    assert!(warnings.iter().any(|w| w.contains("more than max_frame_rate (200 Hz)")), "{warnings:?}");
     assert!(warnings.len() <= 2, "the warning is throttled: {}", warnings.len());
 }
 
 fn stamped_at(mut msg: DetectedObjectArray, stamp: Time) -> DetectedObjectArray {
     msg.header.stamp = stamp;
     msg
+}
+
+/// The frame whose answer was lost is answered again when sent again, also after a pause (a
+/// lockstep simulator re-sends after its reply timeout, longer than pose_timeout).
+#[test]
+fn a_frame_sent_again_after_a_pause_is_answered_again() {
+    let mut core = core_with(NodeParams { policy: "paper".into(), publish_every_decision: true, ..NodeParams::default() });
+    let t0 = Instant::now();
+    core.on_target("sink", t0);
+    let stamp = Time { sec: 7, nanosec: 0 };
+    core.on_pose(stamp, &pose(0.0, 0.0, 0.0), t0);
+    let first = subgoal(&core.on_detections(&stamped_at(kitchen_and_bedroom(), stamp), t0)).cloned().expect("decided");
+    assert!(status(&core.on_tick(t0 + Duration::from_millis(2500))).is_some_and(|s| s.starts_with("paused")));
+    core.on_pose(stamp, &pose(0.0, 0.0, 0.0), t0 + Duration::from_secs(3));
+    let again = core.on_detections(&stamped_at(kitchen_and_bedroom(), stamp), t0 + Duration::from_secs(3));
+    assert_eq!(subgoal(&again), Some(&first), "{again:?}");
+}
+
+/// A frame that moves the clock back (a simulator reset) but is refused for another reason does
+/// not wipe the ordering: a late frame after it is still late.
+#[test]
+fn a_refused_frame_from_before_does_not_reset_the_ordering() {
+    let mut core = core_with(NodeParams { policy: "paper".into(), publish_every_decision: true, ..NodeParams::default() });
+    let now = Instant::now();
+    core.on_target("sink", now);
+    let at = |sec| Time { sec, nanosec: 0 };
+    core.on_pose(at(100), &pose(0.0, 0.0, 0.0), now);
+    assert!(subgoal(&core.on_detections(&stamped_at(kitchen_and_bedroom(), at(100)), now)).is_some());
+    let mut elsewhere = stamped_at(kitchen_and_bedroom(), at(5));
+    elsewhere.header.frame_id = "camera".into();
+    assert!(subgoal(&core.on_detections(&elsewhere, now)).is_none(), "refused: unknown frame");
+    let mut late = stamped_at(kitchen_and_bedroom(), at(99));
+    late.header.stamp.nanosec = 500_000_000;
+    let out = core.on_detections(&late, now);
+    assert!(subgoal(&out).is_none(), "still late after the refused frame: {out:?}");
 }

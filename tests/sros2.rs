@@ -102,7 +102,8 @@ fn the_secured_node_and_a_secured_peer_interoperate_and_a_participant_without_ri
     let dir = tempfile::tempdir().unwrap();
     let keystore = keystore(dir.path());
     let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/default_model.json");
-    let domain = (std::process::id() % 30) as u16 + 150;
+    // below 100: the ports of higher domains fall in Linux's ephemeral range
+    let domain = (std::process::id() % 10) as u16 + 85;
     let mut node = start_node(domain, &keystore, &model);
 
     // the robot's stack, with the world's credentials: gives the target, feeds poses and detections

@@ -16,7 +16,7 @@ def parser() -> argparse.ArgumentParser:
                     "maps and senses, and ends the episode (success within 1.0 m of a target instance, the step budget, "
                     "the node giving up, or nothing left to do). The simulator's outcome and metrics (Success, SPL, SoftSPL, "
                     "DTS) go to the results file, a line per episode. It steps in lockstep with the node, which must run "
-                    "with `-p publish_every_decision:=true -p wait_for_map:=true`.",
+                    "with `-p publish_every_decision:=true -p wait_for_map:=true -p max_frame_rate:=0`.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--scene", required=True, help="scene file (`srgnav generate`, `srgnav import-mp3d`)")
     p.add_argument("--episodes", required=True, help="episodes file (JSON lines) from `srgnav episodes`; those of other scenes are skipped")

@@ -136,7 +136,7 @@ class MockWorld(Node):
                 self.answered = True
                 return self.subgoals.pop((sec, nanosec))
         raise NodeSilent(f"srgnav_node did not answer a frame in {patience:.0f} s "
-                         "(is it running with publish_every_decision:=true and wait_for_map:=true?)")
+                         "(is it running with publish_every_decision:=true, wait_for_map:=true and max_frame_rate:=0?)")
 
     def _grid(self, grid: dict, sec, nanosec) -> OccupancyGrid:
         msg = OccupancyGrid()

@@ -70,7 +70,7 @@ def paper_node(domain):
 def lockstep_node(domain):
     """The node as the mock world drives it: a subgoal for every frame, decided on the map of
     the frame's time."""
-    process = start_node(domain, "publish_every_decision:=true", "wait_for_map:=true")
+    process = start_node(domain, "publish_every_decision:=true", "wait_for_map:=true", "max_frame_rate:=0")
     yield process
     stop(process)
 

@@ -3,6 +3,7 @@ of an episode, the pose stream stopping and coming back, a second publisher on `
 subscribers that join late on every output. (The mock world killed and restarted mid-episode is
 in test_episodes.py; Nav2's action server going away waits for the node's Nav2 action client,
 issue #12.)"""
+import re
 import signal
 import time
 
@@ -17,7 +18,7 @@ from test_episodes import assert_identical, finish
 from test_interop import LATCHED, kitchen, room_with_an_open_side, spin_until
 from srgnav_msgs.msg import DetectedObjectArray, RegionSubgoal
 
-LOCKSTEP = ("publish_every_decision:=true", "wait_for_map:=true")
+LOCKSTEP = ("publish_every_decision:=true", "wait_for_map:=true", "max_frame_rate:=0")
 # deep enough that statuses published one right after the other are all kept
 HISTORY = QoSProfile(depth=100, durability=DurabilityPolicy.TRANSIENT_LOCAL, reliability=ReliabilityPolicy.RELIABLE)
 
@@ -35,7 +36,7 @@ def test_a_node_killed_mid_episode_and_started_again_takes_the_episode_again(dom
     try:
         deadline = time.monotonic() + 300
         while (not results.exists() or len(read_results(results)) < long) and time.monotonic() < deadline:
-            spin_until(rclpy_node, lambda: False, 0.001)
+            spin_until(rclpy_node, lambda: False, 0.02)
         answers.clear()
         assert spin_until(rclpy_node, lambda: answers.count(target) >= 5, 30), "the long episode's frames are answered"
         node.send_signal(signal.SIGKILL)
@@ -47,7 +48,11 @@ def test_a_node_killed_mid_episode_and_started_again_takes_the_episode_again(dom
         stop(node)
         if world.poll() is None:
             world.kill()
-    assert f"running episode {in_process[long]['episode']} again from its start" in err, err
+    # the kill lands in an episode with that target (the first long one, or a later one when the
+    # answers came in late): that episode runs again
+    rerun = re.search(r"running episode (\d+) again from its start", err)
+    assert rerun, err
+    assert in_process[int(rerun.group(1))]["target"] == target, (rerun.group(0), target)
     # every episode, the one cut short included, as in process
     assert_identical(read_results(results), in_process)
 
@@ -116,16 +121,19 @@ def test_a_second_publisher_on_target_is_followed_and_its_repeats_restart_nothin
     second = rclpy_node.create_publisher(String, "/target", 10)
     assert first.discovered() and spin_until(rclpy_node, lambda: second.get_subscription_count() > 0, 30)
     assert first.drive(lambda: first.said("searching for a sink"), 30, pose=False, detections=None)
-    since = time.monotonic()
-    for _ in range(20):  # the same target from another publisher, over and over
-        second.publish(String(data="sink"))
-        spin_until(rclpy_node, lambda: False, 0.05)
-    assert not first.said("searching for a", since), "the running episode's target again restarts nothing"
+    # another target from the second publisher is followed: the latest wins, whoever sends it
+    # (and so the second publisher's samples are seen to arrive)
     deadline = time.monotonic() + 10
     while not first.said("searching for a bed") and time.monotonic() < deadline:
         second.publish(String(data="bed"))
         spin_until(rclpy_node, lambda: first.said("searching for a bed"), 0.2)
     assert first.said("searching for a bed"), "the latest target wins, whoever sends it"
+    since = time.monotonic()
+    for _ in range(20):  # the same target from both publishers, over and over
+        second.publish(String(data="bed"))
+        first.target.publish(String(data="bed"))
+        spin_until(rclpy_node, lambda: False, 0.05)
+    assert not first.said("searching for a", since), "the running episode's target again restarts nothing"
     paper_node.terminate()
     _, log = paper_node.communicate(timeout=10)
     assert log.count("new episode: find a sink") == 1 and log.count("new episode: find a bed") == 1, log

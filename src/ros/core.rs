@@ -89,9 +89,10 @@ pub enum SetupError {
 
 const WARN_EVERY: Duration = Duration::from_secs(5);
 
-/// A detection frame stamped this many seconds or more before the last one decided on is not a
-/// frame out of order (the sensor streams keep only a few) but a clock that jumped back, as
-/// simulated time does when a simulator resets: ordering starts over from the new time.
+/// A detection frame stamped this many seconds or more before the last one decided on is taken
+/// for a clock that jumped back, as simulated time does when a simulator resets, not for a late
+/// frame (a detector's frames are not a second late on arrival): ordering starts over from the
+/// new time.
 const TIME_JUMP_BACK: f64 = 1.0;
 
 impl NodeCore {
@@ -160,7 +161,7 @@ impl NodeCore {
         }
         let o = &msg.info.origin;
         let q = o.orientation;
-        if ![o.position.x, o.position.y, o.position.z, q.x, q.y, q.z, q.w].iter().all(|v| v.is_finite()) {
+        if !is_finite(o) {
             return self.warn("map", "dropped a map whose origin has a non-finite value".into(), now);
         }
         if (q.z.abs() > 1e-6 || q.x.abs() > 1e-6 || q.y.abs() > 1e-6) && q.w.abs() < 1.0 - 1e-6 {
@@ -266,10 +267,8 @@ impl NodeCore {
     /// A robot pose in the map frame, stamped when it was measured. A held detection frame
     /// that this pose is not older than is decided on now.
     pub fn on_pose(&mut self, stamp: Time, pose: &Pose, now: Instant) -> Vec<Output> {
-        let p = pose.position;
-        let q = pose.orientation;
-        let values = [p.x, p.y, p.z, q.x, q.y, q.z, q.w];
-        if values.iter().any(|v| !v.is_finite()) {
+        let (p, q) = (pose.position, pose.orientation);
+        if !is_finite(pose) {
             return self.warn("pose", "dropped a pose with a non-finite value".into(), now);
         }
         let norm = (q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w).sqrt();
@@ -288,13 +287,12 @@ impl NodeCore {
         out
     }
 
-    /// Poses are back after a pause: the next decision is published whatever it is, goal
-    /// included, since the last one went out before the pause.
+    /// Poses are back after a pause: said once. The last goal is not re-sent at once (Nav2 kept
+    /// it; re-sending would make it plan again): the keep-alive, due by then, sends it.
     fn resume(&mut self, gap: Option<Duration>) -> Vec<Output> {
         if !std::mem::take(&mut self.paused) {
             return Vec::new();
         }
-        self.last = None;
         let after = gap.map_or_else(|| "for the first time".to_string(), |g| format!("after {:.1} s", g.as_secs_f64()));
         let text = format!("poses are back on `{}` {after}: resuming", self.params.pose_topic);
         vec![Output::Info(text.clone()), Output::Status(text)]
@@ -314,11 +312,14 @@ impl NodeCore {
         }
         let (topic, timeout) = (&self.params.pose_topic, self.params.pose_timeout);
         let text = format!("paused: no pose on `{topic}` for {quiet:.1} s (pose_timeout {timeout} s); no goals until poses return");
-        Some(vec![Output::Warn(text.clone()), Output::Status(text)])
+        let mut out = self.warn("paused", text.clone(), now);
+        out.push(Output::Status(text));
+        Some(out)
     }
 
-    /// A frame of detections from `publisher`: dropped unread when over the publisher's
-    /// budget (`max_frame_rate`), else as [`NodeCore::on_detections`].
+    /// A frame of detections from `publisher`: dropped, before any check, memory or decision,
+    /// when over the publisher's budget (`max_frame_rate`), else as [`NodeCore::on_detections`].
+    /// (DDS has decoded it by then.)
     pub fn on_detections_from(&mut self, publisher: PublisherId, msg: &DetectedObjectArray, now: Instant) -> Vec<Output> {
         if self.budget.admits(publisher, now) {
             return self.on_detections(msg, now);
@@ -361,8 +362,8 @@ impl NodeCore {
             }
             let text =
                 format!("the detections' clock jumped back {back:.1} s (a simulated-time reset?): frames are ordered from the new time on");
+            // a new time base: the frame decided on, if this one is, is the one later frames follow
             out.extend(self.warn("time_jump", text, now));
-            self.decided_stamp = Time::default();
         }
         let frame = msg.header.frame_id.trim_start_matches('/');
         let in_robot_frame = frame == self.params.robot_frame;
@@ -392,6 +393,9 @@ impl NodeCore {
     /// A frame that waited as long as it may: decided on with the pose there is, or dropped
     /// when there was no recent one when it `arrived`.
     fn decide_or_drop(&mut self, msg: &DetectedObjectArray, arrived: Instant, now: Instant) -> Vec<Output> {
+        if self.paused {
+            return Vec::new(); // said when the pause began
+        }
         // a lockstep simulator re-sends a frame it gets no answer to: deciding it with another
         // time's map or pose would make a decision the simulator never had in view
         if self.params.wait_for_map && !self.inputs_ready(msg.header.stamp) {
@@ -456,14 +460,16 @@ impl NodeCore {
     /// Re-publishes the current subgoal when it has not been sent for `keepalive_period`, and
     /// decides on a held frame whose pose has not come within `pose_timeout`.
     pub fn on_tick(&mut self, now: Instant) -> Vec<Output> {
+        if let Some(out) = self.pause_without_poses(now) {
+            // the pose a held frame waits for is not coming: nothing is decided while paused
+            self.held = None;
+            return out;
+        }
         if let Some((_, since)) = &self.held
             && now.duration_since(*since).as_secs_f64() > self.params.pose_timeout
         {
             let (frame, arrived) = self.held.take().expect("checked");
             return self.decide_or_drop(&frame, arrived, now);
-        }
-        if let Some(out) = self.pause_without_poses(now) {
-            return out;
         }
         let due = self.last_sent.is_none_or(|t| now.duration_since(t).as_secs_f64() >= self.params.keepalive_period);
         match (&self.last, due) {
@@ -508,10 +514,17 @@ impl NodeCore {
         if matches!(decision.mode, Mode::Reached | Mode::GaveUp) {
             out.push(Output::Info(format!("episode over: {}", decision.explanation)));
             self.navigator = None;
+            self.paused = false;
         }
         self.last = Some(subgoal);
         out
     }
+}
+
+/// Whether every number of a pose is finite.
+fn is_finite(pose: &Pose) -> bool {
+    let (p, q) = (pose.position, pose.orientation);
+    [p.x, p.y, p.z, q.x, q.y, q.z, q.w].iter().all(|v| v.is_finite())
 }
 
 fn differs(a: &RegionSubgoal, b: &RegionSubgoal) -> bool {

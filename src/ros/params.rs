@@ -46,8 +46,9 @@ pub struct NodeParams {
     /// Objects read from one detection message; the rest are dropped (bounded work per message).
     pub max_detections_per_message: i64,
     /// Detection frames one publisher may send per second (with a burst of 10); beyond it its
-    /// frames are dropped unread, so that a publisher flooding the topic cannot crowd out the
-    /// others. 0: no limit.
+    /// frames are dropped before any work of the node's (DDS has decoded them), so that one
+    /// publisher flooding the topic costs at most this many decisions a second. Well above a
+    /// camera's rate; a lockstep simulator, which waits for each answer, sets 0: no limit.
     pub max_frame_rate: f64,
     /// Frame of goals and remembered objects.
     pub map_frame: String,
@@ -109,7 +110,7 @@ impl Default for NodeParams {
             explored_radius: navigator.explored_radius,
             memory_capacity: navigator.memory_capacity as i64,
             max_detections_per_message: 500,
-            max_frame_rate: 1000.0,
+            max_frame_rate: 200.0,
             map_frame: "map".into(),
             robot_frame: "base_link".into(),
             pose_type: "pose_stamped".into(),

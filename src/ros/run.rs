@@ -106,19 +106,13 @@ fn setup(args: &[String]) -> Result<(NodeCore, Names), (u8, String)> {
     Ok((core, names))
 }
 
-/// The context options with the enclave's security; SROS2 keys are not encrypted, so the key
-/// file's password is empty.
-#[cfg(feature = "sros2")]
-fn secured(options: ContextOptions, security: &Security) -> Result<ContextOptions, String> {
-    Ok(match security {
-        Security::Enclave(dir) => options.enable_security(dir, String::new()),
-        Security::Off | Security::Unsecured(_) => options,
-    })
-}
-
-#[cfg(not(feature = "sros2"))]
+/// The context options with the enclave's security (SROS2 keys are not encrypted, so the key
+/// file's password is empty), or an error when this build has no DDS security to give.
 fn secured(options: ContextOptions, security: &Security) -> Result<ContextOptions, String> {
     match security {
+        #[cfg(feature = "sros2")]
+        Security::Enclave(dir) => Ok(options.enable_security(dir, String::new())),
+        #[cfg(not(feature = "sros2"))]
         Security::Enclave(dir) => Err(format!(
             "ROS_SECURITY_ENABLE is true (enclave {}), but this srgnav_node was built without DDS security: build it with `--features sros2`",
             dir.display()

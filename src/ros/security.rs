@@ -2,7 +2,8 @@
 //! turns security on; the enclave is `ROS_SECURITY_ENCLAVE_OVERRIDE`, else `--enclave`, else
 //! `/`; its files are in `$ROS_SECURITY_KEYSTORE/enclaves/<enclave>`. With
 //! `ROS_SECURITY_STRATEGY=Enforce` a missing keystore or file stops the node; otherwise (rcl's
-//! permissive default) the node runs unsecured and says why. Pure logic: no DDS here.
+//! permissive default) the node runs unsecured and says why. No DDS here: it finds the files,
+//! and `run` hands them to ros2-client.
 
 use super::params::SettingsError;
 use std::path::{Path, PathBuf};

@@ -409,7 +409,11 @@ fn nav_from_links(
 ) -> Result<NavGraph, (String, String)> {
     let mut index_of = vec![None; links.len()];
     let mut waypoints = Vec::new();
+    let mut listed = std::collections::HashSet::new();
     for (i, pano) in links.iter().enumerate() {
+        if !listed.insert(pano.name.as_str()) {
+            return Err((format!("[{i}].image_id"), format!("panorama `{}` is listed twice", pano.name)));
+        }
         if !pano.included {
             continue;
         }
