@@ -312,10 +312,11 @@ fn found_by_fuzzing_an_unknown_panorama_is_refused_naming_the_connectivity_file_
     assert!(error.contains("two_panoramas.house"), "and it names the house: {error}");
 }
 
-/// Found in review of `fuzz_connectivity_file` (one byte from `pano_b` to `pano_a`): a panorama
-/// listed twice was refused by the scene's own check, naming the house.
+/// Found in review, not by fuzzing, though one byte of `fuzz_connectivity_file`'s seed makes it
+/// (`pano_b` to `pano_a`): a panorama listed twice was refused by the scene's own check, naming
+/// the house.
 #[test]
-fn found_by_fuzzing_review_a_panorama_listed_twice_is_refused_naming_the_connectivity_file() {
+fn a_panorama_listed_twice_is_refused_naming_the_connectivity_file() {
     let (_dir, house) = written("two_panoramas.house", TWO_PANORAMAS.as_bytes());
     let (_d, connectivity) = written("twice.json", CONNECTIVITY.replacen("pano_b", "pano_a", 1).as_bytes());
     let error = import(&house, Some(&connectivity), &ImportOptions::default()).expect_err("refused").to_string();

@@ -407,7 +407,10 @@ fn status(outputs: &[Output]) -> Option<&str> {
 
 #[test]
 fn an_episode_whose_poses_stop_sends_no_goals_and_says_why_until_they_return() {
-    let mut core = core();
+    // every decision published: a frame decided while paused would show as a subgoal
+    let params =
+        NodeParams { model_path: "unused.json".into(), policy: "paper".into(), publish_every_decision: true, ..NodeParams::default() };
+    let mut core = NodeCore::new(params, common::trained_model(1, 8, 30)).unwrap();
     let t0 = Instant::now();
     let at = |ms: u64| t0 + Duration::from_millis(ms);
     core.on_target("sink", t0);
@@ -422,14 +425,14 @@ fn an_episode_whose_poses_stop_sends_no_goals_and_says_why_until_they_return() {
     for ms in [2500, 4000, 6000, 9000] {
         assert!(core.on_tick(at(ms)).is_empty(), "nothing at {ms} ms while paused");
     }
-    assert!(goal(&core.on_detections(&kitchen_and_bedroom(), at(9000))).is_none(), "a frame without a fresh pose is not decided");
-    assert!(core.on_tick(at(9200)).is_empty(), "nor decided later while paused");
+    assert!(subgoal(&core.on_detections(&kitchen_and_bedroom(), at(9000))).is_none(), "a frame without a fresh pose is held");
+    assert!(core.on_tick(at(10_200)).is_empty(), "and dropped, not decided, when its wait is over while paused");
     // poses return: resumed; the frame that came while paused was dropped, and the goal goes out
     // again with the next keep-alive
-    let out = core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), at(9500));
-    assert!(status(&out).is_some_and(|s| s.contains("poses are back on `pose` after 8.6 s")), "{out:?}");
-    assert!(goal(&out).is_none(), "Nav2 kept the goal: not re-sent at once: {out:?}");
-    assert!(goal(&core.on_tick(at(9600))).is_some(), "the keep-alive is due");
+    let out = core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), at(10_500));
+    assert!(status(&out).is_some_and(|s| s.contains("poses are back on `pose` after 9.6 s")), "{out:?}");
+    assert!(subgoal(&out).is_none(), "the dropped frame is not decided on now either: {out:?}");
+    assert!(goal(&core.on_tick(at(10_600))).is_some(), "the keep-alive is due");
     // an episode that never got a pose is paused too, from its target's arrival
     let mut fresh = self::core();
     fresh.on_target("sink", t0);

@@ -104,7 +104,9 @@ def sustained(runs):
 
 def through_ros(work, ros_python):
     say("3. through ROS 2: srgnav_node against an rclpy node with the numpy decision (100 objects a message)")
-    rust_node = [NODE, "--ros-args", "--params-file", ROOT / "config" / "srgnav.yaml", "-p", f"model_path:={MODEL}", "-p", "publish_every_decision:=true"]
+    rust_node = [NODE, "--ros-args", "--params-file", ROOT / "config" / "srgnav.yaml", "-p", f"model_path:={MODEL}", "-p", "publish_every_decision:=true",
+                 # the bench measures how fast the node can go: no frame budget per publisher
+                 "-p", "max_frame_rate:=0"]
     peer_node = [ros_python, PEERS / "ros_peer_node.py", MODEL]
     result = {}
     for name, command in [("srgnav_node", rust_node), ("rclpy + numpy", peer_node)]:

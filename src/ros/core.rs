@@ -190,7 +190,7 @@ impl NodeCore {
     fn release_held(&mut self, now: Instant) -> Vec<Output> {
         match self.held.take() {
             Some((frame, arrived)) if now.duration_since(arrived).as_secs_f64() > self.params.pose_timeout => {
-                self.decide_or_drop(&frame, arrived, now)
+                self.decide_or_drop(&frame, now)
             }
             Some((frame, _)) if self.inputs_ready(frame.header.stamp) => self.on_detections(&frame, now),
             held => {
@@ -287,8 +287,8 @@ impl NodeCore {
         out
     }
 
-    /// Poses are back after a pause: said once. The last goal is not re-sent at once (Nav2 kept
-    /// it; re-sending would make it plan again): the keep-alive, due by then, sends it.
+    /// Poses are back after a pause: said once. The last goal goes out again with the next
+    /// keep-alive (within `keepalive_period`), or sooner with the next decision that changes it.
     fn resume(&mut self, gap: Option<Duration>) -> Vec<Output> {
         if !std::mem::take(&mut self.paused) {
             return Vec::new();
@@ -354,35 +354,45 @@ impl NodeCore {
         if self.navigator.is_none() {
             return Vec::new();
         }
-        let mut out = Vec::new();
-        if is_after(last_stamp, stamp) {
-            let back = last_stamp.as_secs_f64() - stamp.as_secs_f64();
-            if back < TIME_JUMP_BACK {
+        let jumped_back = match is_after(last_stamp, stamp).then(|| last_stamp.as_secs_f64() - stamp.as_secs_f64()) {
+            Some(back) if back < TIME_JUMP_BACK => {
                 return self.warn("order", "dropped a detection frame stamped before the last one decided on".into(), now);
             }
-            let text =
-                format!("the detections' clock jumped back {back:.1} s (a simulated-time reset?): frames are ordered from the new time on");
-            // a new time base: the frame decided on, if this one is, is the one later frames follow
-            out.extend(self.warn("time_jump", text, now));
-        }
+            // taken for a new time base: said once the frame is decided on (then later frames follow it)
+            jumped => jumped,
+        };
         let frame = msg.header.frame_id.trim_start_matches('/');
         let in_robot_frame = frame == self.params.robot_frame;
         if !in_robot_frame && frame != self.params.map_frame && !frame.is_empty() {
             let (map, robot) = (self.params.map_frame.clone(), self.params.robot_frame.clone());
-            out.extend(self.warn("frame", format!("dropped detections in frame `{frame}`: expected `{map}` or `{robot}`"), now));
-            return out;
+            return self.warn("frame", format!("dropped detections in frame `{frame}`: expected `{map}` or `{robot}`"), now);
         }
         // the pose (and map) of the frame's time may still be on its way (other topics): wait
         if !self.pose_fresh(now) || !self.inputs_ready(msg.header.stamp) {
-            match self.held.replace((msg.clone(), now)) {
-                // one frame is held at a time: the older one is decided on with the pose there is
-                Some((older, since)) if older.header.stamp != msg.header.stamp => out.extend(self.decide_or_drop(&older, since, now)),
-                _ => {}
-            }
-            return out;
+            return self.hold(msg, now);
         }
-        out.extend(self.decide_on(msg, now));
+        let mut out = self.decide_on(msg, now);
+        if let Some(back) = jumped_back.filter(|_| self.decided_stamp == stamp) {
+            let text =
+                format!("the detections' clock jumped back {back:.1} s (a simulated-time reset?): frames are ordered from the new time on");
+            out.extend(self.warn("time_jump", text, now));
+        }
         out
+    }
+
+    /// Holds a frame until its pose (and map) come. One frame is held at a time: an older one is
+    /// decided on with the pose there is; the same frame again keeps its place and its wait.
+    fn hold(&mut self, msg: &DetectedObjectArray, now: Instant) -> Vec<Output> {
+        match self.held.take() {
+            Some((same, since)) if same.header.stamp == msg.header.stamp => {
+                self.held = Some((msg.clone(), since));
+                Vec::new()
+            }
+            older => {
+                self.held = Some((msg.clone(), now));
+                older.map_or_else(Vec::new, |(older, _)| self.decide_or_drop(&older, now))
+            }
+        }
     }
 
     /// Whether a pose had come within `pose_timeout` before `at`.
@@ -390,9 +400,9 @@ impl NodeCore {
         self.pose.as_ref().is_some_and(|p| at.saturating_duration_since(p.received).as_secs_f64() <= self.params.pose_timeout)
     }
 
-    /// A frame that waited as long as it may: decided on with the pose there is, or dropped
-    /// when there was no recent one when it `arrived`.
-    fn decide_or_drop(&mut self, msg: &DetectedObjectArray, arrived: Instant, now: Instant) -> Vec<Output> {
+    /// A frame that waited as long as it may: decided on with the pose there is, or dropped when
+    /// there is no recent one.
+    fn decide_or_drop(&mut self, msg: &DetectedObjectArray, now: Instant) -> Vec<Output> {
         if self.paused {
             return Vec::new(); // said when the pause began
         }
@@ -401,7 +411,9 @@ impl NodeCore {
         if self.params.wait_for_map && !self.inputs_ready(msg.header.stamp) {
             return self.warn("unsynced", "dropped a frame whose pose or map did not come within pose_timeout (wait_for_map)".into(), now);
         }
-        if self.pose_fresh(arrived) {
+        // a pose within pose_timeout of now, not only of the frame's arrival: a frame must not be
+        // decided on (and a goal sent) from a pose the pause is about to say is gone
+        if self.pose_fresh(now) {
             self.decide_on(msg, now)
         } else {
             self.warn("stale", "dropped detections: no pose received recently (see pose_timeout)".into(), now)
@@ -468,8 +480,8 @@ impl NodeCore {
         if let Some((_, since)) = &self.held
             && now.duration_since(*since).as_secs_f64() > self.params.pose_timeout
         {
-            let (frame, arrived) = self.held.take().expect("checked");
-            return self.decide_or_drop(&frame, arrived, now);
+            let (frame, _) = self.held.take().expect("checked");
+            return self.decide_or_drop(&frame, now);
         }
         let due = self.last_sent.is_none_or(|t| now.duration_since(t).as_secs_f64() >= self.params.keepalive_period);
         match (&self.last, due) {
