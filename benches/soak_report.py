@@ -24,6 +24,9 @@ def report(run):
     samples = run["samples"]
     warm = [s for s in samples if s["at_s"] >= min(WARM_UP_S, samples[-1]["at_s"] / 2)]
     mb_per_hour = slope([s["at_s"] / 3600 for s in warm], [s["rss_kb"] / 1024 for s in warm])
+    # the same over the run's second half: whether a rise after warm-up goes on or has levelled
+    late = samples[len(samples) // 2:]
+    late_mb_per_hour = slope([s["at_s"] / 3600 for s in late], [s["rss_kb"] / 1024 for s in late])
     p99s = [s["p99_ms"] for s in samples]
     return {
         "seconds": samples[-1]["at_s"], "rate": run["achieved_rate"], "episodes": run["episodes"],
@@ -31,6 +34,7 @@ def report(run):
         "p99_ms": run["p99_ms"], "p99_first_ms": p99s[0], "p99_last_ms": p99s[-1], "p99_max_ms": max(p99s),
         "rss_first_mb": warm[0]["rss_kb"] / 1024, "rss_last_mb": samples[-1]["rss_kb"] / 1024,
         "rss_max_mb": max(s["rss_kb"] for s in samples) / 1024, "rss_slope_mb_per_hour": mb_per_hour,
+        "rss_slope_second_half_mb_per_hour": late_mb_per_hour, "rss_at_half_mb": late[0]["rss_kb"] / 1024,
         "cpu_share": run["cpu_share"], "warm_up_s": warm[0]["at_s"], "samples": samples,
     }
 
@@ -89,7 +93,8 @@ def main():
     print(f"soak: {r['seconds']:.0f} s at {r['rate']:.0f} Hz, {r['episodes']} episodes, answered {r['answered']}/{r['sent']}, "
           f"CPU {100 * r['cpu_share']:.0f}%")
     print(f"RSS: {r['rss_first_mb']:.1f} MB after {r['warm_up_s']:.0f} s warm-up, {r['rss_last_mb']:.1f} MB at the end, "
-          f"max {r['rss_max_mb']:.1f} MB; slope {r['rss_slope_mb_per_hour']:+.2f} MB/h")
+          f"max {r['rss_max_mb']:.1f} MB; slope {r['rss_slope_mb_per_hour']:+.2f} MB/h; over the second half "
+          f"(from {r['rss_at_half_mb']:.1f} MB) {r['rss_slope_second_half_mb_per_hour']:+.2f} MB/h")
     print(f"p99 per 10 s: first {r['p99_first_ms']:.2f} ms, last {r['p99_last_ms']:.2f} ms, max {r['p99_max_ms']:.2f} ms; "
           f"whole run {r['p99_ms']:.2f} ms")
     for a in r["aims"]:
