@@ -451,7 +451,10 @@ mod tests {
         assert_eq!(parsed.node_name.as_deref(), Some("finder"));
         assert!(parse_ros_args(&args(&["--ros-args", "-p", "k=5"])).unwrap_err().to_string().contains("name:=value"));
         assert!(parse_ros_args(&args(&["--verbose"])).unwrap_err().to_string().contains("--verbose"));
-        assert!(parse_ros_args(&args(&["--ros-args", "--enclave", "x"])).unwrap_err().to_string().contains("--enclave"));
+        assert_eq!(parse_ros_args(&args(&["--ros-args", "--enclave", "/srgnav/n"])).unwrap().enclave.as_deref(), Some("/srgnav/n"));
+        assert_eq!(parse_ros_args(&args(&["--ros-args", "-e", "/a"])).unwrap().enclave.as_deref(), Some("/a"));
+        assert!(parse_ros_args(&args(&["--ros-args", "--enclave"])).unwrap_err().to_string().contains("enclave name"));
+        assert!(parse_ros_args(&args(&["--ros-args", "--log-level", "x"])).unwrap_err().to_string().contains("--log-level"));
     }
 
     #[test]
