@@ -408,9 +408,7 @@ fn status(outputs: &[Output]) -> Option<&str> {
 #[test]
 fn an_episode_whose_poses_stop_sends_no_goals_and_says_why_until_they_return() {
     // every decision published: a frame decided while paused would show as a subgoal
-    let params =
-        NodeParams { model_path: "unused.json".into(), policy: "paper".into(), publish_every_decision: true, ..NodeParams::default() };
-    let mut core = NodeCore::new(params, common::trained_model(1, 8, 30)).unwrap();
+    let mut core = core_with(NodeParams { policy: "paper".into(), publish_every_decision: true, ..NodeParams::default() });
     let t0 = Instant::now();
     let at = |ms: u64| t0 + Duration::from_millis(ms);
     core.on_target("sink", t0);
