@@ -8,7 +8,7 @@ use std::path::Path;
 
 /// (type, name) of each field of a `.msg` file, constants and comments left out.
 fn fields(name: &str) -> Vec<(String, String)> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("msg/msg").join(format!("{name}.msg"));
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("msg/srgnav_msgs/msg").join(format!("{name}.msg"));
     std::fs::read_to_string(&path)
         .unwrap()
         .lines()
@@ -76,7 +76,7 @@ fn our_mirrors_match_the_msg_files() {
 
 #[test]
 fn mode_constants_match_the_msg_file() {
-    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("msg/msg/RegionSubgoal.msg")).unwrap();
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("msg/srgnav_msgs/msg/RegionSubgoal.msg")).unwrap();
     let constants: Vec<(String, u8)> = text
         .lines()
         .map(|l| l.split('#').next().unwrap().trim())

@@ -1,5 +1,5 @@
 """srgnav_node and real rclpy (ROS 2 Jazzy, Fast DDS) talking both ways over DDS: our messages
-built from msg/ for rclpy, the node's outputs decoded by rclpy. Discovery is awaited."""
+built from msg/srgnav_msgs for rclpy, the node's outputs decoded by rclpy. Discovery is awaited."""
 import array
 import time
 

@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.10)
-project(srgnav_msgs)
+project(vision_msgs)
 
 find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
@@ -7,10 +7,13 @@ find_package(std_msgs REQUIRED)
 find_package(geometry_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
-  "msg/DetectedObject.msg"
-  "msg/DetectedObjectArray.msg"
-  "msg/RegionEstimate.msg"
-  "msg/RegionSubgoal.msg"
+  "msg/ObjectHypothesis.msg"
+  "msg/ObjectHypothesisWithPose.msg"
+  "msg/BoundingBox3D.msg"
+  "msg/Detection3D.msg"
+  "msg/Detection3DArray.msg"
+  "msg/VisionClass.msg"
+  "msg/LabelInfo.msg"
   DEPENDENCIES std_msgs geometry_msgs
 )
 
