@@ -23,7 +23,20 @@ srgnav:
     # frames and poses
     map_frame: map
     robot_frame: base_link
-    pose_type: pose_stamped                  # or odometry (nav_msgs/Odometry)
+    pose_type: pose_stamped                  # or odometry (nav_msgs/Odometry), or tf (map_frame -> robot_frame)
+    transform_tolerance: 0.1                 # a transform this much older than asked for is used (s)
+    # detections
+    detections_type: srgnav                  # or vision_msgs (vision_msgs/Detection3DArray, any tf frame)
+    label_info_topic: label_info             # the detector's vision_msgs/LabelInfo (numeric class ids)
+    label_map_path: ""                       # e.g. config/label_maps/coco_to_mpcat40.yaml: detector classes -> model classes
+    # goals and tasks
+    goal_interface: navigate_to_pose         # Nav2's action (its answers feed the navigator), or goal_pose (a topic)
+    navigate_to_pose_action: navigate_to_pose
+    behavior_tree: ""                        # Nav2's behavior tree for our goals (empty: its default)
+    find_object_action: find_object          # the srgnav_msgs/FindObject action served
+    # operation
+    lifecycle: false                         # true: start unconfigured, as a managed node (Nav2's lifecycle manager)
+    diagnostics_period: 1.0                  # /diagnostics every this many seconds
     pose_timeout: 1.0
     keepalive_period: 2.0
     stall_decisions: 50                      # no progress to a region or frontier goal over this many frames: choose another

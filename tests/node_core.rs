@@ -7,10 +7,16 @@ use srgnav::ros::msgs::{DetectedObject, DetectedObjectArray, Header, Point, Pose
 use srgnav::ros::params::NodeParams;
 use std::time::{Duration, Instant};
 
+/// Parameters whose goals go out on `goal_pose`: most tests here check the goals as that topic
+/// carries them (NavigateToPose's are tested with the action's answers, below).
+fn topic_goals() -> NodeParams {
+    NodeParams { goal_interface: "goal_pose".into(), ..NodeParams::default() }
+}
+
 /// The node with the paper's rule, whose goals are regions: most tests here are of the adapter's
 /// handling of region goals without a map (srgnav's own goals are frontiers of a map).
 fn core() -> NodeCore {
-    let params = NodeParams { model_path: "unused.json".into(), policy: "paper".into(), ..NodeParams::default() };
+    let params = NodeParams { model_path: "unused.json".into(), policy: "paper".into(), ..topic_goals() };
     NodeCore::new(params, common::trained_model(1, 8, 30)).unwrap()
 }
 
@@ -86,12 +92,12 @@ fn robot_frame_detections_are_moved_to_the_map_with_the_latest_pose() {
 fn bad_messages_are_dropped_with_warnings_and_work_stays_bounded() {
     let now = Instant::now();
     let warned = |out: &[Output]| out.iter().any(|o| matches!(o, Output::Warn(_)));
-    let params = NodeParams { model_path: "unused.json".into(), policy: "paper".into(), ..NodeParams::default() };
+    let params = NodeParams { model_path: "unused.json".into(), policy: "paper".into(), ..topic_goals() };
     let mut paper = NodeCore::new(params, common::trained_model(1, 8, 30)).unwrap();
     assert!(warned(&paper.on_target("unicorn", now)), "the paper's rule needs a target the model knows");
     assert!(paper.on_detections(&frame("map", &[("sink", 0.0, 0.0)]), now).is_empty(), "idle after an unknown target");
     // srgnav explores for a target the model does not know, by frontiers
-    let mut core = core_with(NodeParams::default());
+    let mut core = core_with(topic_goals());
     let out = core.on_target("unicorn", now);
     assert!(!warned(&out) && out.iter().any(|o| matches!(o, Output::Info(s) if s.contains("does not know"))), "{out:?}");
     core.on_target("sink", now);
@@ -158,8 +164,7 @@ fn a_held_frame_whose_pose_never_comes_is_decided_on_after_pose_timeout() {
 
 #[test]
 fn every_decision_is_published_when_asked_for_lockstep_simulators() {
-    let params =
-        NodeParams { model_path: "unused.json".into(), policy: "paper".into(), publish_every_decision: true, ..NodeParams::default() };
+    let params = NodeParams { model_path: "unused.json".into(), policy: "paper".into(), publish_every_decision: true, ..topic_goals() };
     let mut core = NodeCore::new(params, common::trained_model(1, 8, 30)).unwrap();
     let now = Instant::now();
     core.on_target("sink", now);
@@ -173,7 +178,7 @@ fn every_decision_is_published_when_asked_for_lockstep_simulators() {
 
 #[test]
 fn a_goal_the_robot_cannot_get_closer_to_is_given_up_for_the_next_region() {
-    let params = NodeParams { model_path: "unused.json".into(), policy: "paper".into(), stall_decisions: 3, ..NodeParams::default() };
+    let params = NodeParams { model_path: "unused.json".into(), policy: "paper".into(), stall_decisions: 3, ..topic_goals() };
     let mut core = NodeCore::new(params, common::trained_model(1, 8, 30)).unwrap();
     let now = Instant::now();
     core.on_target("sink", now);
@@ -202,7 +207,7 @@ fn arriving_at_an_explored_region_asks_for_a_look_around() {
 
 #[test]
 fn a_message_of_nothing_but_bad_objects_is_not_a_frame_to_decide_on() {
-    let params = NodeParams { model_path: "unused.json".into(), publish_every_decision: true, ..NodeParams::default() };
+    let params = NodeParams { model_path: "unused.json".into(), publish_every_decision: true, ..topic_goals() };
     let mut core = NodeCore::new(params, common::trained_model(1, 8, 30)).unwrap();
     let now = Instant::now();
     core.on_target("sink", now);
@@ -235,7 +240,7 @@ fn core_with(params: NodeParams) -> NodeCore {
 
 #[test]
 fn with_no_region_in_view_the_node_sends_the_robot_to_a_frontier_of_the_map() {
-    let mut core = core_with(NodeParams::default());
+    let mut core = core_with(topic_goals());
     let now = Instant::now();
     core.on_target("sink", now);
     assert!(core.on_map(corridor_map(Time::default()), now).is_empty());
@@ -247,7 +252,7 @@ fn with_no_region_in_view_the_node_sends_the_robot_to_a_frontier_of_the_map() {
     let markers = out.iter().find_map(|o| if let Output::Frontiers(m) = o { Some(m) } else { None }).expect("frontier markers");
     assert_eq!(markers.markers.len(), 2, "a clear-all and the one frontier");
     // the same node without a map leaves exploring to its caller
-    let mut blind = core_with(NodeParams { use_map: false, ..NodeParams::default() });
+    let mut blind = core_with(NodeParams { use_map: false, ..topic_goals() });
     blind.on_target("sink", now);
     blind.on_map(corridor_map(Time::default()), now);
     blind.on_pose(Time::default(), &pose(0.5, 1.5, 0.0), now);
@@ -256,7 +261,7 @@ fn with_no_region_in_view_the_node_sends_the_robot_to_a_frontier_of_the_map() {
 
 #[test]
 fn a_bad_map_is_dropped_with_a_warning_naming_the_problem() {
-    let mut core = core_with(NodeParams::default());
+    let mut core = core_with(topic_goals());
     let now = Instant::now();
     let mut short = corridor_map(Time::default());
     short.data.pop();
@@ -274,7 +279,7 @@ fn a_bad_map_is_dropped_with_a_warning_naming_the_problem() {
 /// A lockstep node with the map of time 10 s and the pose of 11 s, and a frame of 11 s that
 /// must wait for the map of its time.
 fn waiting_for_the_map() -> (NodeCore, DetectedObjectArray, Instant, Time) {
-    let mut core = core_with(NodeParams { wait_for_map: true, publish_every_decision: true, ..NodeParams::default() });
+    let mut core = core_with(NodeParams { wait_for_map: true, publish_every_decision: true, ..topic_goals() });
     let now = Instant::now();
     let (old, new) = (Time { sec: 10, nanosec: 0 }, Time { sec: 11, nanosec: 0 });
     core.on_target("sink", now);
@@ -306,7 +311,7 @@ fn with_wait_for_map_a_frame_whose_map_never_comes_is_dropped_not_decided() {
 
 #[test]
 fn a_frame_sent_again_is_answered_again_not_decided_twice() {
-    let mut core = core_with(NodeParams { publish_every_decision: true, stall_decisions: 1, ..NodeParams::default() });
+    let mut core = core_with(NodeParams { publish_every_decision: true, stall_decisions: 1, ..topic_goals() });
     let now = Instant::now();
     core.on_target("sink", now);
     core.on_map(corridor_map(Time::default()), now);
@@ -323,7 +328,7 @@ fn a_frame_sent_again_is_answered_again_not_decided_twice() {
 
 #[test]
 fn a_frame_of_classes_the_model_does_not_know_is_still_decided_on() {
-    let mut core = core_with(NodeParams { publish_every_decision: true, ..NodeParams::default() });
+    let mut core = core_with(NodeParams { publish_every_decision: true, ..topic_goals() });
     let now = Instant::now();
     core.on_target("sink", now);
     core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now);
@@ -337,7 +342,7 @@ fn a_frame_of_classes_the_model_does_not_know_is_still_decided_on() {
 
 #[test]
 fn the_frame_that_ended_an_episode_sent_again_is_answered_again_and_older_frames_are_dropped() {
-    let mut core = core_with(NodeParams { policy: "paper".into(), publish_every_decision: true, ..NodeParams::default() });
+    let mut core = core_with(NodeParams { policy: "paper".into(), publish_every_decision: true, ..topic_goals() });
     let now = Instant::now();
     core.on_target("sink", now);
     let stamped_frame = |sec, objects: &[(&str, f64, f64)]| {
@@ -408,7 +413,7 @@ fn status(outputs: &[Output]) -> Option<&str> {
 #[test]
 fn an_episode_whose_poses_stop_sends_no_goals_and_says_why_until_they_return() {
     // every decision published: a frame decided while paused would show as a subgoal
-    let mut core = core_with(NodeParams { policy: "paper".into(), publish_every_decision: true, ..NodeParams::default() });
+    let mut core = core_with(NodeParams { policy: "paper".into(), publish_every_decision: true, ..topic_goals() });
     let t0 = Instant::now();
     let at = |ms: u64| t0 + Duration::from_millis(ms);
     core.on_target("sink", t0);
@@ -418,7 +423,7 @@ fn an_episode_whose_poses_stop_sends_no_goals_and_says_why_until_they_return() {
     assert!(core.on_tick(at(1500)).is_empty(), "poses within pose_timeout: nothing to say yet");
     // no pose since 900 ms: paused, said once, and the keep-alive stops re-sending the goal
     let out = core.on_tick(at(2000));
-    assert!(status(&out).is_some_and(|s| s.starts_with("paused: no pose on `pose`")), "{out:?}");
+    assert!(status(&out).is_some_and(|s| s.starts_with("paused: no pose from `pose`")), "{out:?}");
     assert!(out.iter().any(|o| matches!(o, Output::Warn(w) if w.contains("no goals until poses return"))));
     for ms in [2500, 4000, 6000, 9000] {
         assert!(core.on_tick(at(ms)).is_empty(), "nothing at {ms} ms while paused");
@@ -428,7 +433,7 @@ fn an_episode_whose_poses_stop_sends_no_goals_and_says_why_until_they_return() {
     // poses return: resumed; the frame that came while paused was dropped, and the goal goes out
     // again with the next keep-alive
     let out = core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), at(10_500));
-    assert!(status(&out).is_some_and(|s| s.contains("poses are back on `pose` after 9.6 s")), "{out:?}");
+    assert!(status(&out).is_some_and(|s| s.contains("poses are back from `pose` after 9.6 s")), "{out:?}");
     assert!(subgoal(&out).is_none(), "the dropped frame is not decided on now either: {out:?}");
     assert!(goal(&core.on_tick(at(10_600))).is_some(), "the keep-alive is due");
     // an episode that never got a pose is paused too, from its target's arrival
@@ -444,7 +449,7 @@ fn an_episode_whose_poses_stop_sends_no_goals_and_says_why_until_they_return() {
 
 #[test]
 fn a_clock_that_jumps_back_starts_ordering_over_and_a_frame_far_ahead_blocks_nothing() {
-    let mut core = core_with(NodeParams { policy: "paper".into(), publish_every_decision: true, ..NodeParams::default() });
+    let mut core = core_with(NodeParams { policy: "paper".into(), publish_every_decision: true, ..topic_goals() });
     let now = Instant::now();
     let warned = |out: &[Output], what: &str| out.iter().any(|o| matches!(o, Output::Warn(w) if w.contains(what)));
     core.on_target("sink", now);
@@ -515,7 +520,7 @@ fn nan_and_inf_in_every_float_field_are_dropped_with_a_warning() {
             };
             let mut bad = Inputs { object: good.object.clone(), pose: good.pose, map: good.map.clone() };
             break_it(&mut bad, value);
-            let mut core = core_with(NodeParams { publish_every_decision: true, ..NodeParams::default() });
+            let mut core = core_with(NodeParams { publish_every_decision: true, ..topic_goals() });
             core.on_target("sink", now);
             let context = format!("{field} = {value}");
             let part = field.split('.').next().unwrap();
@@ -546,7 +551,7 @@ fn nan_and_inf_in_every_float_field_are_dropped_with_a_warning() {
 
 #[test]
 fn a_flooding_publisher_is_cut_to_max_frame_rate_and_another_keeps_every_frame() {
-    let mut core = core_with(NodeParams { policy: "paper".into(), publish_every_decision: true, ..NodeParams::default() });
+    let mut core = core_with(NodeParams { policy: "paper".into(), publish_every_decision: true, ..topic_goals() });
     let t0 = Instant::now();
     core.on_target("sink", t0);
     let (flood, camera) = ([7u8; 16], [9u8; 16]);
@@ -580,7 +585,7 @@ fn stamped_at(mut msg: DetectedObjectArray, stamp: Time) -> DetectedObjectArray 
 /// lockstep simulator re-sends after its reply timeout, longer than pose_timeout).
 #[test]
 fn a_frame_sent_again_after_a_pause_is_answered_again() {
-    let mut core = core_with(NodeParams { policy: "paper".into(), publish_every_decision: true, ..NodeParams::default() });
+    let mut core = core_with(NodeParams { policy: "paper".into(), publish_every_decision: true, ..topic_goals() });
     let t0 = Instant::now();
     core.on_target("sink", t0);
     let stamp = Time { sec: 7, nanosec: 0 };
@@ -596,7 +601,7 @@ fn a_frame_sent_again_after_a_pause_is_answered_again() {
 /// not wipe the ordering: a late frame after it is still late.
 #[test]
 fn a_refused_frame_from_before_does_not_reset_the_ordering() {
-    let mut core = core_with(NodeParams { policy: "paper".into(), publish_every_decision: true, ..NodeParams::default() });
+    let mut core = core_with(NodeParams { policy: "paper".into(), publish_every_decision: true, ..topic_goals() });
     let now = Instant::now();
     core.on_target("sink", now);
     let at = |sec| Time { sec, nanosec: 0 };

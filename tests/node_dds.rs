@@ -157,7 +157,10 @@ fn finds_a_region_then_the_target_and_survives_bad_traffic() {
     let ns = "/robot1";
     // the paper's rule: its goals are the regions in view, without a map
     let model_path = format!("model_path:={}", model.display());
-    let mut node = NodeProcess::start(domain, &["--ros-args", "-p", &model_path, "-p", "policy:=paper", "-r", &format!("__ns:={ns}")]);
+    let mut node = NodeProcess::start(
+        domain,
+        &["--ros-args", "-p", &model_path, "-p", "policy:=paper", "-p", "goal_interface:=goal_pose", "-r", &format!("__ns:={ns}")],
+    );
     let t = tester(domain, ns);
     t.await_discovery(ns);
 

@@ -103,7 +103,7 @@ def test_when_poses_stop_the_node_sends_no_goals_says_why_and_resumes_when_they_
     assert driver.drive(exploring, 30), driver.statuses[-3:]
     # detections go on, poses stop: within pose_timeout (1 s) and a tick the node pauses
     stopped = time.monotonic()
-    assert driver.drive(lambda: driver.said("paused: no pose on `pose`", stopped), 5, target=None, pose=False), driver.statuses[-3:]
+    assert driver.drive(lambda: driver.said("paused: no pose from `pose`", stopped), 5, target=None, pose=False), driver.statuses[-3:]
     paused = next(t for t, s in driver.statuses if t >= stopped and s.startswith("paused"))
     assert paused - stopped < 3.0
     # no goal while paused: the keep-alive (every 2 s) would have re-sent it twice in 5 s

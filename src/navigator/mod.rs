@@ -214,6 +214,11 @@ pub struct Navigator {
     /// The labeling of the whole memory kept up to date ([`EstimationScope::Memory`]), where
     /// the labeler has one.
     live: Option<Box<dyn LiveLabeler>>,
+    /// The caller's planner said the robot reached the region goal: it counts as arrived at.
+    arrived: bool,
+    /// The caller's planner's path length to the current goal: stall detection counts progress
+    /// by it instead of the straight line.
+    path_remaining: Option<f64>,
 }
 
 /// The goal being headed for.
@@ -283,6 +288,8 @@ impl Navigator {
             goal: None,
             progress: None,
             estimated_generation: 0,
+            arrived: false,
+            path_remaining: None,
         })
     }
 
@@ -312,11 +319,34 @@ impl Navigator {
     /// blacklisted; the next decision chooses again.
     pub fn goal_unreachable(&mut self) {
         self.progress = None;
+        self.path_remaining = None;
         match self.goal.take() {
             Some(Goal::Region(point, _)) => self.explored.push(point),
             Some(Goal::Frontier { centre, .. }) => self.blacklist.push([centre[0], centre[1]]),
             None => {}
         }
+    }
+
+    /// The caller's planner (Nav2) reports the robot at the current goal: a region counts as
+    /// arrived at, as within `explored_radius`; a frontier that standing at did not uncover is
+    /// given up. The next decision chooses again.
+    pub fn goal_reached(&mut self) {
+        match self.goal {
+            Some(Goal::Region(..)) => self.arrived = true,
+            Some(Goal::Frontier { .. }) => self.goal_unreachable(),
+            None => {}
+        }
+    }
+
+    /// The caller's planner's path length to the current goal (None: unknown). Stall detection
+    /// then counts progress along the path, which a detour around a wall does not stall.
+    pub fn set_path_remaining(&mut self, metres: Option<f64>) {
+        let metres = metres.filter(|m| m.is_finite() && *m >= 0.0);
+        // progress so far was measured in straight lines: the path's count starts afresh
+        if metres.is_some() && self.path_remaining.is_none() {
+            self.progress = None;
+        }
+        self.path_remaining = metres;
     }
 
     /// Decides what to do next.
@@ -352,7 +382,7 @@ impl Navigator {
             self.progress = None;
             return false;
         };
-        let distance = planar(&goal, &robot);
+        let distance = self.path_remaining.unwrap_or_else(|| planar(&goal, &robot));
         // the goal's identity is the point it was chosen by (a frontier headed for is sent as
         // its nearest cell, which moves as the map grows)
         let anchor = match self.goal {
@@ -453,8 +483,9 @@ impl Navigator {
 
     fn explore(&mut self, robot: [f64; 3], map: Option<&OccupancyGrid>) -> Decision {
         let mut arrived = false;
+        let reported = std::mem::take(&mut self.arrived);
         if let Some(Goal::Region(goal, _)) = self.goal
-            && planar(&goal, &robot) <= self.params.explored_radius
+            && (reported || planar(&goal, &robot) <= self.params.explored_radius)
         {
             self.explored.push(goal);
             self.goal = None;

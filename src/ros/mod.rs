@@ -3,7 +3,11 @@
 
 pub mod budget;
 pub mod core;
+pub mod lifecycle;
 pub mod msgs;
+pub mod param_service;
 pub mod params;
 pub mod run;
 pub mod security;
+pub mod tf;
+pub mod vision;

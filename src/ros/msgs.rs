@@ -1,5 +1,5 @@
 //! Rust mirrors of the ROS messages the node uses: serde structs with fields in `.msg` order,
-//! which is what CDR serialisation needs. Ours mirror `msg/msg/*.msg` (a test checks them
+//! which is what CDR serialisation needs. Ours mirror `msg/srgnav_msgs/msg/*.msg` (a test checks them
 //! against the files); the standard ones mirror ROS 2 Jazzy's definitions.
 
 use serde::{Deserialize, Serialize};
@@ -129,7 +129,7 @@ pub struct StringMsg {
     pub data: String,
 }
 
-/// `srgnav_msgs/DetectedObject` (msg/msg/DetectedObject.msg)
+/// `srgnav_msgs/DetectedObject` (msg/srgnav_msgs/msg/DetectedObject.msg)
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct DetectedObject {
     pub label: String,
@@ -138,14 +138,14 @@ pub struct DetectedObject {
     pub id: String,
 }
 
-/// `srgnav_msgs/DetectedObjectArray` (msg/msg/DetectedObjectArray.msg)
+/// `srgnav_msgs/DetectedObjectArray` (msg/srgnav_msgs/msg/DetectedObjectArray.msg)
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct DetectedObjectArray {
     pub header: Header,
     pub objects: Vec<DetectedObject>,
 }
 
-/// `srgnav_msgs/RegionEstimate` (msg/msg/RegionEstimate.msg)
+/// `srgnav_msgs/RegionEstimate` (msg/srgnav_msgs/msg/RegionEstimate.msg)
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct RegionEstimate {
     pub label: String,
@@ -155,7 +155,7 @@ pub struct RegionEstimate {
     pub evidence: Vec<String>,
 }
 
-/// `srgnav_msgs/RegionSubgoal` (msg/msg/RegionSubgoal.msg)
+/// `srgnav_msgs/RegionSubgoal` (msg/srgnav_msgs/msg/RegionSubgoal.msg)
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct RegionSubgoal {
     pub header: Header,
@@ -258,3 +258,230 @@ impl Marker {
 pub struct MarkerArray {
     pub markers: Vec<Marker>,
 }
+
+/// `geometry_msgs/PointStamped`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PointStamped {
+    pub header: Header,
+    pub point: Point,
+}
+
+/// `geometry_msgs/Transform`
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Transform {
+    pub translation: Vector3,
+    pub rotation: Quaternion,
+}
+
+/// `geometry_msgs/TransformStamped`: `child_frame_id`'s pose in `header.frame_id`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TransformStamped {
+    pub header: Header,
+    pub child_frame_id: String,
+    pub transform: Transform,
+}
+
+/// `tf2_msgs/TFMessage` (msg/tf2_msgs)
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TfMessage {
+    pub transforms: Vec<TransformStamped>,
+}
+
+/// `vision_msgs/ObjectHypothesis` (msg/vision_msgs)
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ObjectHypothesis {
+    pub class_id: String,
+    pub score: f64,
+}
+
+/// `vision_msgs/ObjectHypothesisWithPose`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ObjectHypothesisWithPose {
+    pub hypothesis: ObjectHypothesis,
+    pub pose: PoseWithCovariance,
+}
+
+/// `vision_msgs/BoundingBox3D`
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct BoundingBox3D {
+    pub center: Pose,
+    pub size: Vector3,
+}
+
+/// `vision_msgs/Detection3D`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Detection3D {
+    pub header: Header,
+    pub results: Vec<ObjectHypothesisWithPose>,
+    pub bbox: BoundingBox3D,
+    pub id: String,
+}
+
+/// `vision_msgs/Detection3DArray`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Detection3DArray {
+    pub header: Header,
+    pub detections: Vec<Detection3D>,
+}
+
+/// `vision_msgs/VisionClass`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct VisionClass {
+    pub class_id: u16,
+    pub class_name: String,
+}
+
+/// `vision_msgs/LabelInfo`: a detector's numeric class ids and their names.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct LabelInfo {
+    pub header: Header,
+    pub class_map: Vec<VisionClass>,
+    pub threshold: f32,
+}
+
+/// `nav2_msgs/action/NavigateToPose` goal (msg/nav2_msgs, Jazzy)
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct NavigateToPoseGoal {
+    pub pose: PoseStamped,
+    pub behavior_tree: String,
+}
+
+/// `nav2_msgs/action/NavigateToPose` result
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct NavigateToPoseResult {
+    pub error_code: u16,
+    pub error_msg: String,
+}
+
+/// `nav2_msgs/action/NavigateToPose` feedback
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct NavigateToPoseFeedback {
+    pub current_pose: PoseStamped,
+    pub navigation_time: DurationMsg,
+    pub estimated_time_remaining: DurationMsg,
+    pub number_of_recoveries: i16,
+    pub distance_remaining: f32,
+}
+
+/// `srgnav_msgs/action/FindObject` goal (msg/srgnav_msgs/action/FindObject.action)
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct FindObjectGoal {
+    pub target: String,
+    pub max_steps: u32,
+    pub max_seconds: f32,
+}
+
+/// `srgnav_msgs/action/FindObject` result
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct FindObjectResult {
+    pub found: bool,
+    pub position: PointStamped,
+    pub steps: u32,
+    pub distance_travelled: f64,
+    pub explanation: String,
+}
+
+/// `srgnav_msgs/action/FindObject` feedback
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct FindObjectFeedback {
+    pub mode: u8,
+    pub goal: PoseStamped,
+    pub candidates: Vec<RegionEstimate>,
+    pub steps: u32,
+    pub explanation: String,
+}
+
+/// `lifecycle_msgs/State`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct LifecycleState {
+    pub id: u8,
+    pub label: String,
+}
+
+/// `lifecycle_msgs/Transition`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct LifecycleTransition {
+    pub id: u8,
+    pub label: String,
+}
+
+/// `lifecycle_msgs/srv/ChangeState` request
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ChangeStateRequest {
+    pub transition: LifecycleTransition,
+}
+
+/// `lifecycle_msgs/srv/ChangeState` response
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ChangeStateResponse {
+    pub success: bool,
+}
+
+/// `lifecycle_msgs/srv/GetState` request (empty: one placeholder byte, as rosidl makes it)
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct GetStateRequest {
+    pub structure_needs_at_least_one_member: u8,
+}
+
+/// `lifecycle_msgs/srv/GetState` response
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct GetStateResponse {
+    pub current_state: LifecycleState,
+}
+
+/// `lifecycle_msgs/msg/TransitionEvent`, on `~/transition_event`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TransitionEvent {
+    pub timestamp: u64,
+    pub transition: LifecycleTransition,
+    pub start_state: LifecycleState,
+    pub goal_state: LifecycleState,
+}
+
+/// `diagnostic_msgs/KeyValue`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct KeyValue {
+    pub key: String,
+    pub value: String,
+}
+
+/// `diagnostic_msgs/DiagnosticStatus`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DiagnosticStatus {
+    pub level: u8,
+    pub name: String,
+    pub message: String,
+    pub hardware_id: String,
+    pub values: Vec<KeyValue>,
+}
+
+impl DiagnosticStatus {
+    pub const OK: u8 = 0;
+    pub const WARN: u8 = 1;
+    pub const ERROR: u8 = 2;
+    pub const STALE: u8 = 3;
+}
+
+/// `diagnostic_msgs/DiagnosticArray`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DiagnosticArray {
+    pub header: Header,
+    pub status: Vec<DiagnosticStatus>,
+}
+
+// What ros2-client needs of a service's or an action's types.
+macro_rules! ros_messages {
+    ($($t:ty),* $(,)?) => { $(impl ros2_client::Message for $t {})* };
+}
+ros_messages!(
+    NavigateToPoseGoal,
+    NavigateToPoseResult,
+    NavigateToPoseFeedback,
+    FindObjectGoal,
+    FindObjectResult,
+    FindObjectFeedback,
+    ChangeStateRequest,
+    ChangeStateResponse,
+    GetStateRequest,
+    GetStateResponse,
+);

@@ -54,8 +54,34 @@ pub struct NodeParams {
     pub map_frame: String,
     /// Detections in this frame are moved to the map frame with the latest pose.
     pub robot_frame: String,
-    /// `pose_stamped` (geometry_msgs/PoseStamped) or `odometry` (nav_msgs/Odometry).
+    /// Where the robot's pose comes from: `pose_stamped` (geometry_msgs/PoseStamped on
+    /// `pose_topic`), `odometry` (nav_msgs/Odometry on it) or `tf` (map_frame -> robot_frame).
     pub pose_type: String,
+    /// What the detector publishes on `detections_topic`: `srgnav` (srgnav_msgs/DetectedObjectArray,
+    /// in map_frame or robot_frame) or `vision_msgs` (vision_msgs/Detection3DArray, in any
+    /// frame of the tf tree, with class ids resolved through LabelInfo and `label_map_path`).
+    pub detections_type: String,
+    /// The detector's vision_msgs/LabelInfo (numeric class ids to names), latched.
+    pub label_info_topic: String,
+    /// A label map (config/label_maps/*.yaml): the detector's classes to the model's. Empty:
+    /// class names are taken as they are.
+    pub label_map_path: String,
+    /// A transform up to this much older than the time asked for is used (s), as Nav2's
+    /// transform_tolerance.
+    pub transform_tolerance: f64,
+    /// How goals go to Nav2: `navigate_to_pose` (its action, whose answers the navigator
+    /// hears) or `goal_pose` (a PoseStamped on `goal_topic`, as RViz sends it).
+    pub goal_interface: String,
+    /// The NavigateToPose action server, and the behavior tree to ask it for (empty: its default).
+    pub navigate_to_pose_action: String,
+    pub behavior_tree: String,
+    /// The srgnav_msgs/FindObject action this node serves.
+    pub find_object_action: String,
+    /// Start unconfigured, as a managed (lifecycle) node for Nav2's lifecycle manager;
+    /// false starts active.
+    pub lifecycle: bool,
+    /// `/diagnostics` is published at this period (s).
+    pub diagnostics_period: f64,
     /// A pose older than this (s) is stale: robot-frame detections wait for a fresh one.
     pub pose_timeout: f64,
     /// The current subgoal is re-published at this period (s) even when unchanged.
@@ -114,6 +140,16 @@ impl Default for NodeParams {
             map_frame: "map".into(),
             robot_frame: "base_link".into(),
             pose_type: "pose_stamped".into(),
+            detections_type: "srgnav".into(),
+            label_info_topic: "label_info".into(),
+            label_map_path: String::new(),
+            transform_tolerance: 0.1,
+            goal_interface: "navigate_to_pose".into(),
+            navigate_to_pose_action: "navigate_to_pose".into(),
+            behavior_tree: String::new(),
+            find_object_action: "find_object".into(),
+            lifecycle: false,
+            diagnostics_period: 1.0,
             pose_timeout: 1.0,
             keepalive_period: 2.0,
             stall_decisions: navigator.stall_decisions.into(),
@@ -148,6 +184,7 @@ impl NodeParams {
             ("explored_radius", self.explored_radius),
             ("pose_timeout", self.pose_timeout),
             ("keepalive_period", self.keepalive_period),
+            ("diagnostics_period", self.diagnostics_period),
         ])?;
         for (name, v, min) in [
             ("k", self.k, 0),
@@ -174,6 +211,7 @@ impl NodeParams {
         ParamError::check_non_negative(&[
             ("min_frontier_size", self.min_frontier_size),
             ("max_frame_rate", self.max_frame_rate),
+            ("transform_tolerance", self.transform_tolerance),
             ("potential_scale", self.potential_scale),
             ("gain_scale", self.gain_scale),
         ])?;
@@ -186,8 +224,15 @@ impl NodeParams {
         if self.policy != "srgnav" && self.policy != "paper" {
             return Err(ParamError::new("policy", format!("must be `srgnav` or `paper`, got `{}`", self.policy)));
         }
-        if self.pose_type != "pose_stamped" && self.pose_type != "odometry" {
-            return Err(ParamError::new("pose_type", format!("must be `pose_stamped` or `odometry`, got `{}`", self.pose_type)));
+        for (name, value, allowed) in [
+            ("pose_type", &self.pose_type, &["pose_stamped", "odometry", "tf"][..]),
+            ("detections_type", &self.detections_type, &["srgnav", "vision_msgs"][..]),
+            ("goal_interface", &self.goal_interface, &["navigate_to_pose", "goal_pose"][..]),
+        ] {
+            if !allowed.contains(&value.as_str()) {
+                let allowed = allowed.iter().map(|a| format!("`{a}`")).collect::<Vec<_>>().join(", ");
+                return Err(ParamError::new(name, format!("must be one of {allowed}, got `{value}`")));
+            }
         }
         for (name, topic) in [
             ("detections_topic", &self.detections_topic),
@@ -195,6 +240,11 @@ impl NodeParams {
             ("target_topic", &self.target_topic),
             ("goal_topic", &self.goal_topic),
             ("map_topic", &self.map_topic),
+            ("label_info_topic", &self.label_info_topic),
+            ("navigate_to_pose_action", &self.navigate_to_pose_action),
+            ("find_object_action", &self.find_object_action),
+            ("map_frame", &self.map_frame),
+            ("robot_frame", &self.robot_frame),
         ] {
             if topic.trim().is_empty() {
                 return Err(ParamError::new(name, "is empty"));

@@ -9,7 +9,8 @@ use srgnav::evaluation::{SimParams, World, make_episodes, read_episodes, write_e
 use srgnav::model::Model;
 use srgnav::ros::core::NodeCore;
 use srgnav::ros::msgs::{
-    DetectedObject, DetectedObjectArray, Header, MapMetaData, OccupancyGridMsg, Odometry, Point, PoseStamped, StringMsg,
+    DetectedObject, DetectedObjectArray, Detection3D, Detection3DArray, FindObjectGoal, Header, LabelInfo, MapMetaData, ObjectHypothesis,
+    ObjectHypothesisWithPose, OccupancyGridMsg, Odometry, Point, PoseStamped, StringMsg, TfMessage, TransformStamped, VisionClass,
 };
 use srgnav::ros::params::{NodeParams, RosArgs, SettingsError, parse_ros_args, resolve_params};
 use srgnav::scene::Scene;
@@ -232,8 +233,9 @@ pub static EPISODES: LazyLock<Vec<u8>> = LazyLock::new(|| {
     std::fs::read(&path).unwrap()
 });
 
-/// Detections, pose, odometry, target, map.
-pub const MESSAGE_KINDS: usize = 5;
+/// Detections, pose, odometry, target, map; vision_msgs detections, /tf, /tf_static, LabelInfo,
+/// a FindObject goal.
+pub const MESSAGE_KINDS: usize = 10;
 
 fn message_seed(kind: usize) -> Vec<u8> {
     let object = |label: &str, x: f64| DetectedObject {
@@ -248,6 +250,21 @@ fn message_seed(kind: usize) -> Vec<u8> {
         1 => cdr(&PoseStamped { header, ..PoseStamped::default() }),
         2 => cdr(&Odometry { header, ..Odometry::default() }),
         3 => cdr(&StringMsg { data: "sink".into() }),
+        5 => {
+            let hypothesis = |class_id: &str| ObjectHypothesisWithPose {
+                hypothesis: ObjectHypothesis { class_id: class_id.into(), score: 0.8 },
+                ..ObjectHypothesisWithPose::default()
+            };
+            let detection =
+                Detection3D { header: header.clone(), results: vec![hypothesis("bed"), hypothesis("3")], ..Detection3D::default() };
+            cdr(&Detection3DArray { header, detections: vec![detection] })
+        }
+        6 | 7 => {
+            let child = if kind == 6 { "base_link" } else { "camera" };
+            cdr(&TfMessage { transforms: vec![TransformStamped { header, child_frame_id: child.into(), ..TransformStamped::default() }] })
+        }
+        8 => cdr(&LabelInfo { header, class_map: vec![VisionClass { class_id: 3, class_name: "toilet".into() }], threshold: 0.5 }),
+        9 => cdr(&FindObjectGoal { target: "sink".into(), max_steps: 10, max_seconds: 2.0 }),
         _ => cdr(&OccupancyGridMsg {
             header,
             info: MapMetaData { resolution: 0.1, width: 4, height: 4, ..MapMetaData::default() },
@@ -266,7 +283,8 @@ fn feed_node(kind: usize, payload: &[u8]) {
     static CORE: LazyLock<Mutex<NodeCore>> = LazyLock::new(|| {
         let model = Model::load(&manifest("models/default_model.json")).unwrap();
         // no frame budget: executions come far faster than any publisher may send frames
-        let params = NodeParams { model_path: "shipped".into(), max_frame_rate: 0.0, ..NodeParams::default() };
+        // poses from tf too, so that /tf's way to a pose is fuzzed as well as the topics'
+        let params = NodeParams { model_path: "shipped".into(), max_frame_rate: 0.0, pose_type: "tf".into(), ..NodeParams::default() };
         let mut core = NodeCore::new(params, model).unwrap();
         core.on_target("sink", Instant::now());
         Mutex::new(core)
@@ -292,6 +310,26 @@ fn feed_node(kind: usize, payload: &[u8]) {
         3 => {
             if let Ok((msg, _)) = cdr_encoding::from_bytes::<StringMsg, LittleEndian>(payload) {
                 core.on_target(&msg.data, now);
+            }
+        }
+        5 => {
+            if let Ok((msg, _)) = cdr_encoding::from_bytes::<Detection3DArray, LittleEndian>(payload) {
+                core.on_vision_detections_from([0; 16], &msg, now);
+            }
+        }
+        6 | 7 => {
+            if let Ok((msg, _)) = cdr_encoding::from_bytes::<TfMessage, LittleEndian>(payload) {
+                core.on_tf(&msg, kind == 7, now);
+            }
+        }
+        8 => {
+            if let Ok((msg, _)) = cdr_encoding::from_bytes::<LabelInfo, LittleEndian>(payload) {
+                core.on_label_info(&msg);
+            }
+        }
+        9 => {
+            if let Ok((msg, _)) = cdr_encoding::from_bytes::<FindObjectGoal, LittleEndian>(payload) {
+                let _ = core.on_find_object(&msg, now);
             }
         }
         _ => {

@@ -2,15 +2,26 @@
 //! message gives a list of outputs to publish or log. Every malformed input is dropped with a
 //! (throttled) warning; nothing here panics on a message.
 
+mod diagnostics;
+mod find;
+mod markers;
+mod nav2;
+mod stack;
+
+pub use find::{FindEnd, FindStatus};
+pub use markers::{frontier_markers, region_markers};
+pub use nav2::NavOutcome;
+
 use super::budget::{FrameBudget, PublisherId};
 use super::msgs::{
-    ColorRgba, DetectedObjectArray, Header, Marker, MarkerArray, OccupancyGridMsg, Point, Pose, PoseStamped, Quaternion, RegionEstimate,
-    RegionSubgoal, Time, Vector3 as Scale,
+    DetectedObjectArray, FindObjectFeedback, Header, MarkerArray, OccupancyGridMsg, Point, Pose, PoseStamped, Quaternion, RegionEstimate,
+    RegionSubgoal, Time,
 };
 use super::params::NodeParams;
+use super::vision::{LabelMap, LabelMapError, LabelResolver};
 use crate::decision::{Detection, EstimatorError, Ranker, RegionEstimator, RoomEstimator, RoomModel, RoomParams};
 use crate::error::ParamError;
-use crate::exploration::{Frontier, OccupancyGrid};
+use crate::exploration::OccupancyGrid;
 use crate::model::Model;
 use crate::navigator::{Decision, EmbeddingChooser, Mode, Navigator, RegionChooser, RegionLabeler, StepModel, UtilityChooser};
 use nalgebra::{Quaternion as Quat, UnitQuaternion, Vector3};
@@ -21,8 +32,20 @@ use std::time::{Duration, Instant};
 /// Something the node should do.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Output {
-    /// Publish on `goal_pose` (what Nav2's bt_navigator follows).
+    /// Publish on `goal_pose` (what Nav2's bt_navigator follows), with `goal_interface: goal_pose`.
     Goal(PoseStamped),
+    /// Send this goal to Nav2's NavigateToPose action, preempting the one before; its answers
+    /// come back with its number (`on_nav2_*`).
+    NavigateTo {
+        number: u64,
+        goal: PoseStamped,
+    },
+    /// Cancel the NavigateToPose goal of this number.
+    CancelNavigation(u64),
+    /// Feedback of the FindObject goal under way.
+    FindFeedback(FindObjectFeedback),
+    /// The FindObject goal under way ended so.
+    FindEnded(FindEnd),
     /// Publish on `~/subgoal`.
     Subgoal(RegionSubgoal),
     /// Publish on `~/status`.
@@ -76,6 +99,18 @@ pub struct NodeCore {
     warned: HashMap<&'static str, Instant>,
     /// The ROS time to stamp outputs with: the wall clock, or a test's.
     clock: fn() -> Time,
+    /// Metres the robot moved in this episode, from the pose track.
+    travelled: f64,
+    /// Where the episode's target was found.
+    found_at: Option<Point>,
+    /// The vision_msgs and tf inputs.
+    stack: stack::StackInputs,
+    /// The NavigateToPose goal last sent and what became of it.
+    nav2: nav2::Nav2Goal,
+    /// The FindObject goal the episode under way serves, if any.
+    find: Option<find::FindTask>,
+    /// What has come in, for `/diagnostics`.
+    heard: diagnostics::Heard,
 }
 
 /// Why the node cannot start with these parameters and this model.
@@ -85,6 +120,8 @@ pub enum SetupError {
     Params(#[from] ParamError),
     #[error(transparent)]
     Estimator(#[from] EstimatorError),
+    #[error("parameter label_map_path: {0}")]
+    LabelMap(#[from] LabelMapError),
 }
 
 const WARN_EVERY: Duration = Duration::from_secs(5);
@@ -100,7 +137,17 @@ impl NodeCore {
         params.validate()?;
         let estimator = Arc::new(RegionEstimator::new(&model.srg, params.estimator_params())?);
         let rooms = Arc::new(RoomEstimator::new(&model.srg, RoomParams::default())?);
+        let labels = match params.label_map_path.trim() {
+            "" => LabelMap::default(),
+            path => LabelMap::load(std::path::Path::new(path))?,
+        };
         Ok(NodeCore {
+            travelled: 0.0,
+            found_at: None,
+            stack: stack::StackInputs::new(LabelResolver::new(labels)),
+            nav2: nav2::Nav2Goal::default(),
+            find: None,
+            heard: diagnostics::Heard::default(),
             budget: FrameBudget::new(params.max_frame_rate),
             over_budget: 0,
             params,
@@ -133,6 +180,15 @@ impl NodeCore {
 
     pub fn params(&self) -> &NodeParams {
         &self.params
+    }
+
+    /// New parameter values, checked already: used from now on, the navigator's from the next
+    /// episode (an episode keeps the settings it started with).
+    pub fn set_params(&mut self, params: NodeParams) {
+        if params.max_frame_rate != self.params.max_frame_rate {
+            self.budget = FrameBudget::new(params.max_frame_rate);
+        }
+        self.params = params;
     }
 
     /// Whether a frame stamped `stamp` has what it needs: a pose at least as new; with
@@ -182,6 +238,7 @@ impl NodeCore {
             return self.warn("map", format!("dropped a map: {e}"), now);
         }
         let stamp = if msg.header.stamp == Time::default() { (self.clock)() } else { msg.header.stamp };
+        self.heard.maps.tick(now);
         self.map = Some((stamp, grid));
         self.release_held(now)
     }
@@ -217,6 +274,16 @@ impl NodeCore {
         if self.navigator.is_some() && self.target.as_deref() == Some(target) {
             return Vec::new();
         }
+        let mut out = self.end_find(FindStatus::Aborted, false, "superseded by a target on the target topic".into());
+        out.extend(self.start_episode(target, None, now));
+        out
+    }
+
+    /// Starts an episode for `target` (empty: none), with a step budget of its own or the
+    /// node's; the Nav2 goal of the one before is cancelled.
+    fn start_episode(&mut self, target: &str, max_steps: Option<u32>, now: Instant) -> Vec<Output> {
+        let mut out: Vec<Output> = self.cancel_navigation().into_iter().collect();
+        self.travelled = 0.0;
         self.steps = 0.0;
         self.last = None;
         self.held = None;
@@ -229,7 +296,8 @@ impl NodeCore {
         if target.is_empty() {
             self.navigator = None;
             self.target = None;
-            return vec![Output::Info("target cleared: idle".into()), Output::Status("idle".into())];
+            out.extend([Output::Info("target cleared: idle".into()), Output::Status("idle".into())]);
+            return out;
         }
         let (labeler, chooser): (Box<dyn RegionLabeler>, Box<dyn RegionChooser>) = match self.params.policy.as_str() {
             // a target the model does not know is sought by frontier exploration
@@ -242,26 +310,39 @@ impl NodeCore {
                 None => {
                     self.navigator = None;
                     self.target = None;
-                    let known = self.model.object_labels.join(", ");
-                    return self.warn("target", format!("unknown target `{target}`: the model knows {known}; staying idle"), now);
+                    out.extend(self.warn("target", self.unknown_target(target), now));
+                    return out;
                 }
             },
         };
-        match Navigator::new(target, labeler, chooser, self.params.navigator_params()) {
+        let mut params = self.params.navigator_params();
+        params.max_steps = max_steps.unwrap_or(params.max_steps);
+        match Navigator::new(target, labeler, chooser, params) {
             Ok(navigator) => {
                 self.navigator = Some(navigator);
                 self.target = Some(target.to_string());
                 self.episode_started = Some(now);
                 // the first decision waits for the episode's first pose and frame
-                let mut out =
-                    vec![Output::Info(format!("new episode: find a {target}")), Output::Status(format!("searching for a {target}"))];
+                out.extend([Output::Info(format!("new episode: find a {target}")), Output::Status(format!("searching for a {target}"))]);
                 if !self.model.object_labels.iter().any(|l| l == target) {
                     out.push(Output::Info(format!("the model does not know `{target}`: exploring for it by frontiers")));
                 }
-                out
             }
-            Err(e) => self.warn("target", format!("cannot start an episode for `{target}`: {e}"), now),
+            Err(e) => out.extend(self.warn("target", format!("cannot start an episode for `{target}`: {e}"), now)),
         }
+        out
+    }
+
+    /// Why a target cannot be sought, when the policy needs the model to know it.
+    fn unknown_target(&self, target: &str) -> String {
+        let known = self.model.object_labels.join(", ");
+        format!("unknown target `{target}`: the model knows {known}; staying idle")
+    }
+
+    /// Whether an episode for `target` can start: the paper's policy needs a class the model knows.
+    fn can_seek(&self, target: &str) -> Result<(), String> {
+        let known = self.model.object_labels.iter().any(|l| l == target);
+        if self.params.policy == "paper" && !known { Err(self.unknown_target(target)) } else { Ok(()) }
     }
 
     /// A robot pose in the map frame, stamped when it was measured. A held detection frame
@@ -279,7 +360,9 @@ impl NodeCore {
             let moved = (position[0] - previous.position[0]).hypot(position[1] - previous.position[1]);
             let turned = previous.orientation.angle_to(&orientation);
             self.steps += StepModel::default().steps_for_motion(moved, turned);
+            self.travelled += moved;
         }
+        self.heard.poses.tick(now);
         let gap = self.pose.as_ref().map(|p| now.saturating_duration_since(p.received));
         self.pose = Some(PoseSample { stamp, position, orientation, received: now });
         let mut out = self.resume(gap);
@@ -294,8 +377,16 @@ impl NodeCore {
             return Vec::new();
         }
         let after = gap.map_or_else(|| "for the first time".to_string(), |g| format!("after {:.1} s", g.as_secs_f64()));
-        let text = format!("poses are back on `{}` {after}: resuming", self.params.pose_topic);
+        let text = format!("poses are back from {} {after}: resuming", self.pose_source());
         vec![Output::Info(text.clone()), Output::Status(text)]
+    }
+
+    /// Where poses come from, as said in warnings and status.
+    fn pose_source(&self) -> String {
+        match self.params.pose_type.as_str() {
+            "tf" => format!("tf (`{}` -> `{}`)", self.params.map_frame, self.params.robot_frame),
+            _ => format!("`{}`", self.params.pose_topic),
+        }
     }
 
     /// An episode whose poses stopped (none for `pose_timeout`, or none since its target) is
@@ -310,10 +401,12 @@ impl NodeCore {
         if std::mem::replace(&mut self.paused, true) {
             return Some(Vec::new());
         }
-        let (topic, timeout) = (&self.params.pose_topic, self.params.pose_timeout);
-        let text = format!("paused: no pose on `{topic}` for {quiet:.1} s (pose_timeout {timeout} s); no goals until poses return");
+        let (source, timeout) = (self.pose_source(), self.params.pose_timeout);
+        let text = format!("paused: no pose from {source} for {quiet:.1} s (pose_timeout {timeout} s); no goals until poses return");
         let mut out = self.warn("paused", text.clone(), now);
         out.push(Output::Status(text));
+        // without a pose the robot must not go on driving to the last goal
+        out.extend(self.cancel_navigation());
         Some(out)
     }
 
@@ -321,8 +414,17 @@ impl NodeCore {
     /// when over the publisher's budget (`max_frame_rate`), else as [`NodeCore::on_detections`].
     /// (DDS has decoded it by then.)
     pub fn on_detections_from(&mut self, publisher: PublisherId, msg: &DetectedObjectArray, now: Instant) -> Vec<Output> {
+        match self.admit(publisher, now) {
+            Ok(()) => self.on_detections(msg, now),
+            Err(out) => out,
+        }
+    }
+
+    /// Whether a frame from `publisher` is within its budget; the warning when not.
+    fn admit(&mut self, publisher: PublisherId, now: Instant) -> Result<(), Vec<Output>> {
+        self.heard.detections.tick(now);
         if self.budget.admits(publisher, now) {
-            return self.on_detections(msg, now);
+            return Ok(());
         }
         self.over_budget += 1;
         let (dropped, rate) = (self.over_budget, self.params.max_frame_rate);
@@ -334,7 +436,7 @@ impl NodeCore {
         if !out.is_empty() {
             self.over_budget = 0;
         }
-        out
+        Err(out)
     }
 
     /// A frame of detections: moved to the map frame, checked, and decided on. A frame with no
@@ -477,24 +579,28 @@ impl NodeCore {
             self.held = None;
             return out;
         }
+        let mut out = self.drop_untransformed(now);
+        if let Some(ended) = self.time_budget_used(now) {
+            out.extend(ended);
+            return out;
+        }
         if let Some((_, since)) = &self.held
             && now.duration_since(*since).as_secs_f64() > self.params.pose_timeout
         {
             let (frame, _) = self.held.take().expect("checked");
-            return self.decide_or_drop(&frame, now);
+            out.extend(self.decide_or_drop(&frame, now));
+            return out;
         }
         let due = self.last_sent.is_none_or(|t| now.duration_since(t).as_secs_f64() >= self.params.keepalive_period);
-        match (&self.last, due) {
-            (Some(last), true) => {
-                self.last_sent = Some(now);
-                let mut out = vec![Output::Subgoal(stamped(last.clone(), (self.clock)()))];
-                if [RegionSubgoal::EXPLORING, RegionSubgoal::FRONTIER, RegionSubgoal::APPROACHING].contains(&last.mode) {
-                    out.push(Output::Goal(stamped_goal(&last.goal, (self.clock)())));
-                }
-                out
+        if let (Some(last), true) = (&self.last, due) {
+            self.last_sent = Some(now);
+            let subgoal = stamped(last.clone(), (self.clock)());
+            out.push(Output::Subgoal(subgoal.clone()));
+            if [RegionSubgoal::EXPLORING, RegionSubgoal::FRONTIER, RegionSubgoal::APPROACHING].contains(&subgoal.mode) {
+                out.extend(self.send_goal(subgoal.goal));
             }
-            _ => Vec::new(),
         }
+        out
     }
 
     /// Decides on the detections of the frame stamped `stamp`; the subgoal carries that stamp.
@@ -510,12 +616,22 @@ impl NodeCore {
         if changed || self.params.publish_every_decision {
             out.push(Output::Subgoal(subgoal.clone()));
         }
+        let robot = pose.position;
+        // where the target is: the remembered instance nearest the robot
+        let target_at = navigator
+            .memory()
+            .objects()
+            .iter()
+            .filter(|o| o.label == navigator.target())
+            .map(|o| o.position)
+            .min_by(|a, b| planar(a, &robot).total_cmp(&planar(b, &robot)));
         if changed {
             if decision.goal.is_some() {
-                out.push(Output::Goal(subgoal.goal.clone()));
+                out.extend(self.send_goal(subgoal.goal.clone()));
             }
             out.push(Output::Status(format!("{}: {}", mode_name(subgoal.mode), subgoal.explanation)));
             out.push(Output::Regions(region_markers(&subgoal)));
+            out.extend(self.find_feedback(&subgoal));
             self.last_sent = Some(now);
         }
         let drawn: Vec<[f64; 2]> = decision.frontiers.iter().map(|f| f.centroid).collect();
@@ -527,10 +643,21 @@ impl NodeCore {
             out.push(Output::Info(format!("episode over: {}", decision.explanation)));
             self.navigator = None;
             self.paused = false;
+            out.extend(self.cancel_navigation());
+            let found = decision.mode == Mode::Reached;
+            // where the target was found: the instance reached, else where the robot is
+            let at = target_at.unwrap_or(robot);
+            self.found_at = found.then(|| Point { x: at[0], y: at[1], z: at[2] });
+            let status = if found { FindStatus::Succeeded } else { FindStatus::Aborted };
+            out.extend(self.end_find(status, found, decision.explanation.clone()));
         }
         self.last = Some(subgoal);
         out
     }
+}
+
+fn planar(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
 /// Whether every number of a pose is finite.
@@ -602,68 +729,8 @@ fn to_subgoal(decision: &Decision, target: &str, header: Header, navigator: &Nav
     }
 }
 
-/// One sphere per candidate region (green for the best, shading to red) with its label and
-/// score above it; the first marker clears the previous set.
-pub fn region_markers(subgoal: &RegionSubgoal) -> MarkerArray {
-    let header = subgoal.header.clone();
-    let mut markers = vec![Marker { header: header.clone(), ns: "srgnav_regions".into(), action: Marker::DELETEALL, ..Marker::default() }];
-    let n = subgoal.candidates.len().max(1) as f32;
-    for (i, c) in subgoal.candidates.iter().enumerate() {
-        let rank = i as f32 / n;
-        let at = |z: f64| Pose { position: Point { z, ..c.centroid }, orientation: Quaternion::default() };
-        let base = Marker { header: header.clone(), ns: "srgnav_regions".into(), action: Marker::ADD, ..Marker::default() };
-        markers.push(Marker {
-            id: 2 * i as i32,
-            kind: Marker::SPHERE,
-            pose: at(c.centroid.z),
-            scale: Scale { x: 0.6, y: 0.6, z: 0.6 },
-            color: ColorRgba { r: rank, g: 1.0 - rank, b: 0.1, a: 0.8 },
-            ..base.clone()
-        });
-        markers.push(Marker {
-            id: 2 * i as i32 + 1,
-            kind: Marker::TEXT_VIEW_FACING,
-            pose: at(c.centroid.z + 0.8),
-            scale: Scale { x: 0.0, y: 0.0, z: 0.35 },
-            color: ColorRgba { r: 1.0, g: 1.0, b: 1.0, a: 1.0 },
-            text: format!("{} {:+.2}", c.label, c.score),
-            ..base
-        });
-    }
-    MarkerArray { markers }
-}
-
-/// One flat cylinder per frontier, wider for a longer one; the one headed for (the first of a
-/// decision's frontiers) is purple, the others grey. The first marker clears the previous set.
-pub fn frontier_markers(frontiers: &[Frontier], header: &Header) -> MarkerArray {
-    let mut markers =
-        vec![Marker { header: header.clone(), ns: "srgnav_frontiers".into(), action: Marker::DELETEALL, ..Marker::default() }];
-    for (i, f) in frontiers.iter().enumerate() {
-        let chosen = i == 0;
-        let width = (0.2 + 0.05 * f.size as f64).min(2.0);
-        markers.push(Marker {
-            header: header.clone(),
-            ns: "srgnav_frontiers".into(),
-            id: i as i32,
-            kind: Marker::CYLINDER,
-            action: Marker::ADD,
-            pose: Pose { position: Point { x: f.centroid[0], y: f.centroid[1], z: 0.05 }, orientation: Quaternion::default() },
-            scale: Scale { x: width, y: width, z: 0.1 },
-            color: if chosen { ColorRgba { r: 0.55, g: 0.15, b: 0.8, a: 0.9 } } else { ColorRgba { r: 0.6, g: 0.6, b: 0.6, a: 0.6 } },
-            ..Marker::default()
-        });
-    }
-    MarkerArray { markers }
-}
-
 fn stamped(mut subgoal: RegionSubgoal, now: Time) -> RegionSubgoal {
     subgoal.header.stamp = now;
     subgoal.goal.header.stamp = subgoal.header.stamp;
     subgoal
-}
-
-fn stamped_goal(goal: &PoseStamped, now: Time) -> PoseStamped {
-    let mut goal = goal.clone();
-    goal.header.stamp = now;
-    goal
 }

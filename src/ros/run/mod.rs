@@ -1,15 +1,23 @@
-//! The node's wiring, in one place: parse the command line and parameters, load the model,
-//! create the node (with rosout), its QoS, topics, publishers and subscriptions, then run one
-//! loop until SIGINT or SIGTERM, so DDS can announce the exit.
+//! The node's wiring, in one place: parse the command line and parameters, create the node
+//! (with rosout), its QoS, topics, actions and services, then run one loop until SIGINT or
+//! SIGTERM, so DDS can announce the exit. What each message means is [`super::core`]'s.
+
+mod actions;
+mod io;
+mod services;
 
 use super::core::{NodeCore, Output};
-use super::msgs::{DetectedObjectArray, MarkerArray, OccupancyGridMsg, Odometry, PACKAGE, PoseStamped, RegionSubgoal, StringMsg};
+use super::lifecycle::State;
+use super::msgs::{
+    DetectedObjectArray, Detection3DArray, LabelInfo, OccupancyGridMsg, Odometry, PACKAGE, PoseStamped, StringMsg, TfMessage,
+};
 use super::params::{NodeParams, parse_ros_args, resolve_params, resolve_topic};
 use super::security::{self, Security};
 use crate::model::Model;
 use futures::stream::{LocalBoxStream, StreamExt};
+use io::{Event, Io};
 use ros2_client::qos::{Durability, History, WhenFull};
-use ros2_client::{Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile, log::LogLevel, rosout};
+use ros2_client::{Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile, log::LogLevel};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
@@ -26,11 +34,24 @@ const COMMAND_QOS: QosProfile = QosProfile::subscription_default()
     .history(History::KeepLast { depth: 10 });
 
 /// The map: reliable and transient local with depth 1, as slam_toolbox and map_server publish
-/// it, so the node gets the current map at once however late it starts.
+/// it, so the node gets the current map at once however late it starts. LabelInfo likewise.
 const MAP_QOS: QosProfile = QosProfile::subscription_default()
     .reliability_reliable(WhenFull::DEFAULT)
     .durability(Durability::TransientLocal)
     .history(History::KeepLast { depth: 1 });
+
+/// `/tf`, as tf2_ros listens: reliable, volatile, a deep queue (many frames a message).
+const TF_QOS: QosProfile = QosProfile::subscription_default()
+    .reliability_reliable(WhenFull::DEFAULT)
+    .durability(Durability::Volatile)
+    .history(History::KeepLast { depth: 100 });
+
+/// `/tf_static`, as tf2_ros listens: reliable and transient local, so a late joiner gets every
+/// static transform (each broadcaster keeps its last message).
+const TF_STATIC_QOS: QosProfile = QosProfile::subscription_default()
+    .reliability_reliable(WhenFull::DEFAULT)
+    .durability(Durability::TransientLocal)
+    .history(History::KeepLast { depth: 100 });
 
 /// Outputs (goal_pose, ~/subgoal, ~/status, ~/regions): reliable and transient-local with depth 1, so a
 /// late subscriber (Nav2 starting after us, RViz) gets the current goal at once; such a
@@ -40,16 +61,31 @@ const LATCHED_QOS: QosProfile = QosProfile::publisher_default()
     .durability(Durability::TransientLocal)
     .history(History::KeepLast { depth: 1 });
 
+/// `/diagnostics`, as diagnostic_updater publishes it: reliable, volatile, depth 10.
+const DIAGNOSTICS_QOS: QosProfile = QosProfile::publisher_default()
+    .reliability_reliable(WhenFull::DEFAULT)
+    .durability(Durability::Volatile)
+    .history(History::KeepLast { depth: 10 });
+
+/// Services, and actions' services and feedback, as rclcpp's defaults: reliable, volatile, depth 10.
+const SERVICE_QOS: QosProfile = QosProfile::publisher_default()
+    .reliability_reliable(WhenFull::DEFAULT)
+    .durability(Durability::Volatile)
+    .history(History::KeepLast { depth: 10 });
+
+/// An action's status topic, as rcl_action's: reliable and transient local, depth 1.
+const ACTION_STATUS_QOS: QosProfile = LATCHED_QOS;
+
 /// Runs the node with the process's arguments; the exit code says how it ended.
 pub fn main(args: Vec<String>) -> ExitCode {
     match setup(&args) {
-        Ok((core, names)) => {
+        Ok(settings) => {
             let runtime = match tokio::runtime::Builder::new_current_thread().enable_all().build() {
                 Ok(r) => r,
                 Err(e) => return fail(1, &format!("cannot start the async runtime: {e}")),
             };
             let local = tokio::task::LocalSet::new();
-            match local.block_on(&runtime, run(core, names)) {
+            match local.block_on(&runtime, run(settings)) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => fail(1, &e),
             }
@@ -63,10 +99,12 @@ fn fail(code: u8, message: &str) -> ExitCode {
     ExitCode::from(code)
 }
 
-/// Resolved node and topic names.
+/// Resolved node, topic, action and service names.
 struct Names {
     namespace: String,
     node: String,
+    /// The node's fully qualified name (`/ns/node`), the base of its services.
+    full: String,
     detections: String,
     pose: String,
     target: String,
@@ -76,17 +114,35 @@ struct Names {
     regions: String,
     frontiers: String,
     map: String,
+    label_info: String,
+    tf: String,
+    tf_static: String,
+    diagnostics: String,
+    navigate_to_pose: String,
+    find_object: String,
     security: Security,
 }
 
-fn setup(args: &[String]) -> Result<(NodeCore, Names), (u8, String)> {
+/// What the node starts from: its parameters, names, and (unless managed) its core.
+struct Settings {
+    params: NodeParams,
+    names: Names,
+    core: Option<Managed>,
+}
+
+/// The core and the model identity it was built with.
+pub(super) struct Managed {
+    core: NodeCore,
+    model: Vec<(String, String)>,
+}
+
+fn setup(args: &[String]) -> Result<Settings, (u8, String)> {
     let ros = parse_ros_args(args).map_err(|e| (2, e.to_string()))?;
     let node = ros.node_name.clone().unwrap_or_else(|| "srgnav".into());
     let namespace = ros.namespace.clone().unwrap_or_else(|| "/".into());
     let full = format!("{}/{node}", namespace.trim_end_matches('/'));
     let params: NodeParams = resolve_params(&ros, &node, &full).map_err(|e| (2, e.to_string()))?;
     let security = security::resolve(|name| std::env::var(name).ok(), ros.enclave.as_deref()).map_err(|e| (2, e.to_string()))?;
-    let model = Model::load(std::path::Path::new(&params.model_path)).map_err(|e| (1, e.to_string()))?;
     let topic = |name: &str| resolve_topic(name, &namespace, &node, &ros.remaps);
     let names = Names {
         detections: topic(&params.detections_topic),
@@ -98,12 +154,30 @@ fn setup(args: &[String]) -> Result<(NodeCore, Names), (u8, String)> {
         regions: topic("~/regions"),
         frontiers: topic("~/frontiers"),
         map: topic(&params.map_topic),
+        label_info: topic(&params.label_info_topic),
+        tf: topic("/tf"),
+        tf_static: topic("/tf_static"),
+        diagnostics: topic("/diagnostics"),
+        navigate_to_pose: topic(&params.navigate_to_pose_action),
+        find_object: topic(&params.find_object_action),
         security,
+        full,
         namespace,
         node,
     };
-    let core = NodeCore::new(params, model).map_err(|e| (2, e.to_string()))?;
-    Ok((core, names))
+    // a managed node loads its model when configured; any other at once, so that a bad model
+    // or parameter ends it before it joins the graph
+    let core = if params.lifecycle { None } else { Some(configure(&params).map_err(|e| (e.0, e.1))?) };
+    Ok(Settings { params, names, core })
+}
+
+/// Loads the model and builds the core, as start or the lifecycle's configure does.
+pub(super) fn configure(params: &NodeParams) -> Result<Managed, (u8, String)> {
+    let path = std::path::Path::new(&params.model_path);
+    let model = Model::load(path).map_err(|e| (1, e.to_string()))?;
+    let sha = crate::model::sha256_file(path).map_err(|e| (1, format!("model {}: {e}", path.display())))?;
+    let core = NodeCore::new(params.clone(), model).map_err(|e| (2, e.to_string()))?;
+    Ok(Managed { core, model: vec![("model_path".into(), params.model_path.clone()), ("model_sha256".into(), sha)] })
 }
 
 /// The context options with the enclave's security (SROS2 keys are not encrypted, so the key
@@ -125,7 +199,13 @@ fn dds<E: std::fmt::Debug>(what: &str) -> impl Fn(E) -> String + '_ {
     move |e| format!("{what}: {e:?}")
 }
 
-async fn run(mut core: NodeCore, names: Names) -> Result<(), String> {
+fn topic(node: &mut Node, name: &str, package: &str, ty: &str, qos: &QosProfile) -> Result<ros2_client::dds::rustdds::Topic, String> {
+    let parsed = Name::parse(name).map_err(dds(name))?;
+    node.create_topic(&parsed, MessageTypeName::new(package, ty), qos).map_err(dds(name))
+}
+
+async fn run(settings: Settings) -> Result<(), String> {
+    let Settings { params, names, core } = settings;
     // ROS_DOMAIN_ID as every ROS 2 node reads it (ros2-client's default is domain 0)
     let domain = match std::env::var("ROS_DOMAIN_ID") {
         Ok(v) if !v.trim().is_empty() => v.trim().parse::<u16>().map_err(|_| format!("ROS_DOMAIN_ID `{v}` is not a domain number"))?,
@@ -134,129 +214,165 @@ async fn run(mut core: NodeCore, names: Names) -> Result<(), String> {
     let options = secured(ContextOptions::new().domain_id(domain), &names.security)?;
     let context = Context::with_options(options).map_err(dds("creating the DDS context (with its security, if on)"))?;
     let node_name = NodeName::new(&names.namespace, &names.node).map_err(dds("node name"))?;
-    let mut node = context.new_node(node_name, NodeOptions::new().enable_rosout(true)).map_err(dds("creating the node"))?;
+    // the parameter services are ours (services.rs): ros2-client's cannot describe parameters
+    let node_options = NodeOptions::new().enable_rosout(true).start_parameter_services(false);
+    let mut node = context.new_node(node_name, node_options).map_err(dds("creating the node"))?;
     let spinner = node.spinner().map_err(dds("node spinner"))?;
     tokio::task::spawn_local(async move {
         let _ = spinner.spin().await;
     });
 
-    let topic = |node: &mut Node, name: &str, package: &str, ty: &str, qos: &QosProfile| {
-        let parsed = Name::parse(name).map_err(dds(name))?;
-        node.create_topic(&parsed, MessageTypeName::new(package, ty), qos).map_err(dds(name))
+    let vision = params.detections_type == "vision_msgs";
+    let (srgnav_detections_sub, vision_detections_sub, label_info_sub);
+    let mut detections: LocalBoxStream<_> = if vision {
+        let t = topic(&mut node, &names.detections, "vision_msgs", "Detection3DArray", &SENSOR_QOS)?;
+        vision_detections_sub = node.create_subscription::<Detection3DArray>(&t, Some(SENSOR_QOS)).map_err(dds("detections"))?;
+        vision_detections_sub.async_stream().map(|r| r.map(|(m, i)| (Frame::Vision(m), i.publisher_gid().to_bytes16()))).boxed_local()
+    } else {
+        let t = topic(&mut node, &names.detections, PACKAGE, "DetectedObjectArray", &SENSOR_QOS)?;
+        srgnav_detections_sub = node.create_subscription::<DetectedObjectArray>(&t, Some(SENSOR_QOS)).map_err(dds("detections"))?;
+        srgnav_detections_sub.async_stream().map(|r| r.map(|(m, i)| (Frame::Srgnav(m), i.publisher_gid().to_bytes16()))).boxed_local()
     };
-    let detections_topic = topic(&mut node, &names.detections, PACKAGE, "DetectedObjectArray", &SENSOR_QOS)?;
+    let mut label_infos: LocalBoxStream<_> = if vision {
+        let t = topic(&mut node, &names.label_info, "vision_msgs", "LabelInfo", &MAP_QOS)?;
+        label_info_sub = node.create_subscription::<LabelInfo>(&t, Some(MAP_QOS)).map_err(dds("label_info"))?;
+        label_info_sub.async_stream().boxed_local()
+    } else {
+        futures::stream::pending().boxed_local()
+    };
+    let uses_tf = vision || params.pose_type == "tf";
+    let (tf_sub, tf_static_sub);
+    let (mut tfs, mut tf_statics): (LocalBoxStream<_>, LocalBoxStream<_>) = if uses_tf {
+        let t = topic(&mut node, &names.tf, "tf2_msgs", "TFMessage", &TF_QOS)?;
+        tf_sub = node.create_subscription::<TfMessage>(&t, Some(TF_QOS)).map_err(dds("/tf"))?;
+        let s = topic(&mut node, &names.tf_static, "tf2_msgs", "TFMessage", &TF_STATIC_QOS)?;
+        tf_static_sub = node.create_subscription::<TfMessage>(&s, Some(TF_STATIC_QOS)).map_err(dds("/tf_static"))?;
+        (tf_sub.async_stream().boxed_local(), tf_static_sub.async_stream().boxed_local())
+    } else {
+        (futures::stream::pending().boxed_local(), futures::stream::pending().boxed_local())
+    };
     let target_topic = topic(&mut node, &names.target, "std_msgs", "String", &COMMAND_QOS)?;
-    let goal_topic = topic(&mut node, &names.goal, "geometry_msgs", "PoseStamped", &LATCHED_QOS)?;
-    let subgoal_topic = topic(&mut node, &names.subgoal, PACKAGE, "RegionSubgoal", &LATCHED_QOS)?;
-    let status_topic = topic(&mut node, &names.status, "std_msgs", "String", &LATCHED_QOS)?;
-    let regions_topic = topic(&mut node, &names.regions, "visualization_msgs", "MarkerArray", &LATCHED_QOS)?;
-    let frontiers_topic = topic(&mut node, &names.frontiers, "visualization_msgs", "MarkerArray", &LATCHED_QOS)?;
-    let map_topic = topic(&mut node, &names.map, "nav_msgs", "OccupancyGrid", &MAP_QOS)?;
-
-    let detections_sub = node.create_subscription::<DetectedObjectArray>(&detections_topic, Some(SENSOR_QOS)).map_err(dds("detections"))?;
     let target_sub = node.create_subscription::<StringMsg>(&target_topic, Some(COMMAND_QOS)).map_err(dds("target"))?;
-    let goal_pub = node.create_publisher::<PoseStamped>(&goal_topic, Some(LATCHED_QOS)).map_err(dds("goal_pose"))?;
-    let subgoal_pub = node.create_publisher::<RegionSubgoal>(&subgoal_topic, Some(LATCHED_QOS)).map_err(dds("subgoal"))?;
-    let status_pub = node.create_publisher::<StringMsg>(&status_topic, Some(LATCHED_QOS)).map_err(dds("status"))?;
-    let regions_pub = node.create_publisher::<MarkerArray>(&regions_topic, Some(LATCHED_QOS)).map_err(dds("regions"))?;
-    let frontiers_pub = node.create_publisher::<MarkerArray>(&frontiers_topic, Some(LATCHED_QOS)).map_err(dds("frontiers"))?;
+    let map_topic = topic(&mut node, &names.map, "nav_msgs", "OccupancyGrid", &MAP_QOS)?;
     // without a map the node neither subscribes to one nor waits for it
-    let map_sub = if core.params().use_map {
+    let map_sub = if params.use_map {
         Some(node.create_subscription::<OccupancyGridMsg>(&map_topic, Some(MAP_QOS)).map_err(dds("map"))?)
     } else {
         None
     };
-
-    let odometry = core.params().pose_type == "odometry";
     let (pose_stamped_sub, odometry_sub);
-    let mut poses: LocalBoxStream<_> = if odometry {
-        let t = topic(&mut node, &names.pose, "nav_msgs", "Odometry", &SENSOR_QOS)?;
-        odometry_sub = node.create_subscription::<Odometry>(&t, Some(SENSOR_QOS)).map_err(dds("pose"))?;
-        odometry_sub.async_stream().map(|r| r.map(|(m, _)| (m.header.stamp, m.pose.pose))).boxed_local()
-    } else {
-        let t = topic(&mut node, &names.pose, "geometry_msgs", "PoseStamped", &SENSOR_QOS)?;
-        pose_stamped_sub = node.create_subscription::<PoseStamped>(&t, Some(SENSOR_QOS)).map_err(dds("pose"))?;
-        pose_stamped_sub.async_stream().map(|r| r.map(|(m, _)| (m.header.stamp, m.pose))).boxed_local()
+    let mut poses: LocalBoxStream<_> = match params.pose_type.as_str() {
+        "odometry" => {
+            let t = topic(&mut node, &names.pose, "nav_msgs", "Odometry", &SENSOR_QOS)?;
+            odometry_sub = node.create_subscription::<Odometry>(&t, Some(SENSOR_QOS)).map_err(dds("pose"))?;
+            odometry_sub.async_stream().map(|r| r.map(|(m, _)| (m.header.stamp, m.pose.pose))).boxed_local()
+        }
+        "pose_stamped" => {
+            let t = topic(&mut node, &names.pose, "geometry_msgs", "PoseStamped", &SENSOR_QOS)?;
+            pose_stamped_sub = node.create_subscription::<PoseStamped>(&t, Some(SENSOR_QOS)).map_err(dds("pose"))?;
+            pose_stamped_sub.async_stream().map(|r| r.map(|(m, _)| (m.header.stamp, m.pose))).boxed_local()
+        }
+        _ => futures::stream::pending().boxed_local(), // tf: poses come with /tf
     };
-    let mut detections = detections_sub.async_stream().boxed_local();
     let mut targets = target_sub.async_stream().boxed_local();
     let mut maps: LocalBoxStream<_> = match &map_sub {
         Some(sub) => sub.async_stream().boxed_local(),
         None => futures::stream::pending().boxed_local(),
     };
 
-    let log = |level: LogLevel, text: &str| {
-        eprintln!("[srgnav] {}: {text}", if level == LogLevel::Warn { "warn" } else { "info" });
-        rosout!(node, level, "{}", text);
+    let publishers = io::Publishers::create(&mut node, &names)?;
+    let (events_tx, mut events) = tokio::sync::mpsc::unbounded_channel::<Event>();
+    let nav2 = if params.goal_interface == "navigate_to_pose" {
+        Some(actions::Nav2Client::create(&mut node, &names.navigate_to_pose, events_tx.clone())?)
+    } else {
+        None
     };
-    log(
+    let find = actions::FindServer::create(&mut node, &names.find_object, events_tx.clone())?;
+    let service_servers = services::Servers::create(&mut node, &names.full)?;
+    let mut requests = service_servers.requests();
+
+    let state = if core.is_some() { State::Active } else { State::Unconfigured };
+    drop(events_tx);
+    let mut io = Io { node: &node, publishers, nav2, find, params, core, state, node_name: names.full.clone() };
+    io.log(
         LogLevel::Info,
         &format!(
-            "ready: detections {}, pose {}, target {}, map {} -> {}, {}, {}",
+            "ready ({}): detections {} ({}), pose {}, target {}, find_object {}, map {} -> {}, {}",
+            state.label(),
             names.detections,
-            names.pose,
+            io.params.detections_type,
+            if io.params.pose_type == "tf" {
+                format!("tf {} -> {}", io.params.map_frame, io.params.robot_frame)
+            } else {
+                names.pose.clone()
+            },
             names.target,
-            if core.params().use_map { names.map.as_str() } else { "(none: use_map is false)" },
-            names.goal,
+            names.find_object,
+            if io.params.use_map { names.map.as_str() } else { "(none: use_map is false)" },
+            if io.nav2.is_some() { format!("{} (NavigateToPose)", names.navigate_to_pose) } else { names.goal.clone() },
             names.subgoal,
-            names.status
         ),
     );
     match &names.security {
-        Security::Enclave(dir) => log(LogLevel::Info, &format!("DDS security on, enclave {}", dir.display())),
-        Security::Unsecured(why) => log(LogLevel::Warn, &format!("running WITHOUT DDS security: {why}")),
+        Security::Enclave(dir) => io.log(LogLevel::Info, &format!("DDS security on, enclave {}", dir.display())),
+        Security::Unsecured(why) => io.log(LogLevel::Warn, &format!("running WITHOUT DDS security: {why}")),
         Security::Off => {}
     }
     // the state before any target, latched: `~/status` always has something to say
-    if let Err(e) = status_pub.publish(StringMsg { data: "idle".into() }) {
-        eprintln!("[srgnav] warn: publishing failed: {e:?}");
-    }
+    io.send(Output::Status(if state == State::Active { "idle".into() } else { format!("lifecycle: {}", state.label()) }));
     let mut tick = tokio::time::interval(Duration::from_millis(200));
+    let mut diagnostics = tokio::time::interval(Duration::from_secs_f64(io.params.diagnostics_period));
     let mut terminate =
         tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).map_err(|e| format!("SIGTERM handler: {e}"))?;
     loop {
-        let outputs = tokio::select! {
+        let now = Instant::now();
+        tokio::select! {
             Some(result) = detections.next() => match result {
-                Ok((msg, info)) => core.on_detections_from(info.publisher_gid().to_bytes16(), &msg, Instant::now()),
-                Err(e) => vec![Output::Warn(format!("a detection message could not be read: {e:?}"))],
+                Ok((frame, publisher)) => io.with_core(|core| match &frame {
+                    Frame::Srgnav(msg) => core.on_detections_from(publisher, msg, now),
+                    Frame::Vision(msg) => core.on_vision_detections_from(publisher, msg, now),
+                }),
+                Err(e) => io.warn_read("detection", e),
             },
             Some(result) = poses.next() => match result {
-                Ok((stamp, pose)) => core.on_pose(stamp, &pose, Instant::now()),
-                Err(e) => vec![Output::Warn(format!("a pose message could not be read: {e:?}"))],
+                Ok((stamp, pose)) => io.with_core(|core| core.on_pose(stamp, &pose, now)),
+                Err(e) => io.warn_read("pose", e),
+            },
+            Some(result) = tfs.next() => match result {
+                Ok((msg, _)) => io.with_core(|core| core.on_tf(&msg, false, now)),
+                Err(e) => io.warn_read("/tf", e),
+            },
+            Some(result) = tf_statics.next() => match result {
+                Ok((msg, _)) => io.with_core(|core| core.on_tf(&msg, true, now)),
+                Err(e) => io.warn_read("/tf_static", e),
+            },
+            Some(result) = label_infos.next() => match result {
+                Ok((msg, _)) => io.with_core(|core| core.on_label_info(&msg)),
+                Err(e) => io.warn_read("LabelInfo", e),
             },
             Some(result) = maps.next() => match result {
-                Ok((msg, _)) => core.on_map(msg, Instant::now()),
-                Err(e) => vec![Output::Warn(format!("a map message could not be read: {e:?}"))],
+                Ok((msg, _)) => io.with_core(|core| core.on_map(msg, now)),
+                Err(e) => io.warn_read("map", e),
             },
             Some(result) = targets.next() => match result {
-                Ok((msg, _)) => core.on_target(&msg.data, Instant::now()),
-                Err(e) => vec![Output::Warn(format!("a target message could not be read: {e:?}"))],
+                Ok((msg, _)) => io.with_core(|core| core.on_target(&msg.data, now)),
+                Err(e) => io.warn_read("target", e),
             },
-            _ = tick.tick() => core.on_tick(Instant::now()),
+            Some(event) = events.recv() => io.on_event(event, now),
+            Some(request) = requests.next() => service_servers.answer(&mut io, request, now),
+            _ = tick.tick() => io.with_core(|core| core.on_tick(now)),
+            _ = diagnostics.tick() => io.publish_diagnostics(now),
             _ = tokio::signal::ctrl_c() => break,
             _ = terminate.recv() => break,
-        };
-        for output in outputs {
-            let sent = match output {
-                Output::Goal(goal) => goal_pub.publish(goal).map_err(|e| format!("{e:?}")),
-                Output::Subgoal(subgoal) => subgoal_pub.publish(subgoal).map_err(|e| format!("{e:?}")),
-                Output::Status(text) => status_pub.publish(StringMsg { data: text }).map_err(|e| format!("{e:?}")),
-                Output::Regions(markers) => regions_pub.publish(markers).map_err(|e| format!("{e:?}")),
-                Output::Frontiers(markers) => frontiers_pub.publish(markers).map_err(|e| format!("{e:?}")),
-                Output::Warn(text) => {
-                    let _: () = log(LogLevel::Warn, &text);
-                    Ok(())
-                }
-                Output::Info(text) => {
-                    let _: () = log(LogLevel::Info, &text);
-                    Ok(())
-                }
-            };
-            if let Err(e) = sent {
-                eprintln!("[srgnav] warn: publishing failed: {e}");
-            }
         }
     }
-    log(LogLevel::Info, "shutting down");
+    io.log(LogLevel::Info, "shutting down");
+    io.shut_down();
     Ok(())
+}
+
+/// A detection frame as it came.
+enum Frame {
+    Srgnav(DetectedObjectArray),
+    Vision(Detection3DArray),
 }

@@ -1,0 +1,143 @@
+//! The inputs of a Jazzy stack: detections as `vision_msgs/Detection3DArray` in any frame of
+//! the tf tree, the detector's `LabelInfo`, and the robot's pose from tf. Each becomes what the
+//! rest of the core reads: a frame of objects in the map frame, and a pose.
+
+use super::{NodeCore, Output};
+use crate::ros::budget::PublisherId;
+use crate::ros::msgs::{DetectedObjectArray, Detection3DArray, Header, LabelInfo, Point, Pose, Quaternion, TfMessage, Time};
+use crate::ros::tf::{TfBuffer, TfError};
+use crate::ros::vision::{self, LabelResolver};
+use std::time::Instant;
+
+/// The tf tree heard so far, the class-id resolver, and a frame waiting for its transform.
+pub(super) struct StackInputs {
+    pub(super) tf: TfBuffer,
+    labels: LabelResolver,
+    /// A frame whose transform to the map frame had not come yet, with when it came and why.
+    waiting: Option<(Detection3DArray, Instant, TfError)>,
+    /// The stamp of the last pose taken from tf.
+    pose_stamp: Option<Time>,
+    /// Detections whose class maps to nothing, since the last warning.
+    unmapped: u64,
+}
+
+impl StackInputs {
+    pub(super) fn new(labels: LabelResolver) -> Self {
+        StackInputs { tf: TfBuffer::new(), labels, waiting: None, pose_stamp: None, unmapped: 0 }
+    }
+}
+
+impl NodeCore {
+    /// A `/tf` (or, `is_static`, `/tf_static`) message: kept; with `pose_type: tf` the robot's
+    /// pose at the message's time comes from it; a frame waiting for it is decided on.
+    pub fn on_tf(&mut self, msg: &TfMessage, is_static: bool, now: Instant) -> Vec<Output> {
+        self.heard.tf.tick(now);
+        let mut out = Vec::new();
+        for t in &msg.transforms {
+            if let Err(e) = self.stack.tf.insert(t, is_static) {
+                out.extend(self.warn("tf", format!("dropped a transform: {e}"), now));
+            }
+        }
+        if self.params.pose_type == "tf" {
+            out.extend(self.pose_from_tf(msg, now));
+        }
+        if let Some((frame, since, _)) = self.stack.waiting.take() {
+            out.extend(self.vision_frame(&frame, since, now));
+        }
+        out
+    }
+
+    /// The robot's pose at the newest time this message gives a transform above the robot's
+    /// frame, when the tree connects it to the map frame then.
+    fn pose_from_tf(&mut self, msg: &TfMessage, now: Instant) -> Vec<Output> {
+        let (map, robot) = (self.params.map_frame.clone(), self.params.robot_frame.clone());
+        let above = self.stack.tf.ancestors(&robot);
+        let Some(stamp) = msg
+            .transforms
+            .iter()
+            .filter(|t| above.iter().any(|f| f == t.child_frame_id.trim_start_matches('/')))
+            .map(|t| t.header.stamp)
+            .max_by_key(|t| (t.sec, t.nanosec))
+        else {
+            return Vec::new();
+        };
+        if self.stack.pose_stamp.is_some_and(|last| (last.sec, last.nanosec) >= (stamp.sec, stamp.nanosec)) {
+            return Vec::new();
+        }
+        match self.stack.tf.lookup(&map, &robot, stamp, self.params.transform_tolerance) {
+            Ok(pose) => {
+                self.stack.pose_stamp = Some(stamp);
+                let (t, q) = (pose.translation.vector, pose.rotation);
+                let pose = Pose { position: Point { x: t.x, y: t.y, z: t.z }, orientation: Quaternion { x: q.i, y: q.j, z: q.k, w: q.w } };
+                self.on_pose(stamp, &pose, now)
+            }
+            Err(e) if self.navigator.is_some() => self.warn("tf_pose", format!("no robot pose from tf: {e}"), now),
+            Err(_) => Vec::new(),
+        }
+    }
+
+    /// The detector's class table (`vision_msgs/LabelInfo`).
+    pub fn on_label_info(&mut self, msg: &LabelInfo) -> Vec<Output> {
+        self.stack.labels.set_label_info(msg);
+        vec![Output::Info(format!("LabelInfo: {} class ids", self.stack.labels.label_info_classes()))]
+    }
+
+    /// A `vision_msgs/Detection3DArray` from `publisher`: over its budget it is dropped; else
+    /// moved into the map frame and decided on, or, when its transform has not come yet, held
+    /// for it (one frame; up to `pose_timeout`).
+    pub fn on_vision_detections_from(&mut self, publisher: PublisherId, msg: &Detection3DArray, now: Instant) -> Vec<Output> {
+        match self.admit(publisher, now) {
+            Ok(()) => self.vision_frame(msg, now, now),
+            Err(out) => out,
+        }
+    }
+
+    /// Decides on a vision frame that came at `came`, or holds it for its transform; a frame
+    /// it replaces is dropped with a warning.
+    fn vision_frame(&mut self, msg: &Detection3DArray, came: Instant, now: Instant) -> Vec<Output> {
+        let knows = |label: &str| self.estimator.knows_object(label) || self.target.as_deref() == Some(label);
+        let (map, stamp, tolerance) = (self.params.map_frame.clone(), msg.header.stamp, self.params.transform_tolerance);
+        let tf = &self.stack.tf;
+        let converted = vision::convert(msg, &self.stack.labels, knows, |frame| tf.lookup(&map, frame, stamp, tolerance));
+        let converted = match converted {
+            Ok(converted) => converted,
+            Err(e) => {
+                let mut out = Vec::new();
+                if let Some((_, _, why)) = self.stack.waiting.replace((msg.clone(), came, e)) {
+                    out.extend(self.warn("no_transform", untransformed(&why), now));
+                }
+                return out;
+            }
+        };
+        let mut out = Vec::new();
+        self.stack.unmapped += (converted.unmapped + converted.without_hypothesis) as u64;
+        if self.stack.unmapped > 0 {
+            let text = format!("ignored {} detections whose class maps to no class of the model (see label_map_path)", self.stack.unmapped);
+            let warned = self.warn("unmapped", text, now);
+            if !warned.is_empty() {
+                self.stack.unmapped = 0;
+            }
+            out.extend(warned);
+        }
+        let frame = DetectedObjectArray { header: Header { stamp, frame_id: map }, objects: converted.objects };
+        out.extend(self.on_detections(&frame, now));
+        out
+    }
+
+    /// A frame that waited longer than `pose_timeout` for its transform is dropped, saying which.
+    pub(super) fn drop_untransformed(&mut self, now: Instant) -> Vec<Output> {
+        match self.stack.waiting.take() {
+            Some((_, came, why)) if now.saturating_duration_since(came).as_secs_f64() > self.params.pose_timeout => {
+                self.warn("no_transform", untransformed(&why), now)
+            }
+            waiting => {
+                self.stack.waiting = waiting;
+                Vec::new()
+            }
+        }
+    }
+}
+
+fn untransformed(why: &TfError) -> String {
+    format!("dropped a detection frame: no transform to the map frame at its time: {why}")
+}

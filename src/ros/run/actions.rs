@@ -1,0 +1,290 @@
+//! The two actions' DDS side: the NavigateToPose client that carries the core's goals to Nav2,
+//! and the FindObject server that carries episodes from other nodes. Each waits for DDS in
+//! tasks of its own and reports back to the loop through [`Event`]s; what the answers mean is
+//! the core's (core/nav2.rs, core/find.rs).
+
+use super::io::Event;
+use super::{ACTION_STATUS_QOS, SERVICE_QOS, dds};
+use crate::ros::core::{FindEnd, FindStatus, NavOutcome};
+use crate::ros::msgs::{
+    FindObjectFeedback, FindObjectGoal, FindObjectResult, NavigateToPoseFeedback, NavigateToPoseGoal, NavigateToPoseResult, PoseStamped,
+};
+use futures::StreamExt;
+use ros2_client::action::{
+    ActionClientQosPolicies, ActionServerQosPolicies, CancelHandle, ExecutingGoalHandle, GoalEndStatus, GoalId, GoalStatusEnum,
+    NewGoalHandle,
+};
+use ros2_client::{ActionClient, ActionTypeName, AsyncActionServer, Name, Node, ServiceMapping};
+use std::collections::HashMap;
+use std::rc::Rc;
+use std::time::Duration;
+use tokio::sync::mpsc::UnboundedSender;
+
+/// How long a NavigateToPose server may take to answer a goal before it counts as absent.
+const NAV2_ANSWER: Duration = Duration::from_secs(5);
+
+type NavigateToPose = ActionClient<NavigateToPoseGoal, NavigateToPoseResult, NavigateToPoseFeedback>;
+
+/// The NavigateToPose client and the goals it has with Nav2, by the core's numbers.
+pub(super) struct Nav2Client {
+    client: Rc<NavigateToPose>,
+    events: UnboundedSender<Event>,
+    goal_ids: HashMap<u64, GoalId>,
+    /// Goals cancelled before Nav2 had accepted them: cancelled once it does.
+    cancel_when_accepted: Vec<u64>,
+}
+
+impl Nav2Client {
+    pub(super) fn create(node: &mut Node, action: &str, events: UnboundedSender<Event>) -> Result<Self, String> {
+        let name = Name::parse(action).map_err(dds(action))?;
+        let qos = ActionClientQosPolicies {
+            goal_service: SERVICE_QOS,
+            result_service: SERVICE_QOS,
+            cancel_service: SERVICE_QOS,
+            feedback_subscription: SERVICE_QOS,
+            status_subscription: ACTION_STATUS_QOS,
+        };
+        let client = node
+            .create_action_client::<NavigateToPoseGoal, NavigateToPoseResult, NavigateToPoseFeedback>(
+                ServiceMapping::Enhanced,
+                &name,
+                &ActionTypeName::new("nav2_msgs", "NavigateToPose"),
+                qos,
+            )
+            .map_err(dds(action))?;
+        let client = Rc::new(client);
+        // one reader of all feedback, sorted by goal in the loop
+        let (reader, tx) = (client.clone(), events.clone());
+        tokio::task::spawn_local(async move {
+            let mut feedback = std::pin::pin!(reader.feedback_subscription().async_stream());
+            while let Some(message) = feedback.next().await {
+                if let Ok((message, _)) = message {
+                    let _ =
+                        tx.send(Event::Nav2Feedback { goal_id: message.goal_id, distance_remaining: message.feedback.distance_remaining });
+                }
+            }
+        });
+        Ok(Nav2Client { client, events, goal_ids: HashMap::new(), cancel_when_accepted: Vec::new() })
+    }
+
+    /// Sends goal `number`; its acceptance and result come back as events.
+    pub(super) fn send(&mut self, number: u64, pose: PoseStamped, behavior_tree: String) {
+        let (client, events) = (self.client.clone(), self.events.clone());
+        tokio::task::spawn_local(async move {
+            let goal = NavigateToPoseGoal { pose, behavior_tree };
+            let answer = tokio::time::timeout(NAV2_ANSWER, client.async_send_goal(goal)).await;
+            let goal_id = match answer {
+                Ok(Ok((goal_id, response))) if response.accepted => goal_id,
+                Ok(Ok(_)) => {
+                    let _ = events.send(Event::Nav2Ended { number, outcome: NavOutcome::Rejected("Nav2 refused the goal".into()) });
+                    return;
+                }
+                Ok(Err(e)) => return unavailable(&events, number, format!("the goal could not be sent: {e:?}")),
+                Err(_) => return unavailable(&events, number, format!("no NavigateToPose server answered within {NAV2_ANSWER:?}")),
+            };
+            let _ = events.send(Event::Nav2Accepted { number, goal_id });
+            let outcome = match client.async_request_result(goal_id).await {
+                Ok((GoalStatusEnum::Succeeded, _)) => NavOutcome::Succeeded,
+                Ok((GoalStatusEnum::Canceled, _)) => NavOutcome::Canceled,
+                Ok((_, result)) => NavOutcome::Aborted { error_code: result.error_code, error_msg: result.error_msg },
+                Err(e) => NavOutcome::Unavailable(format!("its result was lost: {e:?}")),
+            };
+            let _ = events.send(Event::Nav2Ended { number, outcome });
+        });
+    }
+
+    /// Nav2 accepted goal `number` as `goal_id`; a goal cancelled meanwhile is cancelled now.
+    pub(super) fn accepted(&mut self, number: u64, goal_id: GoalId) {
+        self.goal_ids.insert(number, goal_id);
+        if let Some(i) = self.cancel_when_accepted.iter().position(|n| *n == number) {
+            self.cancel_when_accepted.swap_remove(i);
+            self.cancel(number);
+        }
+    }
+
+    /// Cancels goal `number` (once accepted, if it is not yet).
+    pub(super) fn cancel(&mut self, number: u64) {
+        let Some(goal_id) = self.goal_ids.get(&number).copied() else {
+            self.cancel_when_accepted.push(number);
+            return;
+        };
+        let client = self.client.clone();
+        tokio::task::spawn_local(async move {
+            let _ = tokio::time::timeout(NAV2_ANSWER, client.async_cancel_goal(goal_id, ros2_client::builtin_interfaces::Time::ZERO)).await;
+        });
+    }
+
+    /// Cancels goal `number` at once, without waiting for an answer: the loop is ending.
+    pub(super) fn cancel_at_exit(&self, number: u64) {
+        if let Some(goal_id) = self.goal_ids.get(&number) {
+            let _ = self.client.cancel_goal(*goal_id);
+        }
+    }
+
+    /// Goal `number` is over: forgotten.
+    pub(super) fn ended(&mut self, number: u64) {
+        self.goal_ids.remove(&number);
+        self.cancel_when_accepted.retain(|n| *n != number);
+    }
+
+    /// The core's number of Nav2's goal `goal_id`.
+    pub(super) fn number_of(&self, goal_id: &GoalId) -> Option<u64> {
+        self.goal_ids.iter().find(|(_, id)| *id == goal_id).map(|(n, _)| *n)
+    }
+}
+
+fn unavailable(events: &UnboundedSender<Event>, number: u64, why: String) {
+    let _ = events.send(Event::Nav2Ended { number, outcome: NavOutcome::Unavailable(why) });
+}
+
+type FindObject = AsyncActionServer<FindObjectGoal, FindObjectResult, FindObjectFeedback>;
+
+/// The FindObject goal being served: its id, its handle once executing, and its end when that
+/// came before the handle.
+struct Served {
+    goal_id: GoalId,
+    executing: Option<ExecutingGoalHandle<FindObjectGoal>>,
+    ended: Option<FindEnd>,
+}
+
+/// The FindObject server.
+pub(super) struct FindServer {
+    server: Rc<FindObject>,
+    events: UnboundedSender<Event>,
+    served: Option<Served>,
+}
+
+impl FindServer {
+    pub(super) fn create(node: &mut Node, action: &str, events: UnboundedSender<Event>) -> Result<Self, String> {
+        let name = Name::parse(action).map_err(dds(action))?;
+        let qos = ActionServerQosPolicies {
+            goal_service: SERVICE_QOS,
+            result_service: SERVICE_QOS,
+            cancel_service: SERVICE_QOS,
+            feedback_publisher: SERVICE_QOS,
+            status_publisher: ACTION_STATUS_QOS,
+        };
+        let server = node
+            .create_action_server::<FindObjectGoal, FindObjectResult, FindObjectFeedback>(
+                ServiceMapping::Enhanced,
+                &name,
+                &ActionTypeName::new(crate::ros::msgs::PACKAGE, "FindObject"),
+                qos,
+            )
+            .map_err(dds(action))?;
+        let server = Rc::new(AsyncActionServer::new(server));
+        let (goals, tx) = (server.clone(), events.clone());
+        tokio::task::spawn_local(async move {
+            loop {
+                match goals.receive_new_goal().await {
+                    Ok(handle) => {
+                        let goal = goals.get_new_goal(handle.clone());
+                        let _ = tx.send(Event::FindGoal { handle, goal });
+                    }
+                    Err(e) => {
+                        let _ = tx.send(Event::Warn(format!("a FindObject goal could not be read: {e:?}")));
+                    }
+                }
+            }
+        });
+        let (cancels, tx) = (server.clone(), events.clone());
+        tokio::task::spawn_local(async move {
+            loop {
+                match cancels.receive_cancel_request().await {
+                    Ok(cancel) => {
+                        let _ = tx.send(Event::FindCancel(cancel));
+                    }
+                    Err(e) => {
+                        let _ = tx.send(Event::Warn(format!("a FindObject cancel request could not be read: {e:?}")));
+                    }
+                }
+            }
+        });
+        Ok(FindServer { server, events, served: None })
+    }
+
+    /// Takes a goal the core accepted: it executes from now on.
+    pub(super) fn accept(&mut self, handle: NewGoalHandle<FindObjectGoal>) {
+        let goal_id = handle.goal_id();
+        self.served = Some(Served { goal_id, executing: None, ended: None });
+        let (server, events) = (self.server.clone(), self.events.clone());
+        tokio::task::spawn_local(async move {
+            let executing = match server.accept_goal(handle).await {
+                Ok(accepted) => server.start_executing_goal(accepted).await,
+                Err(e) => Err(e),
+            };
+            let event = match executing {
+                Ok(executing) => Event::FindExecuting(executing),
+                Err(e) => Event::Warn(format!("the FindObject goal could not be accepted: {e:?}")),
+            };
+            let _ = events.send(event);
+        });
+    }
+
+    /// Refuses a goal, saying why in the log (the action's answer carries no reason).
+    pub(super) fn reject(&self, handle: NewGoalHandle<FindObjectGoal>) {
+        let server = self.server.clone();
+        tokio::task::spawn_local(async move {
+            let _ = server.reject_goal(handle).await;
+        });
+    }
+
+    /// The goal is executing: feedback may go out, and an end that came first goes now.
+    pub(super) fn executing(&mut self, handle: ExecutingGoalHandle<FindObjectGoal>) {
+        let Some(served) = self.served.as_mut().filter(|s| s.goal_id == handle.goal_id()) else {
+            // ended and replaced before it started: it ends aborted
+            return self.respond(handle, FindEnd { status: FindStatus::Aborted, result: FindObjectResult::default() });
+        };
+        match served.ended.take() {
+            Some(end) => {
+                self.served = None;
+                self.respond(handle, end);
+            }
+            None => served.executing = Some(handle),
+        }
+    }
+
+    pub(super) fn feedback(&self, feedback: FindObjectFeedback) {
+        if let Some(handle) = self.served.as_ref().and_then(|s| s.executing.clone()) {
+            let server = self.server.clone();
+            tokio::task::spawn_local(async move {
+                let _ = server.publish_feedback(handle, feedback).await;
+            });
+        }
+    }
+
+    /// The goal being served ended so.
+    pub(super) fn finish(&mut self, end: FindEnd) {
+        let Some(served) = self.served.as_mut() else { return };
+        match served.executing.take() {
+            Some(handle) => {
+                self.served = None;
+                self.respond(handle, end);
+            }
+            None => served.ended = Some(end),
+        }
+    }
+
+    /// A cancel request: accepted for the goal being served, if it names it. True when it did.
+    pub(super) fn cancel(&self, cancel: CancelHandle) -> bool {
+        let served = self.served.as_ref().map(|s| s.goal_id).filter(|id| cancel.contains_goal(id));
+        let server = self.server.clone();
+        tokio::task::spawn_local(async move {
+            let _ = server.respond_to_cancel_requests(&cancel, served.into_iter()).await;
+        });
+        served.is_some()
+    }
+
+    fn respond(&self, handle: ExecutingGoalHandle<FindObjectGoal>, end: FindEnd) {
+        let server = self.server.clone();
+        let status = match end.status {
+            FindStatus::Succeeded => GoalEndStatus::Succeeded,
+            FindStatus::Aborted => GoalEndStatus::Aborted,
+            FindStatus::Canceled => GoalEndStatus::Canceled,
+        };
+        tokio::task::spawn_local(async move {
+            // waits for the client's result request (rclpy sends it once the goal is accepted)
+            let _ = server.send_result_response(handle, status, end.result).await;
+        });
+    }
+}

@@ -1,0 +1,221 @@
+//! The loop's state and its outputs: the publishers, the actions, the lifecycle state, and the
+//! core; each of the core's outputs goes out the one way it goes.
+
+use super::actions::{FindServer, Nav2Client};
+use super::{DIAGNOSTICS_QOS, LATCHED_QOS, Managed, Names, PACKAGE, dds, topic};
+use crate::ros::core::{NavOutcome, NodeCore, Output};
+use crate::ros::lifecycle::State;
+use crate::ros::msgs::{
+    DiagnosticArray, DiagnosticStatus, FindObjectGoal, Header, MarkerArray, PoseStamped, RegionSubgoal, StringMsg, Time,
+};
+use crate::ros::params::NodeParams;
+use ros2_client::action::{CancelHandle, ExecutingGoalHandle, GoalId, NewGoalHandle};
+use ros2_client::{Node, Publisher, log::LogLevel, rosout};
+use std::time::Instant;
+
+/// What the action tasks report to the loop.
+pub(super) enum Event {
+    Nav2Accepted { number: u64, goal_id: GoalId },
+    Nav2Ended { number: u64, outcome: NavOutcome },
+    Nav2Feedback { goal_id: GoalId, distance_remaining: f32 },
+    FindGoal { handle: NewGoalHandle<FindObjectGoal>, goal: Option<FindObjectGoal> },
+    FindExecuting(ExecutingGoalHandle<FindObjectGoal>),
+    FindCancel(CancelHandle),
+    Warn(String),
+}
+
+/// Every topic the node publishes.
+pub(super) struct Publishers {
+    goal: Publisher<PoseStamped>,
+    subgoal: Publisher<RegionSubgoal>,
+    status: Publisher<StringMsg>,
+    regions: Publisher<MarkerArray>,
+    frontiers: Publisher<MarkerArray>,
+    diagnostics: Publisher<DiagnosticArray>,
+}
+
+impl Publishers {
+    pub(super) fn create(node: &mut Node, names: &Names) -> Result<Self, String> {
+        let latched = |node: &mut Node, name: &str, package: &str, ty: &str| topic(node, name, package, ty, &LATCHED_QOS);
+        let goal = latched(node, &names.goal, "geometry_msgs", "PoseStamped")?;
+        let subgoal = latched(node, &names.subgoal, PACKAGE, "RegionSubgoal")?;
+        let status = latched(node, &names.status, "std_msgs", "String")?;
+        let regions = latched(node, &names.regions, "visualization_msgs", "MarkerArray")?;
+        let frontiers = latched(node, &names.frontiers, "visualization_msgs", "MarkerArray")?;
+        let diagnostics = topic(node, &names.diagnostics, "diagnostic_msgs", "DiagnosticArray", &DIAGNOSTICS_QOS)?;
+        Ok(Publishers {
+            goal: node.create_publisher(&goal, Some(LATCHED_QOS)).map_err(dds("goal_pose"))?,
+            subgoal: node.create_publisher(&subgoal, Some(LATCHED_QOS)).map_err(dds("subgoal"))?,
+            status: node.create_publisher(&status, Some(LATCHED_QOS)).map_err(dds("status"))?,
+            regions: node.create_publisher(&regions, Some(LATCHED_QOS)).map_err(dds("regions"))?,
+            frontiers: node.create_publisher(&frontiers, Some(LATCHED_QOS)).map_err(dds("frontiers"))?,
+            diagnostics: node.create_publisher(&diagnostics, Some(DIAGNOSTICS_QOS)).map_err(dds("/diagnostics"))?,
+        })
+    }
+}
+
+/// The loop's state.
+pub(super) struct Io<'n> {
+    pub(super) node: &'n Node,
+    pub(super) publishers: Publishers,
+    pub(super) nav2: Option<Nav2Client>,
+    pub(super) find: FindServer,
+    /// The parameters now (the core has a copy once configured).
+    pub(super) params: NodeParams,
+    pub(super) core: Option<Managed>,
+    pub(super) state: State,
+    pub(super) node_name: String,
+}
+
+impl Io<'_> {
+    /// Runs `f` on the core when the node is active (a managed node that is not ignores its
+    /// inputs), and sends what it gives.
+    pub(super) fn with_core(&mut self, f: impl FnOnce(&mut NodeCore) -> Vec<Output>) {
+        if self.state != State::Active {
+            return;
+        }
+        let Some(managed) = self.core.as_mut() else { return };
+        for output in f(&mut managed.core) {
+            self.send(output);
+        }
+    }
+
+    pub(super) fn send(&mut self, output: Output) {
+        let sent = match output {
+            Output::Goal(goal) => self.publishers.goal.publish(goal).map_err(|e| format!("{e:?}")),
+            Output::Subgoal(subgoal) => self.publishers.subgoal.publish(subgoal).map_err(|e| format!("{e:?}")),
+            Output::Status(text) => self.publishers.status.publish(StringMsg { data: text }).map_err(|e| format!("{e:?}")),
+            Output::Regions(markers) => self.publishers.regions.publish(markers).map_err(|e| format!("{e:?}")),
+            Output::Frontiers(markers) => self.publishers.frontiers.publish(markers).map_err(|e| format!("{e:?}")),
+            Output::NavigateTo { number, goal } => {
+                if let Some(nav2) = self.nav2.as_mut() {
+                    nav2.send(number, goal, self.params.behavior_tree.clone());
+                }
+                Ok(())
+            }
+            Output::CancelNavigation(number) => {
+                if let Some(nav2) = self.nav2.as_mut() {
+                    nav2.cancel(number);
+                }
+                Ok(())
+            }
+            Output::FindFeedback(feedback) => {
+                self.find.feedback(feedback);
+                Ok(())
+            }
+            Output::FindEnded(end) => {
+                self.find.finish(end);
+                Ok(())
+            }
+            Output::Warn(text) => {
+                self.log(LogLevel::Warn, &text);
+                Ok(())
+            }
+            Output::Info(text) => {
+                self.log(LogLevel::Info, &text);
+                Ok(())
+            }
+        };
+        if let Err(e) = sent {
+            eprintln!("[srgnav] warn: publishing failed: {e}");
+        }
+    }
+
+    pub(super) fn log(&self, level: LogLevel, text: &str) {
+        eprintln!("[srgnav] {}: {text}", if level == LogLevel::Warn { "warn" } else { "info" });
+        rosout!(*self.node, level, "{}", text);
+    }
+
+    pub(super) fn warn_read(&mut self, what: &str, e: impl std::fmt::Debug) {
+        self.send(Output::Warn(format!("a {what} message could not be read: {e:?}")));
+    }
+
+    pub(super) fn on_event(&mut self, event: Event, now: Instant) {
+        match event {
+            Event::Nav2Accepted { number, goal_id } => {
+                if let Some(nav2) = self.nav2.as_mut() {
+                    nav2.accepted(number, goal_id);
+                }
+                self.with_core(|core| {
+                    core.on_nav2_accepted(number);
+                    Vec::new()
+                });
+            }
+            Event::Nav2Ended { number, outcome } => {
+                if let Some(nav2) = self.nav2.as_mut() {
+                    nav2.ended(number);
+                }
+                self.with_core(|core| core.on_nav2_result(number, outcome, now));
+            }
+            Event::Nav2Feedback { goal_id, distance_remaining } => {
+                if let Some(number) = self.nav2.as_ref().and_then(|n| n.number_of(&goal_id)) {
+                    self.with_core(|core| {
+                        core.on_nav2_feedback(number, distance_remaining);
+                        Vec::new()
+                    });
+                }
+            }
+            Event::FindGoal { handle, goal } => self.on_find_goal(handle, goal, now),
+            Event::FindExecuting(handle) => self.find.executing(handle),
+            Event::FindCancel(cancel) => {
+                if self.find.cancel(cancel) {
+                    self.with_core(|core| core.on_find_object_cancel(now));
+                }
+            }
+            Event::Warn(text) => self.send(Output::Warn(text)),
+        }
+    }
+
+    /// A FindObject goal: taken when the node is active and the core can start its episode.
+    fn on_find_goal(&mut self, handle: NewGoalHandle<FindObjectGoal>, goal: Option<FindObjectGoal>, now: Instant) {
+        let started = match (goal, self.core.as_mut()) {
+            (Some(goal), Some(managed)) if self.state == State::Active => {
+                managed.core.on_find_object(&goal, now).map_err(|why| format!("refused a FindObject goal for `{}`: {why}", goal.target))
+            }
+            (None, _) => Err("refused a FindObject goal that could not be read".into()),
+            _ => Err(format!("refused a FindObject goal: the node is {}, not active", self.state.label())),
+        };
+        match started {
+            Ok(outputs) => {
+                // the goal before it ends (in `outputs`) before this one is taken
+                for output in outputs {
+                    self.send(output);
+                }
+                self.find.accept(handle);
+            }
+            Err(why) => {
+                self.find.reject(handle);
+                self.send(Output::Warn(why));
+            }
+        }
+    }
+
+    pub(super) fn publish_diagnostics(&mut self, now: Instant) {
+        let name = self.node_name.clone();
+        let array = match (&self.core, self.state) {
+            (Some(managed), State::Active) => managed.core.diagnostics(&name, &managed.model, now),
+            _ => DiagnosticArray {
+                header: Header { stamp: Time::now(), frame_id: String::new() },
+                status: vec![DiagnosticStatus {
+                    level: DiagnosticStatus::STALE,
+                    name: format!("{name}: inputs"),
+                    message: format!("lifecycle state {}: not processing", self.state.label()),
+                    hardware_id: name.clone(),
+                    values: Vec::new(),
+                }],
+            },
+        };
+        if let Err(e) = self.publishers.diagnostics.publish(array) {
+            eprintln!("[srgnav] warn: publishing diagnostics failed: {e:?}");
+        }
+    }
+
+    /// Before exit: a goal of ours with Nav2 is cancelled, so the robot does not drive on.
+    pub(super) fn shut_down(&mut self) {
+        if let (Some(managed), Some(nav2)) = (self.core.as_ref(), self.nav2.as_mut())
+            && let Some(number) = managed.core.navigation()
+        {
+            nav2.cancel_at_exit(number);
+        }
+    }
+}
