@@ -67,11 +67,15 @@ topics() { # topic names, one <topic> each
 }
 
 # the node's outputs, and what every ROS participant publishes and reads
-outputs=(rt/goal_pose "rt/srgnav/*")
+outputs=(rt/goal_pose "rt/srgnav/*" rt/diagnostics)
 common=(ros_discovery_info rt/rosout rt/parameter_events)
 # simulated time: every node reads it, a simulator (the world) publishes it
 clock=rt/clock
-inputs=(rt/target rt/detections rt/pose rt/map)
+inputs=(rt/target rt/detections rt/pose rt/map rt/tf rt/tf_static rt/label_info)
+# actions: goal, result and cancel services (rq/.../_action/*, rr/...) and the feedback and status
+# topics (rt/.../_action/*); the node serves find_object, and calls Nav2's navigate_to_pose
+find_object=find_object/_action/*
+navigate=navigate_to_pose/_action/*
 # parameter services: requests on rq/<node>/..., replies on rr/<node>/...; each participant
 # serves its own nodes' (any name: a stack has many nodes), only the world may call the node's
 serve_own=(--subscribe "rq/*" --publish "rr/*")
@@ -124,9 +128,12 @@ XML
   cp enclaves/governance.p7s public/identity_ca.cert.pem public/permissions_ca.cert.pem "$dir/"
 }
 
-enclave /srgnav/srgnav_node --publish "${outputs[@]}" "${common[@]}" "rr/srgnav/*" \
-  --subscribe "${inputs[@]}" "${common[@]}" "rq/srgnav/*" $clock
-enclave /srgnav/world --publish "${inputs[@]}" "${common[@]}" $clock --subscribe "${outputs[@]}" "${common[@]}" $clock \
+enclave /srgnav/srgnav_node --publish "${outputs[@]}" "${common[@]}" "rr/srgnav/*" "rr/$find_object" "rt/$find_object" "rq/$navigate" \
+  --subscribe "${inputs[@]}" "${common[@]}" "rq/srgnav/*" $clock "rq/$find_object" "rr/$navigate" "rt/$navigate"
+# the robot's stack: the detector, localisation, Nav2 (serving navigate_to_pose) and whoever
+# starts tasks (calling find_object)
+enclave /srgnav/world --publish "${inputs[@]}" "${common[@]}" $clock "rq/$find_object" "rr/$navigate" "rt/$navigate" \
+  --subscribe "${outputs[@]}" "${common[@]}" $clock "rr/$find_object" "rt/$find_object" "rq/$navigate" \
   "${serve_own[@]}" "${call_node[@]}"
-enclave /srgnav/observer --publish "${common[@]}" --subscribe "${outputs[@]}" "${common[@]}" $clock "${serve_own[@]}"
+enclave /srgnav/observer --publish "${common[@]}" --subscribe "${outputs[@]}" "${common[@]}" $clock "rt/$find_object" "${serve_own[@]}"
 echo "keystore $keystore: enclaves /srgnav/srgnav_node, /srgnav/world, /srgnav/observer"

@@ -17,7 +17,7 @@ from launch.substitutions import LaunchConfiguration
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # the node's own names for what can be remapped, in the order they go on the command line
-REMAPS = ("detections", "target", "map", "navigate_to_pose", "find_object")
+REMAPS = ("detections", "pose", "target", "map", "navigate_to_pose", "find_object")
 
 
 def _node(context):
@@ -67,6 +67,9 @@ def generate_launch_description():
         DeclareLaunchArgument(
             "detections", default_value="detections",
             description="topic of the object detections in"),
+        DeclareLaunchArgument(
+            "pose", default_value="pose",
+            description="topic of the robot's pose (with pose_type pose_stamped or odometry; pose_type tf reads /tf)"),
         DeclareLaunchArgument(
             "target", default_value="target",
             description="topic of the object class to find (std_msgs/String)"),

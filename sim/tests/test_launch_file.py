@@ -8,7 +8,7 @@ LAUNCH_FILE = pathlib.Path(__file__).resolve().parents[2] / "launch_scripts" / "
 
 ARGUMENTS = {
     "node_executable", "params_file", "namespace", "node_name", "model_path",
-    "detections", "target", "map", "navigate_to_pose", "find_object",
+    "detections", "pose", "target", "map", "navigate_to_pose", "find_object",
 }
 
 

@@ -83,7 +83,7 @@ const POSITIVE: Range = Range::Double(0.0, f64::MAX);
 use Range::None as ANY;
 use Takes::{NextEpisode as EPISODE, Now as NOW, Start as START};
 
-/// Every parameter of [`NodeParams`], in config/srgnav.yaml's order (a test checks both ways).
+/// Every parameter of [`NodeParams`], each once (a test checks), as the README's table lists them.
 pub const SPECS: &[ParamSpec] = &[
     spec("model_path", START, ANY, "model file from `srgnav train` (and `srgnav tune`)"),
     spec(
@@ -259,6 +259,22 @@ mod tests {
                 (Range::None, _) => {}
                 (range, value) => panic!("{}: range {range:?} for a {}", spec.name, value.type_name()),
             }
+        }
+    }
+
+    /// The README's parameter table is this one: every parameter, with when it takes effect.
+    #[test]
+    fn the_readme_lists_every_parameter_as_declared() {
+        let readme = std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+        for spec in SPECS {
+            let takes = match spec.takes {
+                Takes::Now => "at once",
+                Takes::NextEpisode => "next episode",
+                Takes::Start => "at start",
+            };
+            let row = readme.lines().find(|l| l.starts_with(&format!("| `{}` |", spec.name)));
+            let row = row.unwrap_or_else(|| panic!("README.md's parameter table has no row for `{}`", spec.name));
+            assert!(row.contains(&format!("| {takes} |")), "README.md says otherwise of when `{}` takes effect: {row}", spec.name);
         }
     }
 
