@@ -14,21 +14,31 @@ use ros2_client::action::{
     ActionClientQosPolicies, ActionServerQosPolicies, CancelHandle, ExecutingGoalHandle, GoalEndStatus, GoalId, GoalStatusEnum,
     NewGoalHandle,
 };
-use ros2_client::{ActionClient, ActionTypeName, AsyncActionServer, Name, Node, ServiceMapping};
+use ros2_client::{ActionClient, ActionTypeName, AsyncActionServer, Name, Node, RmwRequestId, ServiceMapping};
 use std::collections::HashMap;
 use std::rc::Rc;
 use std::time::Duration;
-use tokio::sync::mpsc::UnboundedSender;
+use tokio::sync::mpsc::{UnboundedReceiver, UnboundedSender};
 
 /// How long a NavigateToPose server may take to answer a goal before it counts as absent.
 const NAV2_ANSWER: Duration = Duration::from_secs(5);
+/// How often results and cancel answers are collected.
+const NAV2_POLL: Duration = Duration::from_millis(50);
 
 type NavigateToPose = ActionClient<NavigateToPoseGoal, NavigateToPoseResult, NavigateToPoseFeedback>;
 
-/// The NavigateToPose client and the goals it has with Nav2, by the core's numbers.
+/// What the loop asks of the NavigateToPose driver.
+enum Nav2Command {
+    Send { number: u64, goal: NavigateToPoseGoal },
+    Cancel(GoalId),
+}
+
+/// The NavigateToPose client. One task drives it: ros2-client's service clients hand each
+/// response to whichever waiter reads it first, so two goals awaited at once could lose each
+/// other's answers. It sends goals one at a time and collects every result itself.
 pub(super) struct Nav2Client {
     client: Rc<NavigateToPose>,
-    events: UnboundedSender<Event>,
+    commands: UnboundedSender<Nav2Command>,
     goal_ids: HashMap<u64, GoalId>,
     /// Goals cancelled before Nav2 had accepted them: cancelled once it does.
     cancel_when_accepted: Vec<u64>,
@@ -64,33 +74,14 @@ impl Nav2Client {
                 }
             }
         });
-        Ok(Nav2Client { client, events, goal_ids: HashMap::new(), cancel_when_accepted: Vec::new() })
+        let (commands, queue) = tokio::sync::mpsc::unbounded_channel();
+        tokio::task::spawn_local(drive(client.clone(), queue, events));
+        Ok(Nav2Client { client, commands, goal_ids: HashMap::new(), cancel_when_accepted: Vec::new() })
     }
 
     /// Sends goal `number`; its acceptance and result come back as events.
     pub(super) fn send(&mut self, number: u64, pose: PoseStamped, behavior_tree: String) {
-        let (client, events) = (self.client.clone(), self.events.clone());
-        tokio::task::spawn_local(async move {
-            let goal = NavigateToPoseGoal { pose, behavior_tree };
-            let answer = tokio::time::timeout(NAV2_ANSWER, client.async_send_goal(goal)).await;
-            let goal_id = match answer {
-                Ok(Ok((goal_id, response))) if response.accepted => goal_id,
-                Ok(Ok(_)) => {
-                    let _ = events.send(Event::Nav2Ended { number, outcome: NavOutcome::Rejected("Nav2 refused the goal".into()) });
-                    return;
-                }
-                Ok(Err(e)) => return unavailable(&events, number, format!("the goal could not be sent: {e:?}")),
-                Err(_) => return unavailable(&events, number, format!("no NavigateToPose server answered within {NAV2_ANSWER:?}")),
-            };
-            let _ = events.send(Event::Nav2Accepted { number, goal_id });
-            let outcome = match client.async_request_result(goal_id).await {
-                Ok((GoalStatusEnum::Succeeded, _)) => NavOutcome::Succeeded,
-                Ok((GoalStatusEnum::Canceled, _)) => NavOutcome::Canceled,
-                Ok((_, result)) => NavOutcome::Aborted { error_code: result.error_code, error_msg: result.error_msg },
-                Err(e) => NavOutcome::Unavailable(format!("its result was lost: {e:?}")),
-            };
-            let _ = events.send(Event::Nav2Ended { number, outcome });
-        });
+        let _ = self.commands.send(Nav2Command::Send { number, goal: NavigateToPoseGoal { pose, behavior_tree } });
     }
 
     /// Nav2 accepted goal `number` as `goal_id`; a goal cancelled meanwhile is cancelled now.
@@ -104,14 +95,12 @@ impl Nav2Client {
 
     /// Cancels goal `number` (once accepted, if it is not yet).
     pub(super) fn cancel(&mut self, number: u64) {
-        let Some(goal_id) = self.goal_ids.get(&number).copied() else {
-            self.cancel_when_accepted.push(number);
-            return;
-        };
-        let client = self.client.clone();
-        tokio::task::spawn_local(async move {
-            let _ = tokio::time::timeout(NAV2_ANSWER, client.async_cancel_goal(goal_id, ros2_client::builtin_interfaces::Time::ZERO)).await;
-        });
+        match self.goal_ids.get(&number) {
+            Some(goal_id) => {
+                let _ = self.commands.send(Nav2Command::Cancel(*goal_id));
+            }
+            None => self.cancel_when_accepted.push(number),
+        }
     }
 
     /// Cancels goal `number` at once, without waiting for an answer: the loop is ending.
@@ -133,8 +122,55 @@ impl Nav2Client {
     }
 }
 
-fn unavailable(events: &UnboundedSender<Event>, number: u64, why: String) {
-    let _ = events.send(Event::Nav2Ended { number, outcome: NavOutcome::Unavailable(why) });
+/// The driver: goals sent one at a time, each awaited for its acceptance; results (asked for
+/// once a goal is accepted) and cancel answers collected every [`NAV2_POLL`].
+async fn drive(client: Rc<NavigateToPose>, mut commands: UnboundedReceiver<Nav2Command>, events: UnboundedSender<Event>) {
+    // few at a time (a goal, and the ones it preempted until their results come)
+    let mut awaiting_result: Vec<(RmwRequestId, u64)> = Vec::new();
+    let mut poll = tokio::time::interval(NAV2_POLL);
+    loop {
+        tokio::select! {
+            command = commands.recv() => match command {
+                Some(Nav2Command::Send { number, goal }) => {
+                    let answer = tokio::time::timeout(NAV2_ANSWER, client.async_send_goal(goal)).await;
+                    let outcome = match answer {
+                        Ok(Ok((goal_id, response))) if response.accepted => {
+                            let _ = events.send(Event::Nav2Accepted { number, goal_id });
+                            match client.request_result(goal_id) {
+                                Ok(request) => {
+                                    awaiting_result.push((request, number));
+                                    continue;
+                                }
+                                Err(e) => NavOutcome::Unavailable(format!("its result could not be asked for: {e:?}")),
+                            }
+                        }
+                        Ok(Ok(_)) => NavOutcome::Rejected("Nav2 refused the goal".into()),
+                        Ok(Err(e)) => NavOutcome::Unavailable(format!("the goal could not be sent: {e:?}")),
+                        Err(_) => NavOutcome::Unavailable(format!("no NavigateToPose server answered within {NAV2_ANSWER:?}")),
+                    };
+                    let _ = events.send(Event::Nav2Ended { number, outcome });
+                }
+                Some(Nav2Command::Cancel(goal_id)) => {
+                    let _ = client.cancel_goal(goal_id);
+                }
+                None => return,
+            },
+            _ = poll.tick() => {
+                while let Ok(Some((request, response))) = client.result_client().receive_response() {
+                    let Some(i) = awaiting_result.iter().position(|(r, _)| *r == request) else { continue };
+                    let (_, number) = awaiting_result.swap_remove(i);
+                    let outcome = match response.status {
+                        GoalStatusEnum::Succeeded => NavOutcome::Succeeded,
+                        GoalStatusEnum::Canceled => NavOutcome::Canceled,
+                        _ => NavOutcome::Aborted { error_code: response.result.error_code, error_msg: response.result.error_msg },
+                    };
+                    let _ = events.send(Event::Nav2Ended { number, outcome });
+                }
+                // cancel answers say nothing the result will not
+                while let Ok(Some(_)) = client.cancel_client().receive_response() {}
+            }
+        }
+    }
 }
 
 type FindObject = AsyncActionServer<FindObjectGoal, FindObjectResult, FindObjectFeedback>;
