@@ -1,14 +1,20 @@
 """Faults over DDS, with real processes (#13 item 4): the node killed and restarted in the middle
 of an episode, the pose stream stopping and coming back, a second publisher on `target`, and
-subscribers that join late on every output. (The mock world killed and restarted mid-episode is
-in test_episodes.py; Nav2's action server going away waits for the node's Nav2 action client,
-issue #12.)"""
+subscribers that join late on every output, Nav2's action server going away and coming back.
+(The mock world killed and restarted mid-episode is in test_episodes.py.)"""
+import os
+import pathlib
 import re
 import signal
+import subprocess
+import sys
+import threading
 import time
 
-from geometry_msgs.msg import PoseStamped
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import Point, PoseStamped
 from nav_msgs.msg import OccupancyGrid
+from rcl_interfaces.msg import Log
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
@@ -16,7 +22,7 @@ from visualization_msgs.msg import MarkerArray
 from conftest import read_results, start_node, start_world, stop
 from test_episodes import assert_identical, finish
 from test_interop import LATCHED, kitchen, room_with_an_open_side, spin_until
-from srgnav_msgs.msg import DetectedObjectArray, RegionSubgoal
+from srgnav_msgs.msg import DetectedObject, DetectedObjectArray, RegionSubgoal
 
 LOCKSTEP = ("publish_every_decision:=true", "wait_for_map:=true", "max_frame_rate:=0")
 # deep enough that statuses published one right after the other are all kept
@@ -63,6 +69,7 @@ class Driver:
     def __init__(self, node):
         self.node = node
         self.statuses, self.goals, self.subgoals = [], [], []
+        self.position = (0.0, 0.0)
         node.create_subscription(String, "/srgnav/status", lambda m: self.statuses.append((time.monotonic(), m.data)), HISTORY)
         node.create_subscription(PoseStamped, "/goal_pose", lambda m: self.goals.append(time.monotonic()), HISTORY)
         node.create_subscription(RegionSubgoal, "/srgnav/subgoal", self.subgoals.append, HISTORY)
@@ -79,6 +86,7 @@ class Driver:
         if pose:
             here = PoseStamped()
             here.header.frame_id = "map"
+            here.pose.position.x, here.pose.position.y = self.position
             here.pose.orientation.w = 1.0
             self.pose.publish(here)
         if detections:
@@ -98,6 +106,8 @@ class Driver:
 
 def test_when_poses_stop_the_node_sends_no_goals_says_why_and_resumes_when_they_return(rclpy_node, paper_node):
     driver = Driver(rclpy_node)
+    diagnostics = []
+    rclpy_node.create_subscription(DiagnosticArray, "/diagnostics", lambda m: diagnostics.append((time.monotonic(), m)), 10)
     assert driver.discovered(), "the node's subscriptions"
     exploring = lambda: any(s.mode == RegionSubgoal.EXPLORING for s in driver.subgoals)
     assert driver.drive(exploring, 30), driver.statuses[-3:]
@@ -106,6 +116,10 @@ def test_when_poses_stop_the_node_sends_no_goals_says_why_and_resumes_when_they_
     assert driver.drive(lambda: driver.said("paused: no pose from `pose`", stopped), 5, target=None, pose=False), driver.statuses[-3:]
     paused = next(t for t, s in driver.statuses if t >= stopped and s.startswith("paused"))
     assert paused - stopped < 3.0
+    # /diagnostics says it too (published every second)
+    inputs = lambda m: next(s for s in m.status if s.name.endswith(": inputs"))
+    warned = lambda: any(t > paused and inputs(m).level == DiagnosticStatus.WARN and "paused" in inputs(m).message for t, m in diagnostics)
+    assert driver.drive(warned, 3, target=None, pose=False), [inputs(m).message for _, m in diagnostics[-3:]]
     # no goal while paused: the keep-alive (every 2 s) would have re-sent it twice in 5 s
     driver.drive(lambda: False, 5, target=None, pose=False)
     assert not [t for t in driver.goals if t > paused + 0.2], "goals sent while paused"
@@ -173,3 +187,62 @@ def test_a_late_subscriber_gets_the_current_candidate_regions(rclpy_node, paper_
     rclpy_node.create_subscription(MarkerArray, "/srgnav/regions", late.append, LATCHED)
     assert spin_until(rclpy_node, lambda: late, 10), "a late RViz gets the regions"
     assert any(m.text for m in late[-1].markers)
+
+
+def two_rooms():
+    """A kitchen ahead and a bedroom behind: two candidate regions."""
+    frame = kitchen()
+    for label, x, y in [("bed", -6.0, 0.0), ("cushion", -6.4, 0.3), ("chest_of_drawers", -6.2, -0.5)]:
+        frame.objects.append(DetectedObject(label=label, confidence=0.9, position=Point(x=x, y=y, z=0.5)))
+    return frame
+
+
+class Nav2Stub:
+    """tests/nav2_stub.py as a process, and the goals it printed."""
+
+    def __init__(self, domain):
+        stub = pathlib.Path(__file__).with_name("nav2_stub.py")
+        self.process = subprocess.Popen([sys.executable, str(stub)], env=dict(os.environ, ROS_DOMAIN_ID=str(domain)), stdout=subprocess.PIPE,
+                                        text=True)
+        self.goals = []
+        threading.Thread(target=self._read, daemon=True).start()
+
+    def _read(self):
+        for line in self.process.stdout:
+            if line.startswith("goal "):
+                self.goals.append(tuple(map(float, line.split()[1:])))
+
+    def kill(self):
+        self.process.send_signal(signal.SIGKILL)
+        self.process.wait()
+
+
+def test_when_nav2s_action_server_goes_away_the_node_warns_and_its_goals_reach_nav2_when_it_returns(domain, rclpy_node):
+    # the robot stands still here: no stall may give its goal up while Nav2 is away
+    node = start_node(domain, "policy:=paper", "use_map:=false", "goal_interface:=navigate_to_pose", "keepalive_period:=1.0",
+                      "stall_decisions:=100000")
+    nav2 = Nav2Stub(domain)
+    warnings = []
+    rclpy_node.create_subscription(Log, "/rosout", lambda m: warnings.append(m.msg) if m.level >= Log.WARN else None,
+                                   QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+    try:
+        driver = Driver(rclpy_node)
+        assert driver.discovered(), "the node's subscriptions"
+        # a goal lost while discovery is under way goes again after 5 s and the keep-alive
+        assert driver.drive(lambda: nav2.goals, 40, detections=two_rooms), (driver.statuses[-3:], warnings[-3:])
+        first = nav2.goals[0]
+        nav2.kill()
+        # the robot reaches the first region: the next goal finds no server, and the node says so
+        driver.position = first
+        warnings.clear()  # a goal lost to discovery above may have been warned of
+        lost = lambda: any("did not take the goal" in w for w in warnings)
+        assert driver.drive(lost, 20, detections=two_rooms, target=None), (driver.statuses[-3:], warnings[-3:])
+        assert node.poll() is None, "the node runs on"
+        # Nav2 is back: the goal reaches it (the keep-alive sends it again)
+        nav2 = Nav2Stub(domain)
+        back = lambda: any(abs(g[0] - first[0]) > 5.0 for g in nav2.goals)
+        assert driver.drive(back, 30, detections=two_rooms, target=None), (nav2.goals, warnings[-3:])
+    finally:
+        stop(node)
+        if nav2.process.poll() is None:
+            nav2.kill()
