@@ -274,7 +274,12 @@ impl NodeCore {
         if self.navigator.is_some() && self.target.as_deref() == Some(target) {
             return Vec::new();
         }
-        let mut out = self.end_find(FindStatus::Aborted, false, "superseded by a target on the target topic".into());
+        let why = if target.is_empty() {
+            "cancelled by an empty target on the target topic"
+        } else {
+            "superseded by a target on the target topic"
+        };
+        let mut out = self.end_find(FindStatus::Aborted, false, why.into());
         out.extend(self.start_episode(target, None, now));
         out
     }

@@ -321,7 +321,9 @@ async fn run(settings: Settings) -> Result<(), String> {
     // the state before any target, latched: `~/status` always has something to say
     io.send(Output::Status(if state == State::Active { "idle".into() } else { format!("lifecycle: {}", state.label()) }));
     let mut tick = tokio::time::interval(Duration::from_millis(200));
-    let mut diagnostics = tokio::time::interval(Duration::from_secs_f64(io.params.diagnostics_period));
+    // a valid period is any finite one > 0; tokio needs one it can count (not zero, not centuries)
+    let period = Duration::try_from_secs_f64(io.params.diagnostics_period).unwrap_or(Duration::MAX);
+    let mut diagnostics = tokio::time::interval(period.clamp(Duration::from_millis(10), Duration::from_secs(86_400)));
     let mut terminate =
         tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).map_err(|e| format!("SIGTERM handler: {e}"))?;
     loop {
