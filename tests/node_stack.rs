@@ -298,3 +298,26 @@ fn parameters_set_at_run_time_take_effect_and_diagnostics_say_what_the_node_hear
     let d = core.diagnostics("/srgnav", &model, ms(now, 3500));
     assert!(d.status[0].level == DiagnosticStatus::WARN && d.status[0].message.contains("paused"), "{:?}", d.status[0]);
 }
+
+#[test]
+fn a_frame_that_comes_before_its_own_transform_waits_for_it_rather_than_take_an_older_one() {
+    let params = NodeParams { pose_type: "tf".into(), detections_type: "vision_msgs".into(), ..NodeParams::default() };
+    let mut core = core_with(params);
+    let now = Instant::now();
+    core.on_target("sink", now);
+    core.on_tf(&tf("base_link", "camera_optical_frame", 0, camera_in_base()), true, now);
+    core.on_tf(&tf("map", "base_link", 5, nalgebra::Isometry3::identity()), false, now);
+    // the robot moved 2 m in 50 ms (within transform_tolerance): the frame of 5.05 s comes first
+    let at = |nanosec| Time { sec: 5, nanosec };
+    let mut frame = vision_frame(5, 2.0, &[("sink", 4.0, 1.0)]);
+    frame.header.stamp = at(50_000_000);
+    assert!(nav_goals(&core.on_vision_detections_from([1; 16], &frame, now)).is_empty(), "not decided with the older transform");
+    let mut moved = tf("map", "base_link", 5, nalgebra::Isometry3::translation(2.0, 0.0, 0.0));
+    moved.transforms[0].header.stamp = at(50_000_000);
+    let out = core.on_tf(&moved, false, ms(now, 20));
+    let g = nav_goals(&out);
+    assert!(matches!(g[..], [(_, x, y)] if (x - 4.0).abs() < 1e-6 && (y - 1.0).abs() < 1e-6), "the target where it is: {out:?}");
+    // the same transform again (a lockstep simulator sending its frame again) keeps poses fresh
+    core.on_tf(&moved, false, ms(now, 900));
+    assert!(!core.on_tick(ms(now, 1500)).iter().any(|o| matches!(o, Output::Status(s) if s.starts_with("paused"))));
+}

@@ -91,6 +91,9 @@ impl NodeCore {
         if self.params.pose_type == "tf" || self.params.detections_type == "vision_msgs" {
             values.extend([value("tf_hz", format!("{:.1}", h.tf.rate(now))), value("tf_frames", self.stack.tf.frames())]);
         }
+        if self.params.detections_type == "vision_msgs" {
+            values.push(value("label_info_classes", self.stack.label_info_classes()));
+        }
         DiagnosticStatus { level, name: format!("{node}: inputs"), message, hardware_id: node.into(), values }
     }
 

@@ -25,6 +25,11 @@ impl StackInputs {
     pub(super) fn new(labels: LabelResolver) -> Self {
         StackInputs { tf: TfBuffer::new(), labels, waiting: None, pose_stamp: None, unmapped: 0 }
     }
+
+    /// Class ids known from the detector's LabelInfo.
+    pub(super) fn label_info_classes(&self) -> usize {
+        self.labels.label_info_classes()
+    }
 }
 
 impl NodeCore {
@@ -61,7 +66,9 @@ impl NodeCore {
         else {
             return Vec::new();
         };
-        if self.stack.pose_stamp.is_some_and(|last| (last.sec, last.nanosec) >= (stamp.sec, stamp.nanosec)) {
+        // an older transform says nothing new; the same one again (a lockstep simulator sending
+        // its frame again) is a pose as fresh as a pose topic's repeat
+        if self.stack.pose_stamp.is_some_and(|last| (last.sec, last.nanosec) > (stamp.sec, stamp.nanosec)) {
             return Vec::new();
         }
         match self.stack.tf.lookup(&map, &robot, stamp, self.params.transform_tolerance) {
@@ -92,21 +99,30 @@ impl NodeCore {
         }
     }
 
-    /// Decides on a vision frame that came at `came`, or holds it for its transform; a frame
-    /// it replaces is dropped with a warning.
+    /// Decides on a vision frame that came at `came`, or holds it for its transform; an older
+    /// frame it replaces is dropped with a warning (the same frame again keeps its place). The
+    /// transform of the frame's own time is waited for up to `transform_tolerance`, since /tf
+    /// comes on its own topic; after that, one up to that much older will do.
     fn vision_frame(&mut self, msg: &Detection3DArray, came: Instant, now: Instant) -> Vec<Output> {
         let knows = |label: &str| self.estimator.knows_object(label) || self.target.as_deref() == Some(label);
-        let (map, stamp, tolerance) = (self.params.map_frame.clone(), msg.header.stamp, self.params.transform_tolerance);
+        let waited = now.saturating_duration_since(came).as_secs_f64();
+        let tolerance = if waited >= self.params.transform_tolerance { self.params.transform_tolerance } else { 0.0 };
+        let (map, stamp) = (self.params.map_frame.clone(), msg.header.stamp);
         let tf = &self.stack.tf;
         let converted = vision::convert(msg, &self.stack.labels, knows, |frame| tf.lookup(&map, frame, stamp, tolerance));
         let converted = match converted {
             Ok(converted) => converted,
             Err(e) => {
-                let mut out = Vec::new();
-                if let Some((_, _, why)) = self.stack.waiting.replace((msg.clone(), came, e)) {
-                    out.extend(self.warn("no_transform", untransformed(&why), now));
-                }
-                return out;
+                return match self.stack.waiting.take() {
+                    Some((same, since, _)) if same.header.stamp == stamp => {
+                        self.stack.waiting = Some((msg.clone(), since.min(came), e));
+                        Vec::new()
+                    }
+                    older => {
+                        self.stack.waiting = Some((msg.clone(), came, e));
+                        older.map_or_else(Vec::new, |(_, _, why)| self.warn("no_transform", untransformed(&why), now))
+                    }
+                };
             }
         };
         let mut out = Vec::new();
@@ -124,11 +140,15 @@ impl NodeCore {
         out
     }
 
-    /// A frame that waited longer than `pose_timeout` for its transform is dropped, saying which.
+    /// A frame that waited `transform_tolerance` for its transform tries an older one; one that
+    /// waited longer than `pose_timeout` is dropped, saying which transform it lacked.
     pub(super) fn drop_untransformed(&mut self, now: Instant) -> Vec<Output> {
         match self.stack.waiting.take() {
             Some((_, came, why)) if now.saturating_duration_since(came).as_secs_f64() > self.params.pose_timeout => {
                 self.warn("no_transform", untransformed(&why), now)
+            }
+            Some((frame, came, _)) if now.saturating_duration_since(came).as_secs_f64() >= self.params.transform_tolerance => {
+                self.vision_frame(&frame, came, now)
             }
             waiting => {
                 self.stack.waiting = waiting;

@@ -39,6 +39,9 @@ enum Nav2Command {
 pub(super) struct Nav2Client {
     client: Rc<NavigateToPose>,
     commands: UnboundedSender<Nav2Command>,
+    /// The driver's end of `commands`, until it starts.
+    queue: Option<UnboundedReceiver<Nav2Command>>,
+    events: UnboundedSender<Event>,
     goal_ids: HashMap<u64, GoalId>,
     /// Goals cancelled before Nav2 had accepted them: cancelled once it does.
     cancel_when_accepted: Vec<u64>,
@@ -75,8 +78,14 @@ impl Nav2Client {
             }
         });
         let (commands, queue) = tokio::sync::mpsc::unbounded_channel();
-        tokio::task::spawn_local(drive(client.clone(), queue, events));
-        Ok(Nav2Client { client, commands, goal_ids: HashMap::new(), cancel_when_accepted: Vec::new() })
+        Ok(Nav2Client { client, commands, queue: Some(queue), events, goal_ids: HashMap::new(), cancel_when_accepted: Vec::new() })
+    }
+
+    /// Starts the driver, once the node has all its entities (it waits on the node's discovery).
+    pub(super) fn start(&mut self, node: Rc<Node>) {
+        if let Some(queue) = self.queue.take() {
+            tokio::task::spawn_local(drive(self.client.clone(), node, queue, self.events.clone()));
+        }
     }
 
     /// Sends goal `number`; its acceptance and result come back as events.
@@ -122,9 +131,10 @@ impl Nav2Client {
     }
 }
 
-/// The driver: goals sent one at a time, each awaited for its acceptance; results (asked for
-/// once a goal is accepted) and cancel answers collected every [`NAV2_POLL`].
-async fn drive(client: Rc<NavigateToPose>, mut commands: UnboundedReceiver<Nav2Command>, events: UnboundedSender<Event>) {
+/// The driver: goals sent one at a time, each once a server is matched (a request sent before
+/// is lost) and awaited for its acceptance; results (asked for once a goal is accepted) and
+/// cancel answers collected every [`NAV2_POLL`].
+async fn drive(client: Rc<NavigateToPose>, node: Rc<Node>, mut commands: UnboundedReceiver<Nav2Command>, events: UnboundedSender<Event>) {
     // few at a time (a goal, and the ones it preempted until their results come)
     let mut awaiting_result: Vec<(RmwRequestId, u64)> = Vec::new();
     let mut poll = tokio::time::interval(NAV2_POLL);
@@ -132,7 +142,11 @@ async fn drive(client: Rc<NavigateToPose>, mut commands: UnboundedReceiver<Nav2C
         tokio::select! {
             command = commands.recv() => match command {
                 Some(Nav2Command::Send { number, goal }) => {
-                    let answer = tokio::time::timeout(NAV2_ANSWER, client.async_send_goal(goal)).await;
+                    let answer = tokio::time::timeout(NAV2_ANSWER, async {
+                        client.goal_client().wait_for_service(&node).await;
+                        client.async_send_goal(goal).await
+                    })
+                    .await;
                     let outcome = match answer {
                         Ok(Ok((goal_id, response))) if response.accepted => {
                             let _ = events.send(Event::Nav2Accepted { number, goal_id });

@@ -11,6 +11,7 @@ use crate::ros::msgs::{
 use crate::ros::params::NodeParams;
 use ros2_client::action::{CancelHandle, ExecutingGoalHandle, GoalId, NewGoalHandle};
 use ros2_client::{Node, Publisher, log::LogLevel, rosout};
+use std::rc::Rc;
 use std::time::Instant;
 
 /// What the action tasks report to the loop.
@@ -55,8 +56,8 @@ impl Publishers {
 }
 
 /// The loop's state.
-pub(super) struct Io<'n> {
-    pub(super) node: &'n Node,
+pub(super) struct Io {
+    pub(super) node: Rc<Node>,
     pub(super) publishers: Publishers,
     pub(super) nav2: Option<Nav2Client>,
     pub(super) find: FindServer,
@@ -67,7 +68,7 @@ pub(super) struct Io<'n> {
     pub(super) node_name: String,
 }
 
-impl Io<'_> {
+impl Io {
     /// Runs `f` on the core when the node is active (a managed node that is not ignores its
     /// inputs), and sends what it gives.
     pub(super) fn with_core(&mut self, f: impl FnOnce(&mut NodeCore) -> Vec<Output>) {

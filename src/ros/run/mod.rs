@@ -293,7 +293,12 @@ async fn run(settings: Settings) -> Result<(), String> {
 
     let state = if core.is_some() { State::Active } else { State::Unconfigured };
     drop(events_tx);
-    let mut io = Io { node: &node, publishers, nav2, find, params, core, state, node_name: names.full.clone() };
+    let node = std::rc::Rc::new(node);
+    let mut nav2 = nav2;
+    if let Some(nav2) = nav2.as_mut() {
+        nav2.start(node.clone());
+    }
+    let mut io = Io { node, publishers, nav2, find, params, core, state, node_name: names.full.clone() };
     io.log(
         LogLevel::Info,
         &format!(
