@@ -3,7 +3,7 @@ import argparse
 import signal
 import sys
 
-from . import world
+from . import LOCKSTEP_PARAMETERS, STACK_PARAMETERS, ros_args, world
 
 
 def parser() -> argparse.ArgumentParser:
@@ -16,7 +16,13 @@ def parser() -> argparse.ArgumentParser:
                     "maps and senses, and ends the episode (success within 1.0 m of a target instance, the step budget, "
                     "the node giving up, or nothing left to do). The simulator's outcome and metrics (Success, SPL, SoftSPL, "
                     "DTS) go to the results file, a line per episode. It steps in lockstep with the node, which must run "
-                    "with `-p publish_every_decision:=true -p wait_for_map:=true -p max_frame_rate:=0`.",
+                    f"with `{ros_args(LOCKSTEP_PARAMETERS)}`. With --stack it talks to the node as a ROS 2 Jazzy robot "
+                    "stack does: a srgnav_msgs/FindObject goal per episode (its result and feedback count go beside the "
+                    "outcome), the pose as tf (map -> odom -> base_link on /tf, base_link -> camera_optical_frame on "
+                    "/tf_static), the detections as vision_msgs/Detection3DArray in camera_optical_frame, and it serves "
+                    "Nav2's NavigateToPose (recording the goals: the simulator still walks to the subgoal's); the node "
+                    f"must then run with `{ros_args(STACK_PARAMETERS)}` (its FindObject server at /find_object, its Nav2 "
+                    "client calling /navigate_to_pose, label_info resolving to /label_info).",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--scene", required=True, help="scene file (`srgnav generate`, `srgnav import-mp3d`)")
     p.add_argument("--episodes", required=True, help="episodes file (JSON lines) from `srgnav episodes`; those of other scenes are skipped")
@@ -32,13 +38,24 @@ def parser() -> argparse.ArgumentParser:
     noise.add_argument("--false-positives", type=float, default=0.0, help="mean number of false detections per frame")
     noise.add_argument("--seed", type=int, default=0, help="seed of the noise (sim-serve's --noise-seed; each episode mixes in its id)")
     topics = p.add_argument_group("topics")
-    topics.add_argument("--target-topic", default="/target")
-    topics.add_argument("--pose-topic", default="/pose")
+    topics.add_argument("--target-topic", default="/target", help="not used with --stack (the target is a FindObject goal)")
+    topics.add_argument("--pose-topic", default="/pose", help="not used with --stack (the pose is tf)")
     topics.add_argument("--detections-topic", default="/detections")
     topics.add_argument("--map-topic", default="/map", help="where the robot's map goes (reliable, transient local)")
-    topics.add_argument("--detections-frame", default="map", help="frame of the published detections: map, or the node's robot_frame (base_link)")
+    topics.add_argument("--detections-frame", default="map", help="frame of the published detections: map, or the node's robot_frame "
+                                                                "(base_link); with --stack always camera_optical_frame")
     topics.add_argument("--subgoal-topic", default="/srgnav/subgoal")
     topics.add_argument("--status-topic", default="/srgnav/status")
+    stack = p.add_argument_group("--stack: the node's Jazzy-stack interfaces instead of its topics (target, pose, srgnav_msgs detections)")
+    stack.add_argument("--stack", action="store_true", help="target by FindObject action, pose by tf, vision_msgs detections, Nav2 served "
+                                                            f"(the node with `{ros_args(STACK_PARAMETERS)}`)")
+    stack.add_argument("--find-object-action", default="/find_object", help="the node's srgnav_msgs/FindObject action server")
+    stack.add_argument("--navigate-action", default="/navigate_to_pose", help="the nav2_msgs/NavigateToPose server the world plays")
+    stack.add_argument("--class-ids", choices=("names", "numbers"), default="names",
+                       help="detections' class_id: the class name, or a number of the vision_msgs/LabelInfo published "
+                            "(the scene's object classes, sorted, from 0)")
+    stack.add_argument("--label-info-topic", default="/label_info", help="where LabelInfo goes with --class-ids numbers (latched)")
+    stack.add_argument("--nav2-reject-first", type=int, default=0, metavar="N", help="reject the first N NavigateToPose goals (tests)")
     timing = p.add_argument_group("timing")
     timing.add_argument("--discovery-timeout", type=float, default=60.0, help="seconds to wait for srgnav_node's topics to match")
     timing.add_argument("--reply-timeout", type=float, default=2.0, help="seconds to wait for the node's answer to a frame before sending it again")
@@ -61,6 +78,8 @@ def main(argv=None) -> int:
         parser().error("--max-steps must be >= 1")
     if options.retries < 0:
         parser().error("--retries must be >= 0")
+    if options.nav2_reject_first < 0:
+        parser().error("--nav2-reject-first must be >= 0")
     signal.signal(signal.SIGTERM, _stop)
     from . import node  # rclpy is only needed from here on: --help works without ROS
     try:

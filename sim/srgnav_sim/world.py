@@ -43,6 +43,17 @@ def scene_name(path) -> str:
     return name
 
 
+def object_labels(path) -> list[str]:
+    """The object classes of a scene file, sorted: every label its frames can carry (the
+    simulator's false positives are drawn from these too)."""
+    try:
+        with open(path) as f:
+            objects = json.load(f)["objects"]
+        return sorted({o["category"] for o in objects})
+    except (OSError, json.JSONDecodeError, KeyError, TypeError) as e:
+        raise WorldFileError(f"scene {path}: objects: {e}") from None
+
+
 def load_episodes(path, scene: str) -> list[dict]:
     """The episodes of `scene` from a JSON-lines episodes file (`srgnav episodes`)."""
     episodes = []

@@ -35,8 +35,10 @@ def rclpy_node(domain):
 
 
 def start_node(domain, *params):
-    """The real node with the shipped parameters and model, plus `name:=value` overrides."""
-    args = [str(NODE), "--ros-args", "--params-file", str(ROOT / "config" / "srgnav.yaml"), "-p", f"model_path:={MODEL}"]
+    """The real node with the shipped parameters and model, plus `name:=value` overrides. Its
+    goals go out on goal_pose (the tests without a Nav2 read them there) unless overridden."""
+    args = [str(NODE), "--ros-args", "--params-file", str(ROOT / "config" / "srgnav.yaml"), "-p", f"model_path:={MODEL}",
+            "-p", "goal_interface:=goal_pose"]
     for p in params:
         args += ["-p", p]
     return subprocess.Popen(args, cwd=ROOT, env=dict(os.environ, ROS_DOMAIN_ID=str(domain)), stderr=subprocess.PIPE, text=True)
@@ -123,3 +125,12 @@ def mp3d_house(tmp_path_factory):
     scene = folder / "17DRP5sb8fy.json"
     srgnav("import-mp3d", "--house", data / "17DRP5sb8fy.house", "--connectivity", data / "17DRP5sb8fy_connectivity.json", "-o", scene)
     return House(folder, scene).prepare(episodes=20, seed=5)
+
+
+def start_stack_node(domain, *params):
+    """The real node as the mock world's --stack drives it: a FindObject goal per episode, the
+    pose from tf, vision_msgs detections, goals to Nav2's NavigateToPose, in lockstep (the
+    parameters --help names: srgnav_sim.STACK_PARAMETERS), plus `name:=value` overrides."""
+    from srgnav_sim import STACK_PARAMETERS
+
+    return start_node(domain, *STACK_PARAMETERS, *params)
