@@ -96,6 +96,11 @@ impl Nav2Client {
     /// Nav2 accepted goal `number` as `goal_id`; a goal cancelled meanwhile is cancelled now.
     pub(super) fn accepted(&mut self, number: u64, goal_id: GoalId) {
         self.goal_ids.insert(number, goal_id);
+        // goals of a server that died never end: the oldest are forgotten
+        while self.goal_ids.len() > KEPT_GOALS {
+            let oldest = self.goal_ids.keys().min().copied().expect("not empty");
+            self.goal_ids.remove(&oldest);
+        }
         if let Some(i) = self.cancel_when_accepted.iter().position(|n| *n == number) {
             self.cancel_when_accepted.swap_remove(i);
             self.cancel(number);
@@ -108,7 +113,8 @@ impl Nav2Client {
             Some(goal_id) => {
                 let _ = self.commands.send(Nav2Command::Cancel(*goal_id));
             }
-            None => self.cancel_when_accepted.push(number),
+            None if !self.cancel_when_accepted.contains(&number) => self.cancel_when_accepted.push(number),
+            None => {}
         }
     }
 
@@ -131,6 +137,34 @@ impl Nav2Client {
     }
 }
 
+/// Goals kept track of at most: a Nav2 that dies while goals run never answers for them.
+const KEPT_GOALS: usize = 16;
+
+/// The goal to send now, after the cancels queued with it are sent: of the goals queued (while
+/// the driver waited for an answer) only the latest goes, and the others end as cancelled (the
+/// core has moved on from them).
+fn latest(
+    first: Nav2Command,
+    queue: &mut UnboundedReceiver<Nav2Command>,
+    client: &NavigateToPose,
+    events: &UnboundedSender<Event>,
+) -> Option<(u64, NavigateToPoseGoal)> {
+    let mut chosen = None;
+    for command in std::iter::once(first).chain(std::iter::from_fn(|| queue.try_recv().ok())) {
+        match command {
+            Nav2Command::Cancel(goal_id) => {
+                let _ = client.cancel_goal(goal_id);
+            }
+            Nav2Command::Send { number, goal } => {
+                if let Some((older, _)) = chosen.replace((number, goal)) {
+                    let _ = events.send(Event::Nav2Ended { number: older, outcome: NavOutcome::Canceled });
+                }
+            }
+        }
+    }
+    chosen
+}
+
 /// The driver: goals sent one at a time, each once a server is matched (a request sent before
 /// is lost) and awaited for its acceptance; results (asked for once a goal is accepted) and
 /// cancel answers collected every [`NAV2_POLL`].
@@ -140,35 +174,35 @@ async fn drive(client: Rc<NavigateToPose>, node: Rc<Node>, mut commands: Unbound
     let mut poll = tokio::time::interval(NAV2_POLL);
     loop {
         tokio::select! {
-            command = commands.recv() => match command {
-                Some(Nav2Command::Send { number, goal }) => {
-                    let answer = tokio::time::timeout(NAV2_ANSWER, async {
-                        client.goal_client().wait_for_service(&node).await;
-                        client.async_send_goal(goal).await
-                    })
-                    .await;
-                    let outcome = match answer {
-                        Ok(Ok((goal_id, response))) if response.accepted => {
-                            let _ = events.send(Event::Nav2Accepted { number, goal_id });
-                            match client.request_result(goal_id) {
-                                Ok(request) => {
-                                    awaiting_result.push((request, number));
-                                    continue;
+            command = commands.recv() => {
+                let Some(first) = command else { return };
+                let Some((number, goal)) = latest(first, &mut commands, &client, &events) else { continue };
+                let answer = tokio::time::timeout(NAV2_ANSWER, async {
+                    client.goal_client().wait_for_service(&node).await;
+                    client.async_send_goal(goal).await
+                })
+                .await;
+                let outcome = match answer {
+                    Ok(Ok((goal_id, response))) if response.accepted => {
+                        let _ = events.send(Event::Nav2Accepted { number, goal_id });
+                        match client.request_result(goal_id) {
+                            Ok(request) => {
+                                awaiting_result.push((request, number));
+                                // a goal whose server died never gets its result: the oldest go
+                                if awaiting_result.len() > KEPT_GOALS {
+                                    awaiting_result.remove(0);
                                 }
-                                Err(e) => NavOutcome::Unavailable(format!("its result could not be asked for: {e:?}")),
+                                continue;
                             }
+                            Err(e) => NavOutcome::Unavailable(format!("its result could not be asked for: {e:?}")),
                         }
-                        Ok(Ok(_)) => NavOutcome::Rejected("Nav2 refused the goal".into()),
-                        Ok(Err(e)) => NavOutcome::Unavailable(format!("the goal could not be sent: {e:?}")),
-                        Err(_) => NavOutcome::Unavailable(format!("no NavigateToPose server answered within {NAV2_ANSWER:?}")),
-                    };
-                    let _ = events.send(Event::Nav2Ended { number, outcome });
-                }
-                Some(Nav2Command::Cancel(goal_id)) => {
-                    let _ = client.cancel_goal(goal_id);
-                }
-                None => return,
-            },
+                    }
+                    Ok(Ok(_)) => NavOutcome::Rejected("Nav2 refused the goal".into()),
+                    Ok(Err(e)) => NavOutcome::Unavailable(format!("the goal could not be sent: {e:?}")),
+                    Err(_) => NavOutcome::Unavailable(format!("no NavigateToPose server answered within {NAV2_ANSWER:?}")),
+                };
+                let _ = events.send(Event::Nav2Ended { number, outcome });
+            }
             _ = poll.tick() => {
                 while let Ok(Some((request, response))) = client.result_client().receive_response() {
                     let Some(i) = awaiting_result.iter().position(|(r, _)| *r == request) else { continue };
