@@ -579,16 +579,16 @@ impl NodeCore {
     /// Re-publishes the current subgoal when it has not been sent for `keepalive_period`, and
     /// decides on a held frame whose pose has not come within `pose_timeout`.
     pub fn on_tick(&mut self, now: Instant) -> Vec<Output> {
+        // a FindObject goal's time runs out whether or not poses come
+        if let Some(ended) = self.time_budget_used(now) {
+            return ended;
+        }
         if let Some(out) = self.pause_without_poses(now) {
             // the pose a held frame waits for is not coming: nothing is decided while paused
             self.held = None;
             return out;
         }
-        let mut out = self.drop_untransformed(now);
-        if let Some(ended) = self.time_budget_used(now) {
-            out.extend(ended);
-            return out;
-        }
+        let mut out = self.retry_or_drop_untransformed(now);
         if let Some((_, since)) = &self.held
             && now.duration_since(*since).as_secs_f64() > self.params.pose_timeout
         {
@@ -622,14 +622,6 @@ impl NodeCore {
             out.push(Output::Subgoal(subgoal.clone()));
         }
         let robot = pose.position;
-        // where the target is: the remembered instance nearest the robot
-        let target_at = navigator
-            .memory()
-            .objects()
-            .iter()
-            .filter(|o| o.label == navigator.target())
-            .map(|o| o.position)
-            .min_by(|a, b| planar(a, &robot).total_cmp(&planar(b, &robot)));
         if changed {
             if decision.goal.is_some() {
                 out.extend(self.send_goal(subgoal.goal.clone()));
@@ -646,12 +638,13 @@ impl NodeCore {
         }
         if matches!(decision.mode, Mode::Reached | Mode::GaveUp) {
             out.push(Output::Info(format!("episode over: {}", decision.explanation)));
+            let at = self.target_instance_nearest(robot);
             self.navigator = None;
             self.paused = false;
             out.extend(self.cancel_navigation());
             let found = decision.mode == Mode::Reached;
             // where the target was found: the instance reached, else where the robot is
-            let at = target_at.unwrap_or(robot);
+            let at = at.unwrap_or(robot);
             self.found_at = found.then(|| Point { x: at[0], y: at[1], z: at[2] });
             let status = if found { FindStatus::Succeeded } else { FindStatus::Aborted };
             out.extend(self.end_find(status, found, decision.explanation.clone()));
@@ -663,6 +656,15 @@ impl NodeCore {
 
 fn planar(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+impl NodeCore {
+    /// The remembered instance of the episode's target nearest `robot`, if any.
+    fn target_instance_nearest(&self, robot: [f64; 3]) -> Option<[f64; 3]> {
+        let navigator = self.navigator.as_ref()?;
+        let instances = navigator.memory().objects().iter().filter(|o| o.label == navigator.target());
+        instances.map(|o| o.position).min_by(|a, b| planar(a, &robot).total_cmp(&planar(b, &robot)))
+    }
 }
 
 /// Whether every number of a pose is finite.

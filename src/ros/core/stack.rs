@@ -142,7 +142,7 @@ impl NodeCore {
 
     /// A frame that waited `transform_tolerance` for its transform tries an older one; one that
     /// waited longer than `pose_timeout` is dropped, saying which transform it lacked.
-    pub(super) fn drop_untransformed(&mut self, now: Instant) -> Vec<Output> {
+    pub(super) fn retry_or_drop_untransformed(&mut self, now: Instant) -> Vec<Output> {
         match self.stack.waiting.take() {
             Some((_, came, why)) if now.saturating_duration_since(came).as_secs_f64() > self.params.pose_timeout => {
                 self.warn("no_transform", untransformed(&why), now)
