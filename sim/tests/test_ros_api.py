@@ -7,7 +7,7 @@ import pytest
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TransformStamped
-from lifecycle_msgs.msg import Transition
+from lifecycle_msgs.msg import Transition, TransitionEvent
 from lifecycle_msgs.srv import ChangeState, GetState
 from rcl_interfaces.msg import Log, Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import DescribeParameters, GetParameters, ListParameters, SetParameters, SetParametersAtomically
@@ -84,8 +84,9 @@ def managed_node(domain):
 
 def test_a_managed_node_goes_through_the_lifecycle_as_nav2s_manager_drives_it(rclpy_node, managed_node):
     node = rclpy_node
-    statuses = []
+    statuses, events = [], []
     node.create_subscription(String, "/srgnav/status", lambda m: statuses.append(m.data), LATCHED)
+    node.create_subscription(TransitionEvent, "/srgnav/transition_event", events.append, 10)
     target = node.create_publisher(String, "/target", 10)
     change = node.create_client(ChangeState, "/srgnav/change_state")
     get = node.create_client(GetState, "/srgnav/get_state")
@@ -106,8 +107,48 @@ def test_a_managed_node_goes_through_the_lifecycle_as_nav2s_manager_drives_it(rc
         spin_until(node, lambda: False, 0.3)
     assert any("searching for a sink" in s for s in statuses), statuses
     assert transition(Transition.TRANSITION_DEACTIVATE) and state() == "inactive"
+    assert spin_until(node, lambda: statuses and statuses[-1] == "lifecycle: inactive", 5), statuses[-3:]
     assert transition(Transition.TRANSITION_CLEANUP) and state() == "unconfigured"
     assert transition(Transition.TRANSITION_UNCONFIGURED_SHUTDOWN) and state() == "finalized"
+    # each transition made is announced, as rclcpp's lifecycle nodes do
+    assert spin_until(node, lambda: len(events) >= 5, 5)
+    assert [(e.start_state.label, e.goal_state.label) for e in events[-5:]] == [
+        ("unconfigured", "inactive"), ("inactive", "active"), ("active", "inactive"), ("inactive", "unconfigured"),
+        ("unconfigured", "finalized")]
+
+
+@pytest.fixture
+def managed_vision_node(domain):
+    process = start_node(domain, "lifecycle:=true", "detections_type:=vision_msgs", "pose_type:=tf", "publish_every_decision:=true",
+                         "use_map:=false", "policy:=paper")
+    yield process
+    stop(process)
+
+
+def test_a_managed_node_keeps_what_was_published_once_before_it_was_active(rclpy_node, managed_vision_node):
+    """The camera's mounting, on /tf_static, comes once, while the node is still unconfigured:
+    once activated, the node moves camera frames with it."""
+    node = rclpy_node
+    subgoals = []
+    node.create_subscription(RegionSubgoal, "/srgnav/subgoal", subgoals.append, LATCHED)
+    tf_static = node.create_publisher(TFMessage, "/tf_static", TF_STATIC)
+    tf_static.publish(TFMessage(transforms=[transform("base_link", "camera_link", Time(), z=1.0)]))
+    target = node.create_publisher(String, "/target", 10)
+    tf = node.create_publisher(TFMessage, "/tf", 100)
+    detections = node.create_publisher(Detection3DArray, "/detections", 10)
+    assert spin_until(node, lambda: tf_static.get_subscription_count() > 0, 30)
+    spin_until(node, lambda: False, 4)  # the latched sample reaches the node with the publisher's next heartbeat
+    change = node.create_client(ChangeState, "/srgnav/change_state")
+    for t in (Transition.TRANSITION_CONFIGURE, Transition.TRANSITION_ACTIVATE):
+        assert call(node, change, ChangeState.Request(transition=Transition(id=t))).success
+    for sec in range(1, 30):
+        stamp = Time(sec=sec)
+        target.publish(String(data="sink"))
+        tf.publish(TFMessage(transforms=[transform("map", "base_link", stamp)]))
+        detections.publish(kitchen(stamp))
+        if spin_until(node, lambda: subgoals, 0.3):
+            break
+    assert subgoals and subgoals[-1].mode == RegionSubgoal.EXPLORING, [s.explanation for s in subgoals]
 
 
 @pytest.fixture

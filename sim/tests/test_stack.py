@@ -55,6 +55,7 @@ def test_an_episode_runs_over_the_jazzy_stack_and_agrees_with_in_process(domain,
         if not declared:
             assert find["status"] in ("canceled", "aborted") and find["found"] is False, (success, find)
         assert r["nav2"]["goals"] > 0, f"episode {r['episode']}: no NavigateToPose goal reached the world"
+        assert r["nav2"]["lagging"] == 0, f"episode {r['episode']}: frames whose goal never reached Nav2: {r['nav2']}"
     assert stack_node.poll() is None
 
 

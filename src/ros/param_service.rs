@@ -79,7 +79,8 @@ const fn spec(name: &'static str, takes: Takes, range: Range, description: &'sta
     ParamSpec { name, description, range, takes }
 }
 
-const POSITIVE: Range = Range::Double(0.0, f64::MAX);
+/// Greater than 0 (a descriptor's range includes its ends: the least positive double stands for "above 0").
+const POSITIVE: Range = Range::Double(f64::MIN_POSITIVE, f64::MAX);
 use Range::None as ANY;
 use Takes::{NextEpisode as EPISODE, Now as NOW, Start as START};
 

@@ -11,8 +11,12 @@ use std::collections::{HashMap, VecDeque};
 pub const CACHE_SECONDS: f64 = 10.0;
 /// Frames known at most: a bound on what a publisher of nonsense frame names can make us keep.
 pub const MAX_FRAMES: usize = 256;
-/// Samples kept per frame at most (1 kHz over the cache time).
-const MAX_SAMPLES: usize = 10_000;
+/// Samples kept per frame at most (100 Hz over the cache time): with [`MAX_FRAMES`], a bound of
+/// about 16 MB however /tf is flooded.
+const MAX_SAMPLES: usize = 1_000;
+/// A pose this much older than the last one means the clock jumped back (a simulator's reset),
+/// not a late message.
+pub const TIME_JUMP_BACK: f64 = 1.0;
 /// Edges walked from a frame to its root at most: a tree deeper than this is taken for a loop.
 const MAX_DEPTH: usize = 64;
 
@@ -57,6 +61,8 @@ struct Edge {
 pub struct TfBuffer {
     /// Child frame -> its edge to its parent.
     edges: HashMap<String, Edge>,
+    /// The newest time of any dynamic sample.
+    newest: Option<f64>,
 }
 
 impl TfBuffer {
@@ -78,10 +84,25 @@ impl TfBuffer {
         let Some(pose) = isometry(&t.transform) else {
             return Err(TfInputError::NotFinite { parent, child });
         };
-        if !self.edges.contains_key(&child) && self.edges.len() >= MAX_FRAMES {
-            return Err(TfInputError::TooManyFrames(child));
-        }
         let time = t.header.stamp.as_secs_f64();
+        if !is_static {
+            // older than anything kept: not a late sample but a clock that jumped back (a
+            // simulator's reset): the dynamic transforms start over, as tf2's listener clears
+            // its buffer when time jumps back
+            if self.newest.is_some_and(|newest| time < newest - CACHE_SECONDS) {
+                self.edges.retain(|_, e| e.is_static);
+                self.newest = None;
+            }
+            self.newest = Some(self.newest.map_or(time, |n| n.max(time)));
+        }
+        if !self.edges.contains_key(&child) && self.edges.len() >= MAX_FRAMES {
+            // frames no longer published make room; the rest stay
+            let newest = self.newest.unwrap_or(time);
+            self.edges.retain(|_, e| e.is_static || e.samples.back().is_some_and(|(t, _)| *t >= newest - CACHE_SECONDS));
+            if self.edges.len() >= MAX_FRAMES {
+                return Err(TfInputError::TooManyFrames(child));
+            }
+        }
         let edge = self.edges.entry(child).or_insert_with(|| Edge { parent: parent.clone(), samples: VecDeque::new(), is_static });
         if edge.parent != parent || edge.is_static != is_static || is_static {
             *edge = Edge { parent, samples: VecDeque::new(), is_static };
@@ -108,7 +129,8 @@ impl TfBuffer {
     /// The pose of `source` in `target` at `time` (points in `source` to points in `target`).
     /// A dynamic edge newer than `time` by no sample is taken at its newest sample when that is
     /// at most `tolerance` seconds older than `time`. An unset `time` (zero) asks for the newest
-    /// of each edge, as tf2's time 0 does.
+    /// sample of each edge (tf2's time 0 is the latest time all edges share: close, for edges
+    /// published together).
     pub fn lookup(&self, target: &str, source: &str, time: Time, tolerance: f64) -> Result<Isometry3<f64>, TfError> {
         let (target, source) = (target.trim_start_matches('/'), source.trim_start_matches('/'));
         if target == source {
@@ -275,6 +297,24 @@ mod tests {
             let _ = tf.insert(&stamped("map", &format!("f{i}"), 1, at(0.0, 0.0, 0.0)), false);
         }
         assert_eq!(tf.frames(), MAX_FRAMES);
+    }
+
+    #[test]
+    fn a_clock_that_jumps_back_starts_the_dynamic_transforms_over_and_stale_frames_make_room() {
+        let mut tf = TfBuffer::new();
+        tf.insert(&stamped("base_link", "camera", 0, at(0.5, 0.0, 0.0)), true).unwrap();
+        tf.insert(&stamped("map", "base_link", 100, at(1.0, 0.0, 0.0)), false).unwrap();
+        // a simulator reset: time 3 after 100
+        tf.insert(&stamped("map", "base_link", 3, at(2.0, 0.0, 0.0)), false).unwrap();
+        let now = tf.lookup("map", "camera", Time { sec: 3, nanosec: 0 }, 0.0).unwrap();
+        assert!((now.translation.x - 2.5).abs() < 1e-9, "the new time's pose, with the static edge kept");
+        // frames of long ago make room for new ones
+        let mut tf = TfBuffer::new();
+        for i in 0..MAX_FRAMES {
+            tf.insert(&stamped("map", &format!("old{i}"), 1, at(0.0, 0.0, 0.0)), false).unwrap();
+        }
+        tf.insert(&stamped("map", "base_link", 20, at(0.0, 0.0, 0.0)), false).unwrap();
+        assert_eq!(tf.frames(), 1);
     }
 
     #[test]

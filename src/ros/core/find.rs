@@ -62,6 +62,14 @@ impl NodeCore {
         out
     }
 
+    /// The node is deactivated (lifecycle): the episode under way, a FindObject goal's
+    /// included (aborted: no client asked), and its Nav2 goal stop.
+    pub fn on_deactivate(&mut self, now: Instant) -> Vec<Output> {
+        let mut out = self.end_find(FindStatus::Aborted, false, "the node was deactivated".into());
+        out.extend(self.start_episode("", None, now));
+        out
+    }
+
     /// Whether a FindObject goal is under way.
     pub fn finding(&self) -> bool {
         self.find.is_some()

@@ -10,7 +10,7 @@ use std::time::Instant;
 /// What Nav2 did with a goal.
 #[derive(Clone, Debug, PartialEq)]
 pub enum NavOutcome {
-    /// Refused at once (or no server answered).
+    /// Refused by Nav2.
     Rejected(String),
     Succeeded,
     Aborted {

@@ -5,7 +5,7 @@
 use super::{NodeCore, Output};
 use crate::ros::budget::PublisherId;
 use crate::ros::msgs::{DetectedObjectArray, Detection3DArray, Header, LabelInfo, Point, Pose, Quaternion, TfMessage, Time};
-use crate::ros::tf::{TfBuffer, TfError};
+use crate::ros::tf::{TIME_JUMP_BACK, TfBuffer, TfError};
 use crate::ros::vision::{self, LabelResolver};
 use std::time::Instant;
 
@@ -52,23 +52,21 @@ impl NodeCore {
         out
     }
 
-    /// The robot's pose at the newest time this message gives a transform above the robot's
-    /// frame, when the tree connects it to the map frame then.
+    /// The robot's pose at the time of the robot frame's own transform in this message, when
+    /// the tree connects it to the map frame then (the edges above it, published on their own,
+    /// as AMCL's map -> odom is, are taken at that time).
     fn pose_from_tf(&mut self, msg: &TfMessage, now: Instant) -> Vec<Output> {
         let (map, robot) = (self.params.map_frame.clone(), self.params.robot_frame.clone());
-        let above = self.stack.tf.ancestors(&robot);
-        let Some(stamp) = msg
-            .transforms
-            .iter()
-            .filter(|t| above.iter().any(|f| f == t.child_frame_id.trim_start_matches('/')))
-            .map(|t| t.header.stamp)
-            .max_by_key(|t| (t.sec, t.nanosec))
+        let Some(stamp) =
+            msg.transforms.iter().filter(|t| t.child_frame_id.trim_start_matches('/') == robot).map(|t| t.header.stamp).last()
         else {
             return Vec::new();
         };
-        // an older transform says nothing new; the same one again (a lockstep simulator sending
-        // its frame again) is a pose as fresh as a pose topic's repeat
-        if self.stack.pose_stamp.is_some_and(|last| (last.sec, last.nanosec) > (stamp.sec, stamp.nanosec)) {
+        // an older transform says nothing new (but one a second or more older is a clock that
+        // jumped back, as the buffer takes it); the same one again (a lockstep simulator
+        // sending its frame again) is a pose as fresh as a pose topic's repeat
+        let (at, last) = (stamp.as_secs_f64(), self.stack.pose_stamp.map(Time::as_secs_f64));
+        if last.is_some_and(|last| last > at && last - at < TIME_JUMP_BACK) {
             return Vec::new();
         }
         match self.stack.tf.lookup(&map, &robot, stamp, self.params.transform_tolerance) {

@@ -15,7 +15,7 @@ use ros2_client::action::{
     NewGoalHandle,
 };
 use ros2_client::{ActionClient, ActionTypeName, AsyncActionServer, Name, Node, RmwRequestId, ServiceMapping};
-use std::collections::HashMap;
+use std::collections::VecDeque;
 use std::rc::Rc;
 use std::time::Duration;
 use tokio::sync::mpsc::{UnboundedReceiver, UnboundedSender};
@@ -42,7 +42,8 @@ pub(super) struct Nav2Client {
     /// The driver's end of `commands`, until it starts.
     queue: Option<UnboundedReceiver<Nav2Command>>,
     events: UnboundedSender<Event>,
-    goal_ids: HashMap<u64, GoalId>,
+    /// The core's goal numbers and Nav2's ids, oldest first.
+    goal_ids: VecDeque<(u64, GoalId)>,
     /// Goals cancelled before Nav2 had accepted them: cancelled once it does.
     cancel_when_accepted: Vec<u64>,
 }
@@ -78,7 +79,7 @@ impl Nav2Client {
             }
         });
         let (commands, queue) = tokio::sync::mpsc::unbounded_channel();
-        Ok(Nav2Client { client, commands, queue: Some(queue), events, goal_ids: HashMap::new(), cancel_when_accepted: Vec::new() })
+        Ok(Nav2Client { client, commands, queue: Some(queue), events, goal_ids: VecDeque::new(), cancel_when_accepted: Vec::new() })
     }
 
     /// Starts the driver, once the node has all its entities (it waits on the node's discovery).
@@ -95,11 +96,10 @@ impl Nav2Client {
 
     /// Nav2 accepted goal `number` as `goal_id`; a goal cancelled meanwhile is cancelled now.
     pub(super) fn accepted(&mut self, number: u64, goal_id: GoalId) {
-        self.goal_ids.insert(number, goal_id);
+        self.goal_ids.push_back((number, goal_id));
         // goals of a server that died never end: the oldest are forgotten
-        while self.goal_ids.len() > KEPT_GOALS {
-            let oldest = self.goal_ids.keys().min().copied().expect("not empty");
-            self.goal_ids.remove(&oldest);
+        if self.goal_ids.len() > KEPT_GOALS {
+            self.goal_ids.pop_front();
         }
         if let Some(i) = self.cancel_when_accepted.iter().position(|n| *n == number) {
             self.cancel_when_accepted.swap_remove(i);
@@ -109,9 +109,9 @@ impl Nav2Client {
 
     /// Cancels goal `number` (once accepted, if it is not yet).
     pub(super) fn cancel(&mut self, number: u64) {
-        match self.goal_ids.get(&number) {
+        match self.goal_id(number) {
             Some(goal_id) => {
-                let _ = self.commands.send(Nav2Command::Cancel(*goal_id));
+                let _ = self.commands.send(Nav2Command::Cancel(goal_id));
             }
             None if !self.cancel_when_accepted.contains(&number) => self.cancel_when_accepted.push(number),
             None => {}
@@ -120,21 +120,56 @@ impl Nav2Client {
 
     /// Cancels goal `number` at once, without waiting for an answer: the loop is ending.
     pub(super) fn cancel_at_exit(&self, number: u64) {
-        if let Some(goal_id) = self.goal_ids.get(&number) {
-            let _ = self.client.cancel_goal(*goal_id);
+        if let Some(goal_id) = self.goal_id(number) {
+            let _ = self.client.cancel_goal(goal_id);
         }
     }
 
     /// Goal `number` is over: forgotten.
     pub(super) fn ended(&mut self, number: u64) {
-        self.goal_ids.remove(&number);
+        self.goal_ids.retain(|(n, _)| *n != number);
         self.cancel_when_accepted.retain(|n| *n != number);
+    }
+
+    /// A new core numbers its goals from 1 again: the goals of the one before are cancelled and
+    /// forgotten.
+    pub(super) fn forget_all(&mut self) {
+        for (_, goal_id) in self.goal_ids.drain(..) {
+            let _ = self.commands.send(Nav2Command::Cancel(goal_id));
+        }
+        self.cancel_when_accepted.clear();
+    }
+
+    fn goal_id(&self, number: u64) -> Option<GoalId> {
+        self.goal_ids.iter().find(|(n, _)| *n == number).map(|(_, id)| *id)
     }
 
     /// The core's number of Nav2's goal `goal_id`.
     pub(super) fn number_of(&self, goal_id: &GoalId) -> Option<u64> {
-        self.goal_ids.iter().find(|(_, id)| *id == goal_id).map(|(n, _)| *n)
+        self.goal_ids.iter().find(|(_, id)| id == goal_id).map(|(n, _)| *n)
     }
+}
+
+type GoalAnswer = Result<Result<(GoalId, ros2_client::action::SendGoalResponse), String>, tokio::time::error::Elapsed>;
+
+/// Sends `goal` once a server is matched, and waits for its answer, all within [`NAV2_ANSWER`].
+/// The goal's id is ours, so that a goal answered too late can still be cancelled.
+async fn send_goal(client: &NavigateToPose, node: &Node, goal: NavigateToPoseGoal) -> (GoalAnswer, Option<GoalId>) {
+    let mut sent = None;
+    let answer = tokio::time::timeout(NAV2_ANSWER, async {
+        client.goal_client().wait_for_service(node).await;
+        let (request, goal_id) = client.send_goal(goal).map_err(|e| format!("{e:?}"))?;
+        sent = Some(goal_id);
+        loop {
+            match client.receive_goal_response(request) {
+                Ok(Some(response)) => return Ok((goal_id, response)),
+                Ok(None) => tokio::time::sleep(NAV2_POLL / 5).await,
+                Err(e) => return Err(format!("{e:?}")),
+            }
+        }
+    })
+    .await;
+    (answer, sent)
 }
 
 /// Goals kept track of at most: a Nav2 that dies while goals run never answers for them.
@@ -177,11 +212,7 @@ async fn drive(client: Rc<NavigateToPose>, node: Rc<Node>, mut commands: Unbound
             command = commands.recv() => {
                 let Some(first) = command else { return };
                 let Some((number, goal)) = latest(first, &mut commands, &client, &events) else { continue };
-                let answer = tokio::time::timeout(NAV2_ANSWER, async {
-                    client.goal_client().wait_for_service(&node).await;
-                    client.async_send_goal(goal).await
-                })
-                .await;
+                let (answer, sent) = send_goal(&client, &node, goal).await;
                 let outcome = match answer {
                     Ok(Ok((goal_id, response))) if response.accepted => {
                         let _ = events.send(Event::Nav2Accepted { number, goal_id });
@@ -198,8 +229,14 @@ async fn drive(client: Rc<NavigateToPose>, node: Rc<Node>, mut commands: Unbound
                         }
                     }
                     Ok(Ok(_)) => NavOutcome::Rejected("Nav2 refused the goal".into()),
-                    Ok(Err(e)) => NavOutcome::Unavailable(format!("the goal could not be sent: {e:?}")),
-                    Err(_) => NavOutcome::Unavailable(format!("no NavigateToPose server answered within {NAV2_ANSWER:?}")),
+                    Ok(Err(e)) => NavOutcome::Unavailable(format!("the goal could not be sent: {e}")),
+                    Err(_) => {
+                        // a server that accepts it after all must not be left driving to it
+                        if let Some(goal_id) = sent {
+                            let _ = client.cancel_goal(goal_id);
+                        }
+                        NavOutcome::Unavailable(format!("no NavigateToPose server answered within {NAV2_ANSWER:?}"))
+                    }
                 };
                 let _ = events.send(Event::Nav2Ended { number, outcome });
             }
@@ -210,6 +247,8 @@ async fn drive(client: Rc<NavigateToPose>, node: Rc<Node>, mut commands: Unbound
                     let outcome = match response.status {
                         GoalStatusEnum::Succeeded => NavOutcome::Succeeded,
                         GoalStatusEnum::Canceled => NavOutcome::Canceled,
+                        // a server that does not know the goal (started anew) says nothing of it
+                        GoalStatusEnum::Unknown => NavOutcome::Unavailable("the server does not know the goal (restarted?)".into()),
                         _ => NavOutcome::Aborted { error_code: response.result.error_code, error_msg: response.result.error_msg },
                     };
                     let _ = events.send(Event::Nav2Ended { number, outcome });
@@ -236,7 +275,12 @@ pub(super) struct FindServer {
     server: Rc<FindObject>,
     events: UnboundedSender<Event>,
     served: Option<Served>,
+    /// Ends of goals replaced before they were executing, kept for when they are.
+    ended_early: VecDeque<(GoalId, FindEnd)>,
 }
+
+/// How long a FindObject client has to ask for its result before the server gives up on it.
+const RESULT_WAIT: Duration = Duration::from_secs(60);
 
 impl FindServer {
     pub(super) fn create(node: &mut Node, action: &str, events: UnboundedSender<Event>) -> Result<Self, String> {
@@ -284,12 +328,18 @@ impl FindServer {
                 }
             }
         });
-        Ok(FindServer { server, events, served: None })
+        Ok(FindServer { server, events, served: None, ended_early: VecDeque::new() })
     }
 
     /// Takes a goal the core accepted: it executes from now on.
     pub(super) fn accept(&mut self, handle: NewGoalHandle<FindObjectGoal>) {
         let goal_id = handle.goal_id();
+        if let Some(Served { goal_id: replaced, ended: Some(end), .. }) = self.served.take() {
+            self.ended_early.push_back((replaced, end));
+            if self.ended_early.len() > KEPT_GOALS {
+                self.ended_early.pop_front();
+            }
+        }
         self.served = Some(Served { goal_id, executing: None, ended: None });
         let (server, events) = (self.server.clone(), self.events.clone());
         tokio::task::spawn_local(async move {
@@ -316,8 +366,14 @@ impl FindServer {
     /// The goal is executing: feedback may go out, and an end that came first goes now.
     pub(super) fn executing(&mut self, handle: ExecutingGoalHandle<FindObjectGoal>) {
         let Some(served) = self.served.as_mut().filter(|s| s.goal_id == handle.goal_id()) else {
-            // ended and replaced before it started: it ends aborted
-            return self.respond(handle, FindEnd { status: FindStatus::Aborted, result: FindObjectResult::default() });
+            // ended and replaced before it started: it ends as it ended
+            let early = self.ended_early.iter().position(|(id, _)| *id == handle.goal_id());
+            let end = early.and_then(|i| self.ended_early.remove(i)).map(|(_, end)| end);
+            let replaced = || FindEnd {
+                status: FindStatus::Aborted,
+                result: FindObjectResult { explanation: "preempted".into(), ..Default::default() },
+            };
+            return self.respond(handle, end.unwrap_or_else(replaced));
         };
         match served.ended.take() {
             Some(end) => {
@@ -367,8 +423,9 @@ impl FindServer {
             FindStatus::Canceled => GoalEndStatus::Canceled,
         };
         tokio::task::spawn_local(async move {
-            // waits for the client's result request (rclpy sends it once the goal is accepted)
-            let _ = server.send_result_response(handle, status, end.result).await;
+            // waits for the client's result request (rclpy sends it once the goal is accepted),
+            // but not for ever
+            let _ = tokio::time::timeout(RESULT_WAIT, server.send_result_response(handle, status, end.result)).await;
         });
     }
 }

@@ -6,11 +6,13 @@ use super::{DIAGNOSTICS_QOS, LATCHED_QOS, Managed, Names, PACKAGE, dds, topic};
 use crate::ros::core::{NavOutcome, NodeCore, Output};
 use crate::ros::lifecycle::State;
 use crate::ros::msgs::{
-    DiagnosticArray, DiagnosticStatus, FindObjectGoal, Header, MarkerArray, PoseStamped, RegionSubgoal, StringMsg, Time,
+    DiagnosticArray, DiagnosticStatus, FindObjectGoal, Header, LabelInfo, MarkerArray, OccupancyGridMsg, PoseStamped, RegionSubgoal,
+    StringMsg, TfMessage, Time,
 };
 use crate::ros::params::NodeParams;
 use ros2_client::action::{CancelHandle, ExecutingGoalHandle, GoalId, NewGoalHandle};
 use ros2_client::{Node, Publisher, log::LogLevel, rosout};
+use std::collections::VecDeque;
 use std::rc::Rc;
 use std::time::Instant;
 
@@ -66,6 +68,48 @@ pub(super) struct Io {
     pub(super) core: Option<Managed>,
     pub(super) state: State,
     pub(super) node_name: String,
+    pub(super) latched: Latched,
+}
+
+/// What is published once and kept (transient local), as last heard: a managed node not active
+/// when it came hands it to its core when activated. Only a managed node keeps it (a map can be
+/// large).
+pub(super) struct Latched {
+    kept: bool,
+    tf_static: VecDeque<TfMessage>,
+    label_info: Option<LabelInfo>,
+    map: Option<OccupancyGridMsg>,
+}
+
+/// `/tf_static` messages kept (each broadcaster latches its last one).
+const TF_STATIC_KEPT: usize = 64;
+
+impl Latched {
+    pub(super) fn new(managed: bool) -> Self {
+        Latched { kept: managed, tf_static: VecDeque::new(), label_info: None, map: None }
+    }
+
+    pub(super) fn tf_static(&mut self, msg: &TfMessage) {
+        if !self.kept {
+            return;
+        }
+        self.tf_static.push_back(msg.clone());
+        if self.tf_static.len() > TF_STATIC_KEPT {
+            self.tf_static.pop_front();
+        }
+    }
+
+    pub(super) fn label_info(&mut self, msg: &LabelInfo) {
+        if self.kept {
+            self.label_info = Some(msg.clone());
+        }
+    }
+
+    pub(super) fn map(&mut self, msg: &OccupancyGridMsg) {
+        if self.kept {
+            self.map = Some(msg.clone());
+        }
+    }
 }
 
 impl Io {
@@ -188,6 +232,19 @@ impl Io {
                 self.find.reject(handle);
                 self.send(Output::Warn(why));
             }
+        }
+    }
+
+    /// Hands the core what was published once, as if it came now (the node is being activated:
+    /// not active yet, so not through [`Io::with_core`]).
+    pub(super) fn replay_latched(&mut self, now: Instant) {
+        let Some(managed) = self.core.as_mut() else { return };
+        let core = &mut managed.core;
+        let mut out: Vec<Output> = self.latched.tf_static.iter().flat_map(|msg| core.on_tf(msg, true, now)).collect();
+        out.extend(self.latched.label_info.iter().flat_map(|msg| core.on_label_info(msg)));
+        out.extend(self.latched.map.clone().into_iter().flat_map(|msg| core.on_map(msg, now)));
+        for output in out {
+            self.send(output);
         }
     }
 

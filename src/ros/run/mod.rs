@@ -298,7 +298,17 @@ async fn run(settings: Settings) -> Result<(), String> {
     if let Some(nav2) = nav2.as_mut() {
         nav2.start(node.clone());
     }
-    let mut io = Io { node, publishers, nav2, find, params, core, state, node_name: names.full.clone() };
+    let mut io = Io {
+        node,
+        publishers,
+        nav2,
+        find,
+        params,
+        core,
+        state,
+        node_name: names.full.clone(),
+        latched: io::Latched::new(state != State::Active),
+    };
     io.log(
         LogLevel::Info,
         &format!(
@@ -350,15 +360,24 @@ async fn run(settings: Settings) -> Result<(), String> {
                 Err(e) => io.warn_read("/tf", e),
             },
             Some(result) = tf_statics.next() => match result {
-                Ok((msg, _)) => io.with_core(|core| core.on_tf(&msg, true, now)),
+                Ok((msg, _)) => {
+                    io.latched.tf_static(&msg);
+                    io.with_core(|core| core.on_tf(&msg, true, now))
+                }
                 Err(e) => io.warn_read("/tf_static", e),
             },
             Some(result) = label_infos.next() => match result {
-                Ok((msg, _)) => io.with_core(|core| core.on_label_info(&msg)),
+                Ok((msg, _)) => {
+                    io.latched.label_info(&msg);
+                    io.with_core(|core| core.on_label_info(&msg))
+                }
                 Err(e) => io.warn_read("LabelInfo", e),
             },
             Some(result) = maps.next() => match result {
-                Ok((msg, _)) => io.with_core(|core| core.on_map(msg, now)),
+                Ok((msg, _)) => {
+                    io.latched.map(&msg);
+                    io.with_core(|core| core.on_map(msg, now))
+                }
                 Err(e) => io.warn_read("map", e),
             },
             Some(result) = targets.next() => match result {

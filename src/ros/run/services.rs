@@ -129,7 +129,8 @@ impl Servers {
                 let names = param_service::SPECS
                     .iter()
                     .map(|s| s.name.to_string())
-                    .filter(|n| req.prefixes.is_empty() || req.prefixes.iter().any(|p| n.starts_with(p.as_str())))
+                    // as rclcpp: a prefix names a parameter, or a namespace of them (`prefix.`)
+                    .filter(|n| req.prefixes.is_empty() || req.prefixes.iter().any(|p| n == p || n.starts_with(&format!("{p}."))))
                     .collect();
                 self.list.send_response(id, ListParametersResponse { result: ListParametersResult { names, prefixes: Vec::new() } })
             }
@@ -190,18 +191,22 @@ impl Servers {
 /// it; deactivate (and any shutdown) ends the episode under way and its Nav2 goal.
 fn enter(io: &mut Io, transition: Transition, now: Instant) -> Result<(), String> {
     if matches!(transition, Transition::Deactivate | Transition::ActiveShutdown) {
-        io.with_core(|core| {
-            let mut out = core.on_find_object_cancel(now);
-            out.extend(core.on_target("", now));
-            out
-        });
+        io.with_core(|core| core.on_deactivate(now));
     }
     match transition {
-        Transition::Configure => io.core = Some(configure(&io.params).map_err(|(_, why)| why)?),
+        Transition::Configure => {
+            io.core = Some(configure(&io.params).map_err(|(_, why)| why)?);
+            // the new core numbers its Nav2 goals afresh
+            if let Some(nav2) = io.nav2.as_mut() {
+                nav2.forget_all();
+            }
+        }
         Transition::Cleanup | Transition::UnconfiguredShutdown | Transition::InactiveShutdown | Transition::ActiveShutdown => {
             io.core = None
         }
-        Transition::Activate | Transition::Deactivate => {}
+        // what came only once while inactive (static transforms, LabelInfo, a latched map)
+        Transition::Activate => io.replay_latched(now),
+        Transition::Deactivate => {}
     }
     Ok(())
 }
