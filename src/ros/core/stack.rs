@@ -57,8 +57,7 @@ impl NodeCore {
     /// as AMCL's map -> odom is, are taken at that time).
     fn pose_from_tf(&mut self, msg: &TfMessage, now: Instant) -> Vec<Output> {
         let (map, robot) = (self.params.map_frame.clone(), self.params.robot_frame.clone());
-        let Some(stamp) =
-            msg.transforms.iter().filter(|t| t.child_frame_id.trim_start_matches('/') == robot).map(|t| t.header.stamp).last()
+        let Some(stamp) = msg.transforms.iter().rev().find(|t| t.child_frame_id.trim_start_matches('/') == robot).map(|t| t.header.stamp)
         else {
             return Vec::new();
         };
