@@ -67,7 +67,7 @@ topics() { # topic names, one <topic> each
 }
 
 # the node's outputs, and what every ROS participant publishes and reads
-outputs=(rt/goal_pose "rt/srgnav/*" rt/diagnostics)
+outputs=(rt/goal_pose "rt/srgnav/*" rt/diagnostics rt/bond)
 common=(ros_discovery_info rt/rosout rt/parameter_events)
 # simulated time: every node reads it, a simulator (the world) publishes it
 clock=rt/clock

@@ -91,6 +91,7 @@ fn our_mirrors_match_the_msg_files() {
 fn the_stack_mirrors_match_their_files() {
     use srgnav::ros::msgs::*;
     check_against::<TfMessage>("TFMessage", fields_in("tf2_msgs/msg/TFMessage.msg", 0));
+    check_against::<BondStatus>("Status", fields_in("bond_msgs/msg/Status.msg", 0));
     check_against::<ObjectHypothesis>("ObjectHypothesis", fields_in("vision_msgs/msg/ObjectHypothesis.msg", 0));
     check_against::<ObjectHypothesisWithPose>("ObjectHypothesisWithPose", fields_in("vision_msgs/msg/ObjectHypothesisWithPose.msg", 0));
     check_against::<BoundingBox3D>("BoundingBox3D", fields_in("vision_msgs/msg/BoundingBox3D.msg", 0));

@@ -4,6 +4,7 @@ rcl_interfaces services (`ros2 param`), its lifecycle services (Nav2's lifecycle
 import time
 
 import pytest
+from bond_msgs.msg import Status as BondStatus
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TransformStamped
@@ -84,9 +85,10 @@ def managed_node(domain):
 
 def test_a_managed_node_goes_through_the_lifecycle_as_nav2s_manager_drives_it(rclpy_node, managed_node):
     node = rclpy_node
-    statuses, events = [], []
+    statuses, events, bond = [], [], []
     node.create_subscription(String, "/srgnav/status", lambda m: statuses.append(m.data), LATCHED)
     node.create_subscription(TransitionEvent, "/srgnav/transition_event", events.append, 10)
+    node.create_subscription(BondStatus, "/bond", bond.append, 10)
     target = node.create_publisher(String, "/target", 10)
     change = node.create_client(ChangeState, "/srgnav/change_state")
     get = node.create_client(GetState, "/srgnav/get_state")
@@ -99,8 +101,12 @@ def test_a_managed_node_goes_through_the_lifecycle_as_nav2s_manager_drives_it(rc
     assert spin_until(node, lambda: target.get_subscription_count() > 0, 20)
     target.publish(String(data="sink"))
     assert not spin_until(node, lambda: any("searching" in s for s in statuses), 2), statuses
+    assert not bond, "no heartbeat before it is active"
     assert transition(Transition.TRANSITION_ACTIVATE) and state() == "active"
     assert spin_until(node, lambda: statuses and statuses[-1] == "idle", 5), statuses
+    # active: heartbeats on /bond, as Nav2's lifecycle manager waits for (bond named after the node)
+    assert spin_until(node, lambda: len(bond) >= 3, 5), len(bond)
+    assert all(b.id == "srgnav" and b.active and b.instance_id for b in bond), bond[-1]
     deadline = time.monotonic() + 10
     while not any("searching for a sink" in s for s in statuses) and time.monotonic() < deadline:
         target.publish(String(data="sink"))
@@ -108,6 +114,11 @@ def test_a_managed_node_goes_through_the_lifecycle_as_nav2s_manager_drives_it(rc
     assert any("searching for a sink" in s for s in statuses), statuses
     assert transition(Transition.TRANSITION_DEACTIVATE) and state() == "inactive"
     assert spin_until(node, lambda: statuses and statuses[-1] == "lifecycle: inactive", 5), statuses[-3:]
+    # deactivated: the bond is broken once, and the heartbeats stop
+    assert spin_until(node, lambda: not bond[-1].active, 2), bond[-1]
+    broken = len(bond)
+    spin_until(node, lambda: False, 1)
+    assert len(bond) == broken, "no heartbeat while inactive"
     assert transition(Transition.TRANSITION_CLEANUP) and state() == "unconfigured"
     assert transition(Transition.TRANSITION_UNCONFIGURED_SHUTDOWN) and state() == "finalized"
     # each transition made is announced, as rclcpp's lifecycle nodes do

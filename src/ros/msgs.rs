@@ -485,3 +485,15 @@ ros_messages!(
     GetStateRequest,
     GetStateResponse,
 );
+
+/// `bond_msgs/Status` (msg/bond_msgs): a heartbeat of one side of a bond, as Nav2's lifecycle
+/// manager forms one with each node it manages.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct BondStatus {
+    pub header: Header,
+    pub id: String,
+    pub instance_id: String,
+    pub active: bool,
+    pub heartbeat_timeout: f32,
+    pub heartbeat_period: f32,
+}

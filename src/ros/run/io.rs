@@ -6,8 +6,8 @@ use super::{DIAGNOSTICS_QOS, LATCHED_QOS, Managed, Names, PACKAGE, dds, topic};
 use crate::ros::core::{NavOutcome, NodeCore, Output};
 use crate::ros::lifecycle::State;
 use crate::ros::msgs::{
-    DiagnosticArray, DiagnosticStatus, FindObjectGoal, Header, LabelInfo, MarkerArray, OccupancyGridMsg, PoseStamped, RegionSubgoal,
-    StringMsg, TfMessage, Time,
+    BondStatus, DiagnosticArray, DiagnosticStatus, FindObjectGoal, Header, LabelInfo, MarkerArray, OccupancyGridMsg, PoseStamped,
+    RegionSubgoal, StringMsg, TfMessage, Time,
 };
 use crate::ros::params::NodeParams;
 use ros2_client::action::{CancelHandle, ExecutingGoalHandle, GoalId, NewGoalHandle};
@@ -69,6 +69,51 @@ pub(super) struct Io {
     pub(super) state: State,
     pub(super) node_name: String,
     pub(super) latched: Latched,
+    /// A managed node's side of the bond with its lifecycle manager.
+    pub(super) bond: Option<Bond>,
+}
+
+/// A managed node's heartbeats on `bond`, as Nav2's lifecycle manager waits for after activating
+/// a node (and, missing them for its `bond_timeout`, takes the node for dead).
+pub(super) struct Bond {
+    publisher: Publisher<BondStatus>,
+    /// The bond's name: the node's name, as nav2_util's LifecycleNode names it.
+    id: String,
+    /// This side's id, new at each start.
+    instance_id: String,
+    /// Whether the last heartbeat said active.
+    beating: bool,
+}
+
+/// The bond's timing, as Nav2's defaults (its manager's `bond_timeout` is 4 s).
+const BOND_TIMEOUT: f32 = 4.0;
+const BOND_PERIOD: f32 = 0.2;
+
+impl Bond {
+    pub(super) fn new(publisher: Publisher<BondStatus>, node_name: &str) -> Self {
+        let since = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
+        let instance_id = format!("{:08x}-{:016x}", std::process::id(), since.as_nanos() as u64);
+        Bond { publisher, id: node_name.to_string(), instance_id, beating: false }
+    }
+
+    /// A heartbeat while active; once when the node stops being active, one that breaks the bond.
+    fn beat(&mut self, active: bool) {
+        if !active && !self.beating {
+            return;
+        }
+        self.beating = active;
+        let status = BondStatus {
+            header: Header { stamp: Time::now(), frame_id: String::new() },
+            id: self.id.clone(),
+            instance_id: self.instance_id.clone(),
+            active,
+            heartbeat_timeout: BOND_TIMEOUT,
+            heartbeat_period: BOND_PERIOD,
+        };
+        if let Err(e) = self.publisher.publish(status) {
+            eprintln!("[srgnav] warn: publishing a bond heartbeat failed: {e:?}");
+        }
+    }
 }
 
 /// What is published once and kept (transient local), as last heard: a managed node not active
@@ -232,6 +277,14 @@ impl Io {
                 self.find.reject(handle);
                 self.send(Output::Warn(why));
             }
+        }
+    }
+
+    /// The bond's heartbeat, every tick (of [`BOND_PERIOD`]).
+    pub(super) fn heartbeat(&mut self) {
+        let active = self.state == State::Active;
+        if let Some(bond) = self.bond.as_mut() {
+            bond.beat(active);
         }
     }
 

@@ -289,6 +289,13 @@ async fn run(settings: Settings) -> Result<(), String> {
     };
     let find = actions::FindServer::create(&mut node, &names.find_object, events_tx.clone())?;
     let service_servers = services::Servers::create(&mut node, &names.full)?;
+    // a managed node's bond with its lifecycle manager, on `bond` in its namespace (as bondcpp's)
+    let bond = if params.lifecycle {
+        let t = topic(&mut node, &resolve_topic("bond", &names.namespace, &names.node, &[]), "bond_msgs", "Status", &SERVICE_QOS)?;
+        Some(io::Bond::new(node.create_publisher(&t, Some(SERVICE_QOS)).map_err(dds("bond"))?, &names.node))
+    } else {
+        None
+    };
     let mut requests = service_servers.requests();
 
     let state = if core.is_some() { State::Active } else { State::Unconfigured };
@@ -308,6 +315,7 @@ async fn run(settings: Settings) -> Result<(), String> {
         state,
         node_name: names.full.clone(),
         latched: io::Latched::new(state != State::Active),
+        bond,
     };
     io.log(
         LogLevel::Info,
@@ -386,7 +394,10 @@ async fn run(settings: Settings) -> Result<(), String> {
             },
             Some(event) = events.recv() => io.on_event(event, now),
             Some(request) = requests.next() => service_servers.answer(&mut io, request, now),
-            _ = tick.tick() => io.with_core(|core| core.on_tick(now)),
+            _ = tick.tick() => {
+                io.heartbeat();
+                io.with_core(|core| core.on_tick(now))
+            }
             _ = diagnostics.tick() => io.publish_diagnostics(now),
             _ = tokio::signal::ctrl_c() => break,
             _ = terminate.recv() => break,
