@@ -9,7 +9,7 @@ use crate::ros::core::{FindEnd, FindStatus, NavOutcome};
 use crate::ros::msgs::{
     FindObjectFeedback, FindObjectGoal, FindObjectResult, NavigateToPoseFeedback, NavigateToPoseGoal, NavigateToPoseResult, PoseStamped,
 };
-use futures::StreamExt;
+use futures::{FutureExt, StreamExt};
 use ros2_client::action::{
     ActionClientQosPolicies, ActionServerQosPolicies, CancelHandle, ExecutingGoalHandle, GoalEndStatus, GoalId, GoalStatusEnum,
     NewGoalHandle,
@@ -172,6 +172,14 @@ async fn send_goal(client: &NavigateToPose, node: &Node, goal: NavigateToPoseGoa
     (answer, sent)
 }
 
+/// The graph's next change, or never without a spinner.
+async fn next_event(graph: &mut Option<futures::stream::LocalBoxStream<'static, ros2_client::dds::NodeEvent>>) -> Option<()> {
+    match graph {
+        Some(events) => events.next().await.map(|_| ()),
+        None => futures::future::pending().await,
+    }
+}
+
 /// Goals kept track of at most: a Nav2 that dies while goals run never answers for them.
 const KEPT_GOALS: usize = 16;
 
@@ -207,6 +215,9 @@ async fn drive(client: Rc<NavigateToPose>, node: Rc<Node>, mut commands: Unbound
     // few at a time (a goal, and the ones it preempted until their results come)
     let mut awaiting_result: Vec<(RmwRequestId, u64)> = Vec::new();
     let mut poll = tokio::time::interval(NAV2_POLL);
+    // one subscription to the graph's changes for the driver's life (each check of a server's
+    // match makes one more, which the node drops at its next change)
+    let mut graph = node.status_receiver().map(|events| events.boxed_local());
     loop {
         tokio::select! {
             command = commands.recv() => {
@@ -255,6 +266,16 @@ async fn drive(client: Rc<NavigateToPose>, node: Rc<Node>, mut commands: Unbound
                 }
                 // cancel answers say nothing the result will not
                 while let Ok(Some(_)) = client.cancel_client().receive_response() {}
+            }
+            // the graph changed: a server gone (DDS saw its participant's lease run out) sends no
+            // result, so its goals end here, and the core sends its goal again once one is back
+            Some(_) = next_event(&mut graph) => {
+                if !awaiting_result.is_empty() && client.goal_client().wait_for_service(&node).now_or_never().is_none() {
+                    for (_, number) in awaiting_result.drain(..) {
+                        let outcome = NavOutcome::Unavailable("the NavigateToPose server went away while the goal ran".into());
+                        let _ = events.send(Event::Nav2Ended { number, outcome });
+                    }
+                }
             }
         }
     }
