@@ -2,8 +2,9 @@
 #![cfg(feature = "ros")]
 
 mod common;
+use common::frames::{frame, kitchen_and_bedroom, pose};
 use srgnav::ros::core::{NodeCore, Output};
-use srgnav::ros::msgs::{DetectedObject, DetectedObjectArray, Header, Point, Pose, Quaternion, RegionSubgoal, Time};
+use srgnav::ros::msgs::{DetectedObject, DetectedObjectArray, Header, Point, Pose, RegionSubgoal, Time};
 use srgnav::ros::params::NodeParams;
 use std::time::{Duration, Instant};
 
@@ -18,20 +19,6 @@ fn topic_goals() -> NodeParams {
 fn core() -> NodeCore {
     let params = NodeParams { model_path: "unused.json".into(), policy: "paper".into(), ..topic_goals() };
     NodeCore::new(params, common::trained_model(1, 8, 30)).unwrap()
-}
-
-fn pose(x: f64, y: f64, yaw: f64) -> Pose {
-    Pose { position: Point { x, y, z: 0.0 }, orientation: Quaternion { x: 0.0, y: 0.0, z: (yaw / 2.0).sin(), w: (yaw / 2.0).cos() } }
-}
-
-fn frame(frame_id: &str, objects: &[(&str, f64, f64)]) -> DetectedObjectArray {
-    DetectedObjectArray {
-        header: Header { frame_id: frame_id.into(), ..Header::default() },
-        objects: objects
-            .iter()
-            .map(|&(l, x, y)| DetectedObject { label: l.into(), confidence: -1.0, position: Point { x, y, z: 0.5 }, id: String::new() })
-            .collect(),
-    }
 }
 
 fn goal(outputs: &[Output]) -> Option<[f64; 2]> {
@@ -128,10 +115,6 @@ fn bad_messages_are_dropped_with_warnings_and_work_stays_bounded() {
 fn stamped(mut msg: DetectedObjectArray, sec: i32) -> DetectedObjectArray {
     msg.header.stamp = Time { sec, nanosec: 0 };
     msg
-}
-
-fn kitchen_and_bedroom() -> DetectedObjectArray {
-    frame("map", &[("counter", 8.0, 0.0), ("appliances", 8.5, 0.5), ("cabinet", 8.2, -0.4), ("bed", -8.0, 0.0), ("cushion", -8.4, 0.3)])
 }
 
 #[test]

@@ -4,10 +4,11 @@
 #![cfg(feature = "ros")]
 
 mod common;
+use common::frames::{frame, kitchen_and_bedroom, pose};
 use srgnav::ros::core::{FindStatus, NavOutcome, NodeCore, Output};
 use srgnav::ros::msgs::{
-    BoundingBox3D, DetectedObject, DetectedObjectArray, Detection3D, Detection3DArray, DiagnosticStatus, FindObjectGoal, Header, LabelInfo,
-    ObjectHypothesis, ObjectHypothesisWithPose, Point, Pose, Quaternion, RegionSubgoal, TfMessage, Time, TransformStamped, VisionClass,
+    BoundingBox3D, Detection3D, Detection3DArray, DiagnosticStatus, FindObjectGoal, Header, LabelInfo, ObjectHypothesis,
+    ObjectHypothesisWithPose, Point, RegionSubgoal, TfMessage, Time, TransformStamped, VisionClass,
 };
 use srgnav::ros::params::NodeParams;
 use srgnav::ros::tf::transform;
@@ -19,22 +20,9 @@ fn core_with(params: NodeParams) -> NodeCore {
     NodeCore::new(params, common::trained_model(1, 8, 30)).unwrap()
 }
 
-fn pose(x: f64, y: f64) -> Pose {
-    Pose { position: Point { x, y, z: 0.0 }, orientation: Quaternion::default() }
-}
-
-fn frame(objects: &[(&str, f64, f64)]) -> DetectedObjectArray {
-    DetectedObjectArray {
-        header: Header { frame_id: "map".into(), ..Header::default() },
-        objects: objects
-            .iter()
-            .map(|&(l, x, y)| DetectedObject { label: l.into(), confidence: -1.0, position: Point { x, y, z: 0.5 }, id: String::new() })
-            .collect(),
-    }
-}
-
-fn kitchen_and_bedroom() -> DetectedObjectArray {
-    frame(&[("counter", 8.0, 0.0), ("appliances", 8.5, 0.5), ("cabinet", 8.2, -0.4), ("bed", -8.0, 0.0), ("cushion", -8.4, 0.3)])
+/// A core reading vision_msgs detections, its pose from tf.
+fn stack_core() -> NodeCore {
+    core_with(NodeParams { pose_type: "tf".into(), detections_type: "vision_msgs".into(), ..NodeParams::default() })
 }
 
 /// The NavigateToPose goals among the outputs: (number, x, y).
@@ -56,20 +44,20 @@ fn goals_go_to_nav2_once_and_a_refused_one_gives_way_to_the_next_region() {
     let mut core = core_with(NodeParams::default());
     let now = Instant::now();
     core.on_target("sink", now);
-    core.on_pose(Time::default(), &pose(0.0, 0.0), now);
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now);
     let out = core.on_detections(&kitchen_and_bedroom(), now);
     assert!(!out.iter().any(|o| matches!(o, Output::Goal(_))), "no goal_pose with the action");
     let [(first, x, _)] = nav_goals(&out)[..] else { panic!("one NavigateToPose goal: {out:?}") };
     core.on_nav2_accepted(first);
     // the keep-alive does not send Nav2 the goal it is working on (that would restart it)
-    core.on_pose(Time::default(), &pose(0.0, 0.0), ms(now, 2900));
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), ms(now, 2900));
     assert!(nav_goals(&core.on_tick(ms(now, 3000))).is_empty());
     // a result of a goal that is not the current one says nothing
     assert!(core.on_nav2_result(first + 7, NavOutcome::Aborted { error_code: 1, error_msg: "x".into() }, now).is_empty());
     // Nav2 aborts the current goal: unreachable, said, and the next decision goes elsewhere
     let out = core.on_nav2_result(first, NavOutcome::Aborted { error_code: 9000, error_msg: "no path".into() }, ms(now, 3000));
     assert!(out.iter().any(|o| matches!(o, Output::Warn(w) if w.contains("9000") && w.contains("unreachable"))), "{out:?}");
-    let next = nav_goals(&core.on_detections(&frame(&[]), ms(now, 3100)));
+    let next = nav_goals(&core.on_detections(&frame("map", &[]), ms(now, 3100)));
     let [(second, x2, _)] = next[..] else { panic!("the next goal: {next:?}") };
     assert!(second > first && (x - x2).abs() > 5.0, "the other region: {x} then {x2}");
     // rejected at once likewise
@@ -78,10 +66,10 @@ fn goals_go_to_nav2_once_and_a_refused_one_gives_way_to_the_next_region() {
     // no server: not the goal's fault; it goes again with the keep-alive
     let mut core = core_with(NodeParams::default());
     core.on_target("sink", now);
-    core.on_pose(Time::default(), &pose(0.0, 0.0), now);
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now);
     let [(n, x, _)] = nav_goals(&core.on_detections(&kitchen_and_bedroom(), now))[..] else { panic!() };
     core.on_nav2_result(n, NavOutcome::Unavailable("no server".into()), now);
-    core.on_pose(Time::default(), &pose(0.0, 0.0), ms(now, 2900));
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), ms(now, 2900));
     let again = nav_goals(&core.on_tick(ms(now, 3000)));
     assert!(matches!(again[..], [(m, x2, _)] if m > n && x2 == x), "{again:?}");
 }
@@ -91,16 +79,16 @@ fn nav2_reaching_a_region_goal_counts_as_arriving_and_its_path_length_measures_p
     let mut core = core_with(NodeParams { stall_decisions: 3, ..NodeParams::default() });
     let now = Instant::now();
     core.on_target("sink", now);
-    core.on_pose(Time::default(), &pose(0.0, 0.0), now);
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now);
     let [(n, ..)] = nav_goals(&core.on_detections(&kitchen_and_bedroom(), now))[..] else { panic!() };
     // the robot does not move, but Nav2's path grows shorter: no stall
     for (i, left) in [12.0, 11.0, 10.0, 9.0, 8.0].into_iter().enumerate() {
         core.on_nav2_feedback(n, left);
-        assert!(nav_goals(&core.on_detections(&frame(&[]), ms(now, 10 * i as u64))).is_empty(), "still the same goal");
+        assert!(nav_goals(&core.on_detections(&frame("map", &[]), ms(now, 10 * i as u64))).is_empty(), "still the same goal");
     }
     // Nav2 says it arrived, 8 m short by our own reckoning: the next decision looks around
     core.on_nav2_result(n, NavOutcome::Succeeded, now);
-    let out = core.on_detections(&frame(&[]), ms(now, 100));
+    let out = core.on_detections(&frame("map", &[]), ms(now, 100));
     let s = out.iter().find_map(|o| if let Output::Subgoal(s) = o { Some(s) } else { None }).expect("a new decision");
     assert!(s.look_around, "{}", s.explanation);
 }
@@ -121,13 +109,13 @@ fn a_find_object_goal_runs_an_episode_with_feedback_and_its_result() {
     assert!(core.on_find_object(&find("unicorn"), now).unwrap_err().contains("unknown target"));
     core.on_find_object(&find("sink"), now).unwrap();
     assert!(core.finding());
-    core.on_pose(Time::default(), &pose(0.0, 0.0), now);
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now);
     let out = core.on_detections(&kitchen_and_bedroom(), now);
     let feedback = out.iter().find_map(|o| if let Output::FindFeedback(f) = o { Some(f) } else { None }).expect("feedback");
     assert_eq!(feedback.mode, RegionSubgoal::EXPLORING);
     assert!(!feedback.candidates.is_empty() && feedback.candidates.iter().all(|c| !c.evidence.is_empty()));
-    core.on_pose(Time::default(), &pose(1.0, 0.0), ms(now, 100));
-    let out = core.on_detections(&frame(&[("sink", 1.5, 0.2)]), ms(now, 100));
+    core.on_pose(Time::default(), &pose(1.0, 0.0, 0.0), ms(now, 100));
+    let out = core.on_detections(&frame("map", &[("sink", 1.5, 0.2)]), ms(now, 100));
     let end = ended(&out).expect("the result");
     assert_eq!(end.status, FindStatus::Succeeded);
     let r = &end.result;
@@ -142,7 +130,7 @@ fn a_find_object_goal_ends_when_cancelled_preempted_or_out_of_time() {
     let mut core = core_with(NodeParams::default());
     let now = Instant::now();
     core.on_find_object(&find("sink"), now).unwrap();
-    core.on_pose(Time::default(), &pose(0.0, 0.0), now);
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now);
     let [(n, ..)] = nav_goals(&core.on_detections(&kitchen_and_bedroom(), now))[..] else { panic!() };
     core.on_nav2_accepted(n);
     let out = core.on_find_object_cancel(now);
@@ -158,16 +146,16 @@ fn a_find_object_goal_ends_when_cancelled_preempted_or_out_of_time() {
     assert!(ended(&out).is_some_and(|e| e.status == FindStatus::Aborted));
     // the time budget
     core.on_find_object(&FindObjectGoal { max_seconds: 1.5, ..find("bed") }, now).unwrap();
-    core.on_pose(Time::default(), &pose(0.0, 0.0), ms(now, 1400));
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), ms(now, 1400));
     assert!(ended(&core.on_tick(ms(now, 1450))).is_none());
-    core.on_pose(Time::default(), &pose(0.0, 0.0), ms(now, 1550));
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), ms(now, 1550));
     let out = core.on_tick(ms(now, 1600));
     assert!(ended(&out).is_some_and(|e| e.status == FindStatus::Aborted && e.result.explanation.contains("time")), "{out:?}");
     // the step budget of the goal
     core.on_find_object(&FindObjectGoal { max_steps: 2, ..find("bed") }, now).unwrap();
     for (i, x) in [0.0, 0.3, 0.6, 0.9].into_iter().enumerate() {
-        core.on_pose(Time::default(), &pose(x, 0.0), ms(now, 2000 + i as u64));
-        let out = core.on_detections(&frame(&[]), ms(now, 2000 + i as u64));
+        core.on_pose(Time::default(), &pose(x, 0.0, 0.0), ms(now, 2000 + i as u64));
+        let out = core.on_detections(&frame("map", &[]), ms(now, 2000 + i as u64));
         if let Some(end) = ended(&out) {
             assert!(end.status == FindStatus::Aborted && end.result.steps >= 2, "{end:?}");
             return;
@@ -217,8 +205,7 @@ fn vision_frame(sec: i32, x0: f64, objects: &[(&str, f64, f64)]) -> Detection3DA
 
 #[test]
 fn vision_detections_in_a_camera_frame_with_the_pose_from_tf_decide_as_map_frame_ones_do() {
-    let params = NodeParams { pose_type: "tf".into(), detections_type: "vision_msgs".into(), ..NodeParams::default() };
-    let mut core = core_with(params);
+    let mut core = stack_core();
     let now = Instant::now();
     core.on_target("sink", now);
     core.on_tf(&tf("base_link", "camera_optical_frame", 0, camera_in_base()), true, now);
@@ -240,7 +227,7 @@ fn vision_detections_in_a_camera_frame_with_the_pose_from_tf_decide_as_map_frame
     // the same as the map-frame frame gives
     let mut reference = core_with(NodeParams::default());
     reference.on_target("sink", now);
-    reference.on_pose(Time::default(), &pose(0.0, 0.0), now);
+    reference.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now);
     let expected = reference.on_detections(&kitchen_and_bedroom(), now);
     let e = expected.iter().find_map(|o| if let Output::Subgoal(s) = o { Some(s) } else { None }).unwrap();
     assert_eq!((s.region.as_str(), s.mode), (e.region.as_str(), e.mode));
@@ -258,8 +245,7 @@ fn vision_detections_in_a_camera_frame_with_the_pose_from_tf_decide_as_map_frame
 
 #[test]
 fn a_missing_transform_drops_the_frame_with_a_warning_naming_the_frames_and_no_decision() {
-    let params = NodeParams { pose_type: "tf".into(), detections_type: "vision_msgs".into(), ..NodeParams::default() };
-    let mut core = core_with(params);
+    let mut core = stack_core();
     let now = Instant::now();
     core.on_target("sink", now);
     // the robot's pose is there, the camera's mounting is not
@@ -278,7 +264,7 @@ fn parameters_set_at_run_time_take_effect_and_diagnostics_say_what_the_node_hear
     let mut core = core_with(NodeParams::default());
     let now = Instant::now();
     core.on_target("sink", now);
-    core.on_pose(Time::default(), &pose(0.0, 0.0), now);
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now);
     let model = [("model_sha256".to_string(), "abc".to_string())];
     let d = core.diagnostics("/srgnav", &model, ms(now, 100));
     assert_eq!(d.status.len(), 3);
@@ -301,8 +287,7 @@ fn parameters_set_at_run_time_take_effect_and_diagnostics_say_what_the_node_hear
 
 #[test]
 fn a_frame_that_comes_before_its_own_transform_waits_for_it_rather_than_take_an_older_one() {
-    let params = NodeParams { pose_type: "tf".into(), detections_type: "vision_msgs".into(), ..NodeParams::default() };
-    let mut core = core_with(params);
+    let mut core = stack_core();
     let now = Instant::now();
     core.on_target("sink", now);
     core.on_tf(&tf("base_link", "camera_optical_frame", 0, camera_in_base()), true, now);

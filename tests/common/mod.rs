@@ -1,6 +1,9 @@
 //! Hand-made scenes and trajectories whose SRG weights are worked out by hand in the tests.
 #![allow(dead_code)]
 
+#[cfg(feature = "ros")]
+pub mod frames;
+
 use srgnav::scene::{Aabb, NavGraph, Object, Point, Region, Scene};
 use srgnav::trajectory::Trajectory;
 use std::path::PathBuf;
