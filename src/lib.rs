@@ -55,7 +55,7 @@
 //!
 //! let chooser = EmbeddingChooser::new(&ranker, "sink").expect("the model knows sinks");
 //! let mut navigator = Navigator::new("sink", Box::new(estimator), Box::new(chooser), NavigatorParams::default()).unwrap();
-//! let decision = navigator.decide(&Observation { position: [0.0; 3], detections: &frame, steps: 0, map: None });
+//! let decision = navigator.decide(&Observation { position: [0.0; 3], detections: &frame, steps: 0, seconds: 0.0, map: None });
 //! assert_eq!(decision.mode, Mode::Exploring);
 //! println!("{}", decision.explanation);
 //! ```
@@ -92,6 +92,7 @@ pub mod exploration;
 mod jsonl;
 pub mod model;
 pub mod navigator;
+pub mod planning;
 #[cfg(feature = "ros")]
 pub mod ros;
 pub mod scene;

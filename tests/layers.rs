@@ -9,7 +9,7 @@ use std::path::Path;
 const LAYERS: &[&[&str]] = &[
     &["versioned", "jsonl", "error"],
     &["scene", "exploration"],
-    &["trajectory"],
+    &["trajectory", "planning"],
     &["srg"],
     &["model"],
     &["decision"],
