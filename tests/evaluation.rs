@@ -3,6 +3,7 @@
 
 mod common;
 use srgnav::decision::{EstimatorParams, RegionEstimator};
+use srgnav::evaluation::nav2::NavState;
 use srgnav::evaluation::{
     Episode, EvalConfig, EvalError, OBJECTNAV_CATEGORIES, Policy, SimParams, Summary, World, evaluate, make_episodes, read_episodes,
     run_navigator, run_oracle, write_episodes,
@@ -37,49 +38,73 @@ fn episode(scene: &Scene, target: &str, heading: f64, shortest: f64) -> Episode 
     }
 }
 
+/// One walled room, 8 m by 3 m, its corner at the origin, with one waypoint w0 at (1.02, 1.52):
+/// the robot starts at the centre of its cell, (1.05, 1.55). A 0.5 m sink stands at (6.32,
+/// 1.55) on the robot's row, a 0.5 m counter at (4.0, 2.6) near the far wall.
+fn room() -> Scene {
+    let mut scene = common::scene("room", &["kitchen"], &[("sink", 0, 0.0), ("counter", 0, 0.0)]);
+    scene.regions[0].bbox = srgnav::scene::Aabb { min: Point::new(0.0, 0.0, 0.0), max: Point::new(8.0, 3.0, 2.5) };
+    scene.objects[0].position = Point::new(6.32, 1.55, 0.25);
+    scene.objects[1].position = Point::new(4.0, 2.6, 0.25);
+    let corners = [[0.0, 0.0], [8.0, 0.0], [8.0, 3.0], [0.0, 3.0]];
+    scene.walls = (0..4).map(|i| srgnav::scene::Wall { from: corners[i], to: corners[(i + 1) % 4] }).collect();
+    scene.nav = NavGraph {
+        waypoints: vec![Waypoint { name: "w0".into(), position: Point::new(1.02, 1.52, 0.0), region: 0 }],
+        edges: vec![],
+        visible: vec![],
+    };
+    scene.validate().unwrap();
+    scene
+}
+
 #[test]
-fn the_oracle_walks_the_shortest_path_and_counts_every_step() {
-    let scene = corridor();
+fn the_oracle_walks_the_geodesic_and_counts_every_step() {
+    let scene = room();
     let world = World::new(&scene, SimParams::default());
-    let shortest = world.distance_to_success(world.paths_from(0), "sink");
-    assert!((shortest - 6.25).abs() < 1e-9, "6 m along the graph, then 1.25 m to the sink's 0.5 m box less the 1 m success radius");
-    let run = run_oracle(&world, &episode(&scene, "sink", 180.0, shortest), true).unwrap();
+    // along the robot's row to the first cell centre within 1 m of the sink's box (its edge at
+    // x = 6.07): 5.15, 0.92 m from it (5.05 is 1.02 m away); 4.1 m from 1.05
+    let shortest = world.distance_to_success([1.05, 1.55], "sink");
+    assert!((shortest - 4.1).abs() < 1e-5, "{shortest}");
+    let run = run_oracle(&world, &episode(&scene, "sink", 0.0, shortest), true).unwrap();
     let o = &run.outcome;
-    assert!(o.success && o.paper_success);
-    // turn 180° (6 turns), 3 m (10 steps), 3 m (10 steps), turn 90° (3 turns), 0.25 m (1 step), stop
-    assert_eq!(o.steps, 30);
-    assert_eq!(o.success_step, Some(30));
-    assert!((o.travelled - 6.25).abs() < 1e-9);
-    assert!((srgnav::evaluation::metrics::spl(o) - 1.0).abs() < 1e-9);
+    assert!(o.success && o.paper_success, "{o:?}");
+    assert!((o.shortest - 4.1).abs() < 1e-5);
+    // facing the sink already: 13 steps of 0.3 m and one of 0.2 m, then the stop
+    assert_eq!(o.steps, 14);
+    assert_eq!(o.success_step, Some(14));
+    assert!((o.travelled - 4.1).abs() < 1e-5, "{}", o.travelled);
+    assert!((srgnav::evaluation::metrics::spl(o) - 1.0).abs() < 1e-5);
     let trace = run.trace.unwrap();
-    assert_eq!(trace.path.first(), Some(&[0.0, 0.0, 0.0]));
+    let start = trace.path[0];
+    assert!((start[0] - 1.05).abs() < 1e-6 && (start[1] - 1.55).abs() < 1e-6, "starts at its cell's centre: {start:?}");
 }
 
 #[test]
 fn the_step_budget_ends_an_episode_and_leaves_a_distance_to_success() {
-    let scene = corridor();
-    let world = World::new(&scene, SimParams { max_steps: 16, ..SimParams::default() });
-    let run = run_oracle(&world, &episode(&scene, "sink", 0.0, 6.25), false).unwrap();
+    let scene = room();
+    let world = World::new(&scene, SimParams { max_steps: 8, ..SimParams::default() });
+    let run = run_oracle(&world, &episode(&scene, "sink", 0.0, 4.1), false).unwrap();
     assert!(!run.outcome.success);
     assert_eq!(run.outcome.ended, Some(srgnav::evaluation::EndReason::Budget));
-    assert_eq!(run.outcome.steps, 16);
-    // 16 forward steps: 4.8 m walked, 1.8 m back to w1 plus 3.25 m from it
-    assert!((run.outcome.travelled - 4.8).abs() < 1e-9);
-    assert!((run.outcome.distance_to_success - (1.8 + 3.25)).abs() < 1e-6, "{}", run.outcome.distance_to_success);
+    assert_eq!(run.outcome.steps, 8);
+    // 8 forward steps: 2.4 m walked, 1.7 m left along the geodesic
+    assert!((run.outcome.travelled - 2.4).abs() < 1e-9);
+    assert!((run.outcome.distance_to_success - 1.7).abs() < 1e-5, "{}", run.outcome.distance_to_success);
 }
 
 #[test]
 fn the_navigator_finds_a_target_out_of_sight_at_the_start() {
-    let scene = corridor();
+    let mut scene = room();
+    // 6.45 m ahead: beyond the 6 m sight range; the counter is in range
+    scene.objects[0].position = Point::new(7.5, 1.55, 0.25);
     let world = World::new(&scene, SimParams::default());
     let srg = Srg::from_scenes(&[scene.clone(), common::scene_a()]);
     let estimator = RegionEstimator::new(&srg, EstimatorParams::default()).unwrap();
     let mut nav = Navigator::new("sink", Box::new(estimator), Box::new(NearestChooser), NavigatorParams::default()).unwrap();
-    // the sink is 6.2 m away, beyond the 6 m sight range; the counter is in range
-    let run = run_navigator(&world, &episode(&scene, "sink", 0.0, 6.5), &mut nav, true).unwrap();
+    let run = run_navigator(&world, &episode(&scene, "sink", 0.0, 5.2), &mut nav, true).unwrap();
     assert!(run.outcome.success, "{:?}", run.outcome);
-    assert!(run.outcome.travelled >= 6.5 - 1e-9);
-    assert!(run.outcome.steps >= 12 + 20, "a look-around and two edges at least");
+    assert!(run.outcome.travelled >= run.outcome.shortest - 1e-9);
+    assert!(run.outcome.steps >= 12 + 18, "a look-around and 5.2 m at least");
     assert!(!run.trace.unwrap().subgoals.is_empty());
 }
 
@@ -228,7 +253,7 @@ fn a_stop_succeeds_within_the_success_distance_of_a_box_edge_and_in_sight() {
 fn stop_at_start(scene: &Scene, target: &str) -> srgnav::evaluation::EpisodeOutcome {
     let world = World::new(scene, SimParams::default());
     let mut sim = srgnav::evaluation::EpisodeSim::start(&world, &episode(scene, target, 0.0, 6.25), false).unwrap();
-    sim.apply(&srgnav::evaluation::Command { mode: Mode::Reached, goal: None, look_around: false });
+    sim.apply(&srgnav::evaluation::Command { mode: Mode::Reached, goal: None, facing: None, look_around: false });
     assert!(!sim.running());
     sim.finish().outcome
 }
@@ -244,18 +269,22 @@ fn a_stop_far_from_every_true_instance_is_a_false_stop() {
 
 #[test]
 fn a_target_behind_a_wall_half_a_metre_away_is_no_success_without_a_stop_in_sight() {
-    // the sink at (3, 1.0), its box 0.75 m from w1, behind a wall at y = 0.5; w0 is 2.85 m from it
+    // the sink at (3, 1.0), its box 0.75 m from (3, 0), behind a wall at y = 0.5
     let mut scene = corridor();
     scene.objects[0].position = Point::new(3.0, 1.0, 0.5);
     scene.walls = vec![srgnav::scene::Wall { from: [2.0, 0.5], to: [4.0, 0.5] }];
     let world = World::new(&scene, SimParams::default());
     let mut sim = srgnav::evaluation::EpisodeSim::start(&world, &episode(&scene, "sink", 0.0, 6.25), false).unwrap();
-    // walk to w1, past the sink, and stop there
-    let to_w1 = srgnav::evaluation::Command { mode: Mode::Frontier, goal: Some([3.0, 0.0, 0.0]), look_around: false };
-    sim.apply(&to_w1);
-    assert!(sim.running(), "passing near it is no success");
-    assert_eq!(sim.frame().position, [3.0, 0.0, 0.0]);
-    sim.apply(&srgnav::evaluation::Command { mode: Mode::Reached, goal: None, look_around: false });
+    // walk to (3, 0), past the sink, and stop there
+    let to_w1 = srgnav::evaluation::Command { mode: Mode::Frontier, goal: Some([3.0, 0.0, 0.0]), facing: None, look_around: false };
+    while sim.frame().nav.is_none_or(|n| n.state == NavState::Active) {
+        sim.apply(&to_w1);
+        assert!(sim.running(), "passing near it is no success");
+    }
+    let at = sim.frame().position;
+    assert_eq!(sim.frame().nav.map(|n| n.state), Some(NavState::Succeeded));
+    assert!((at[0] - 3.0).hypot(at[1]) <= 0.25 + 1e-9, "Nav2's goal tolerance: {at:?}");
+    sim.apply(&srgnav::evaluation::Command { mode: Mode::Reached, goal: None, facing: None, look_around: false });
     let o = sim.finish().outcome;
     assert!(o.paper_success, "the paper's rule grants it: within 1 m, through the wall");
     assert!(!o.success, "a stop out of sight of it is false");
@@ -263,19 +292,29 @@ fn a_target_behind_a_wall_half_a_metre_away_is_no_success_without_a_stop_in_sigh
 }
 
 #[test]
-fn the_approach_to_a_bed_ends_beside_its_box_and_the_stop_there_succeeds() {
-    let scene = corridor_with_a_bed();
+fn the_approach_to_a_bed_ends_at_a_viewpoint_within_reach_and_the_stop_there_succeeds() {
+    // the room's sink made a 2 m by 1.6 m bed across the middle of the room, at (5, 1.5): its
+    // box spans x 4 to 6, y 0.7 to 2.3, leaving 0.7 m on either side
+    let mut scene = room();
+    scene.objects[0].category = "bed".into();
+    scene.objects[0].position = Point::new(5.0, 1.5, 0.3);
+    scene.objects[0].size = [2.0, 1.6, 0.6];
     let world = World::new(&scene, SimParams::default());
     let srg = Srg::from_scenes(&[scene.clone(), common::scene_a()]);
     let estimator = RegionEstimator::new(&srg, EstimatorParams::default()).unwrap();
     let mut nav = Navigator::new("bed", Box::new(estimator), Box::new(NearestChooser), NavigatorParams::default()).unwrap();
-    let run = run_navigator(&world, &episode(&scene, "bed", 0.0, 5.2), &mut nav, true).unwrap();
+    let run = run_navigator(&world, &episode(&scene, "bed", 0.0, 2.0), &mut nav, true).unwrap();
     let o = &run.outcome;
     assert!(o.success, "{o:?}");
     assert_eq!(o.ended, Some(srgnav::evaluation::EndReason::Success));
-    // it ended short of the box by the robot's 0.18 m radius (within the tenth of a step its
-    // last step is cut in), 0.8 m from the bed's centre
-    let end = *run.trace.unwrap().path.last().unwrap();
+    let trace = run.trace.unwrap();
+    // the approach goal: on the robot's side, 0.8 m (the bed's footprint radius) + 0.75 m
+    // (the stop's reach) - 0.25 m (Nav2's tolerance) = 1.3 m from the centre, not the centre
+    let (goal, _) = trace.subgoals.iter().rev().find(|(_, m)| *m == Mode::Approaching).expect("an approach");
+    let from_centre = (goal[0] - 5.0).hypot(goal[1] - 1.5);
+    assert!((from_centre - 1.3).abs() < 0.3, "the viewpoint is {from_centre:.2} m from the centre: {goal:?}");
+    // it stopped beside the box, outside it by at least the robot's radius and within 1 m
+    let end = *trace.path.last().unwrap();
     let edge = scene.objects[0].footprint().distance_to([end[0], end[1]]);
-    assert!((0.18..=0.21 + 1e-9).contains(&edge), "stopped {edge:.2} m from the box, at {end:?}");
+    assert!((0.18..=1.0).contains(&edge), "stopped {edge:.2} m from the box, at {end:?}");
 }

@@ -56,7 +56,7 @@ impl SimArgs {
 
 /// Serve the simulator over standard input and output, one JSON object a line, for the rclpy
 /// mock world (docs/world-format.md): `{"start": EPISODE}` puts the robot at an episode's
-/// start, `{"command": {"mode", "goal", "look_around"}}` carries out one decision; each is
+/// start, `{"command": {"mode", "goal", "facing", "look_around"}}` carries out one decision; each is
 /// answered by `{"frame": ...}` while the episode runs and `{"end": ...}` when it is over.
 #[derive(Args, Debug)]
 pub struct SimServe {
@@ -197,6 +197,11 @@ pub struct RunEpisodes {
     policy: Policy,
     #[command(flatten)]
     sim: SimArgs,
+    /// How the navigator's goals reach Nav2, as the node's `goal_interface`: with
+    /// `navigate_to_pose` Nav2's feedback and results reach the navigator; with `goal_pose`
+    /// it hears only what it senses (the reference for the mock world without --stack).
+    #[arg(long, default_value = "navigate_to_pose", value_parser = ["navigate_to_pose", "goal_pose"])]
+    goal_interface: String,
     #[arg(short, long)]
     output: PathBuf,
 }
@@ -213,7 +218,8 @@ impl RunEpisodes {
         let model = Model::load(&self.model)?;
         let scenes = load_scenes(&self.scenes)?;
         let episodes = read_episodes(&self.episodes)?;
-        let config = EvalConfig { sim: self.sim.params()?, ..EvalConfig::default() };
+        let sim = SimParams { nav2_answers: self.goal_interface == "navigate_to_pose", ..self.sim.params()? };
+        let config = EvalConfig { sim, ..EvalConfig::default() };
         let results = evaluate(&model, &scenes, &episodes, self.policy, &config)?;
         write_results(&self.output, &results).with_context(|| format!("writing {}", self.output.display()))?;
         let summary = Summary::of(results.iter().map(|r| &r.outcome));

@@ -48,7 +48,8 @@ pub struct Episode {
 
 /// Draws `count` episodes in `world`'s scene. Targets are drawn from `targets` (default: the
 /// ObjectNav categories) present in the scene and accepted by `known` (the model's classes);
-/// starts are waypoints from which success is reachable but not yet achieved.
+/// starts are waypoints from which success is reachable (by the robot's body, over the true
+/// occupancy) but not yet achieved.
 pub fn make_episodes(world: &World, count: usize, seed: u64, targets: Option<&[String]>, known: impl Fn(&str) -> bool) -> Vec<Episode> {
     let scene = world.scene;
     let present = scene.object_categories();
@@ -69,7 +70,7 @@ pub fn make_episodes(world: &World, count: usize, seed: u64, targets: Option<&[S
         let start = rng.random_range(0..waypoints.len());
         let target = categories[rng.random_range(0..categories.len())];
         let heading = f64::from(rng.random_range(0..12u8)) * 30.0;
-        let shortest = world.distance_to_success(world.paths_from(start), target);
+        let shortest = world.start_at(&waypoints[start]).map_or(f64::INFINITY, |at| world.distance_to_success(at, target));
         if !(shortest.is_finite() && shortest > 0.0) {
             continue;
         }

@@ -2,9 +2,11 @@
 //!
 //! The true occupancy of a scene is rasterised once: a cell is free when its centre lies on a
 //! region's floor (its outline, or its box where the source has none) or on a navigation
-//! edge, and occupied otherwise or where a wall passes through it. From each waypoint the
-//! sensor casts rays all round, up to the sight range, each stopping at the first occupied
-//! cell; a view keeps the cells within the field of view. The robot starts knowing nothing:
+//! edge, and occupied otherwise, where a wall passes through it, or where its centre lies in
+//! the footprint of an object in the way ([`crate::scene::Object::obstructs`]: furniture
+//! standing on the floor). From wherever the robot stands the sensor casts rays over its field
+//! of view (all round for a look-around), up to the sight range, each stopping at the first
+//! occupied cell: a sensor low enough to see the furniture's legs and sides. The robot starts knowing nothing:
 //! every cell it has seen is written into its grid as free (0) or occupied (100), and that
 //! grid is what the navigator gets, in process as over ROS.
 
@@ -18,15 +20,11 @@ const EDGE_CLEARANCE: f64 = 0.3;
 /// Free space is framed by this much occupied margin, metres.
 const MARGIN: f64 = 1.0;
 
-/// One cell seen from a waypoint.
+/// One cell the sensor sees.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SeenCell {
     pub index: u32,
     pub occupied: bool,
-    /// Direction from the waypoint to the cell's centre, radians counter-clockwise from +x.
-    pub bearing: f32,
-    /// The robot's own cell and its neighbours: seen whatever the heading.
-    pub close: bool,
 }
 
 /// The true occupancy of a scene, on the grid the robot maps into.
@@ -70,12 +68,21 @@ impl TruthMap {
                 ([p.x, p.y], [q.x, q.y])
             })
             .collect();
-        for row in 0..height {
-            for col in 0..width {
-                let c = grid.center((col, row));
-                let free = floors.iter().any(|f| point_in_polygon(f, c))
-                    || edges.iter().any(|&(a, b)| segment_distance(c, a, b) <= EDGE_CLEARANCE);
-                grid.set((col, row), if free { 0 } else { 100 });
+        grid.data.fill(100);
+        for floor in &floors {
+            let (lo, hi) = bounds(floor.iter().copied(), 0.0);
+            for cell in grid.cells_within(lo, hi) {
+                if point_in_polygon(floor, grid.center(cell)) {
+                    grid.set(cell, 0);
+                }
+            }
+        }
+        for &(a, b) in &edges {
+            let (lo, hi) = bounds([a, b].into_iter(), EDGE_CLEARANCE);
+            for cell in grid.cells_within(lo, hi) {
+                if segment_distance(grid.center(cell), a, b) <= EDGE_CLEARANCE {
+                    grid.set(cell, 0);
+                }
             }
         }
         for wall in &scene.walls {
@@ -89,11 +96,15 @@ impl TruthMap {
                 }
             }
         }
-        // waypoints stand on free cells, whatever the rasterising did to them
+        // waypoints stand on free cells, whatever the rasterising of walls did to them
         for w in &scene.nav.waypoints {
             if let Some(cell) = grid.cell_at(w.position.x, w.position.y) {
                 grid.set(cell, 0);
             }
+        }
+        // furniture last: a generated house's waypoint may lie under a bed
+        for object in scene.obstacles() {
+            mark_footprint(&mut grid, &object.footprint());
         }
         TruthMap { grid }
     }
@@ -109,27 +120,38 @@ impl TruthMap {
         self.grid.cell_at(x, y).is_some_and(|c| self.grid.value(c) == 0)
     }
 
-    /// The cells a sensor at `(x, y)` sees all round within `range`: rays every `ray_step`
-    /// radians, marched in half cells, each ending at the first occupied cell.
-    pub fn seen_from(&self, x: f64, y: f64, range: f64) -> Vec<SeenCell> {
+    /// The cells a sensor at `(x, y)` sees within `range` and `field` (heading and half-width,
+    /// radians; `None` all round): rays every `ray_step` radians, marched in half cells, each
+    /// ending at the first occupied cell. The robot's own cell and its neighbours are seen
+    /// whatever the field. A cell two rays cross is listed twice: writing it again costs less
+    /// than remembering it.
+    pub fn seen_from(&self, x: f64, y: f64, range: f64, field: Option<(f64, f64)>) -> Vec<SeenCell> {
         let g = &self.grid;
         let r = g.resolution();
-        let ray_step = (r / range.max(r)).min(1f64.to_radians());
-        let rays = (TAU / ray_step).ceil() as usize;
-        let mut seen = vec![false; g.data.len()];
-        let mut out = Vec::new();
-        let here = g.cell_at(x, y);
-        let mut record = |cell: (u32, u32), out: &mut Vec<SeenCell>| {
-            let index = g.index(cell);
-            if std::mem::replace(&mut seen[index], true) {
-                return;
+        // rays on one lattice of bearings, so that a view's rays are some of a look-around's
+        let rays_all_round = (TAU / (r / range.max(r)).min(1f64.to_radians())).ceil() as i64;
+        let ray_step = TAU / rays_all_round as f64;
+        let (first, last) = match field {
+            Some((heading, half)) if half < TAU / 2.0 => {
+                (((heading - half) / ray_step).ceil() as i64, ((heading + half) / ray_step).floor() as i64)
             }
-            let c = g.center(cell);
-            let close = here.is_some_and(|(hc, hr)| cell.0.abs_diff(hc) <= 1 && cell.1.abs_diff(hr) <= 1);
-            out.push(SeenCell { index: index as u32, occupied: g.value(cell) != 0, bearing: (c[1] - y).atan2(c[0] - x) as f32, close });
+            _ => (0, rays_all_round - 1),
         };
-        for k in 0..rays {
-            let angle = k as f64 * TAU / rays as f64;
+        let mut out = Vec::new();
+        let record = |cell: (u32, u32), out: &mut Vec<SeenCell>| {
+            // a ray's samples are half a cell apart: each cell once per ray
+            let index = g.index(cell) as u32;
+            if out.last().is_none_or(|last: &SeenCell| last.index != index) {
+                out.push(SeenCell { index, occupied: g.value(cell) != 0 });
+            }
+        };
+        if let Some(here) = g.cell_at(x, y) {
+            for cell in std::iter::once(here).chain(g.neighbours(here, true)) {
+                record(cell, &mut out);
+            }
+        }
+        for k in first..=last {
+            let angle = k as f64 * ray_step;
             let (dx, dy) = (angle.cos(), angle.sin());
             let mut t = 0.0;
             while t <= range {
@@ -143,6 +165,23 @@ impl TruthMap {
         }
         out
     }
+}
+
+/// Marks occupied every cell whose centre lies in `footprint`.
+fn mark_footprint(grid: &mut OccupancyGrid, footprint: &crate::scene::Footprint) {
+    let extent = footprint.half[0].hypot(footprint.half[1]);
+    for cell in grid.cells_within(footprint.centre.map(|c| c - extent), footprint.centre.map(|c| c + extent)) {
+        if footprint.contains(grid.center(cell)) {
+            grid.set(cell, 100);
+        }
+    }
+}
+
+/// The box around `points`, grown by `margin`.
+fn bounds(points: impl Iterator<Item = [f64; 2]>, margin: f64) -> ([f64; 2], [f64; 2]) {
+    points.fold(([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]), |(lo, hi), [x, y]| {
+        ([lo[0].min(x - margin), lo[1].min(y - margin)], [hi[0].max(x + margin), hi[1].max(y + margin)])
+    })
 }
 
 fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
@@ -185,7 +224,7 @@ mod tests {
         assert!(truth.free_at(2.2, 1.3));
         assert!(!truth.free_at(-0.5, 1.5), "outside the room");
         assert!(!truth.free_at(0.1, 1.5), "the wall's cell");
-        let seen = truth.seen_from(2.0, 1.5, 6.0);
+        let seen = truth.seen_from(2.0, 1.5, 6.0, None);
         let seen_free: std::collections::BTreeSet<u32> = seen.iter().filter(|c| !c.occupied).map(|c| c.index).collect();
         // every free cell of the room is seen (nothing blocks the view inside it) ...
         let mut room_free = 0;
@@ -205,5 +244,28 @@ mod tests {
             assert!((2..=10).contains(&col) && (2..=8).contains(&row), "cell {col},{row} seen through a wall");
         }
         assert!(seen.iter().any(|c| c.occupied));
+    }
+
+    #[test]
+    fn furniture_on_the_floor_is_in_the_way_and_a_view_sees_only_its_field() {
+        let mut scene = room();
+        let object = |id, category: &str, size: [f64; 3], z| crate::scene::Object {
+            id,
+            category: category.into(),
+            position: Point::new(3.25, 1.75, z),
+            size,
+            region: 0,
+            yaw: 0.0,
+        };
+        scene.objects = vec![object(0, "bed", [1.0, 1.0, 0.6], 0.3), object(1, "cushion", [0.4, 0.4, 0.2], 0.1)];
+        let truth = TruthMap::new(&scene, 0.5);
+        assert!(!truth.free_at(3.2, 1.7), "the bed's footprint");
+        scene.objects.remove(0);
+        assert!(TruthMap::new(&scene, 0.5).free_at(3.2, 1.7), "a cushion is no obstacle");
+        // facing +x with a 90-degree field: nothing more than a cell behind the robot is seen
+        let ahead = truth.seen_from(2.0, 1.5, 6.0, Some((0.0, std::f64::consts::FRAC_PI_4)));
+        let g = &truth.grid;
+        assert!(ahead.iter().all(|c| g.center((c.index % g.width, c.index / g.width))[0] >= 2.0 - 0.75));
+        assert!(ahead.iter().any(|c| c.occupied && truth.grid.center((c.index % g.width, c.index / g.width))[0] < 4.0), "the bed");
     }
 }

@@ -7,6 +7,7 @@ mod ground_truth;
 mod labelling;
 mod mapping;
 pub mod metrics;
+pub mod nav2;
 pub mod report;
 mod simulator;
 mod stats;

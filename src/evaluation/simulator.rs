@@ -1,28 +1,31 @@
-//! The simulator: a robot on the navigation graph that moves in 0.3 m steps and 30-degree
-//! turns, each one step, maps what its range sensor sees, and detects the objects in its field
-//! of view. It is the only one: in process the navigator drives it directly
+//! The simulator: a robot that moves in 0.3 m steps and 30-degree turns, each one step of
+//! stated duration, maps what its range sensor sees, and detects the objects in its camera's
+//! field of view. It is the only one: in process the navigator drives it directly
 //! ([`run_navigator`]); over ROS the mock world relays the same [`EpisodeSim`] between
 //! `srgnav sim-serve` and srgnav_node, so both score the same episodes the same way.
 //!
-//! Modelling choices (docs/evaluation.md): the robot stands on waypoints and walks the straight
-//! edges between them; the only move off the graph is the final straight leg towards a seen
-//! target. It starts knowing nothing of the map and with a look-around (12 turns). At each
-//! waypoint it reaches, it sees (cells and objects) within its field of view; a look-around
-//! sees all round. Success is earned by a stop, as Habitat's STOP action earns it: the episode
-//! succeeds when the policy stops within the success distance of the footprint of a true
-//! instance of the target, in line of sight of it; a stop anywhere else is a false stop. The
-//! paper's rule (success as soon as the robot comes within the success distance of an
-//! instance's box) is kept beside it. An episode also ends when the step budget is spent,
+//! Modelling choices (docs/evaluation.md): the robot moves as Nav2 would move it
+//! ([`super::nav2`]): each goal is planned over the robot's own grid, obstacles inflated by its
+//! radius and unknown space traversable, and followed in steps; a step into true occupancy
+//! (walls, furniture) goes only as far as the body fits. It starts knowing nothing of the map
+//! and with a look-around (12 turns). After every step it senses within its field of view; a
+//! look-around senses all round. Success is earned by a stop, as Habitat's STOP action earns
+//! it: the episode succeeds when the policy stops within the success distance of the footprint
+//! of a true instance of the target, in line of sight of it; a stop anywhere else is a false
+//! stop. The paper's rule (success as soon as the robot comes within the success distance of
+//! an instance's box) is kept beside it. An episode also ends when the step budget is spent,
 //! or when the policy gives up or has nowhere left to go.
 
 use super::detector::{Detector, InSight, episode_noise_seed, gaussian, poisson};
 use super::episodes::Episode;
 use super::mapping::SeenCell;
 use super::metrics::{Activity, Effort, EndReason, EpisodeOutcome, GoalCounts};
-use super::world::{DetectorNoise, World};
+use super::nav2::{Move, NavGoal, NavState, turn_between};
+use super::world::{DetectorNoise, ROBOT_RADIUS, World};
 use crate::decision::Detection;
-use crate::exploration::OccupancyGrid;
-use crate::navigator::{Decision, Mode, Navigator, Observation};
+use crate::exploration::{GridThresholds, OccupancyGrid};
+use crate::navigator::{Decision, Mode, Nav2Answer, Navigator, Observation};
+use crate::planning::{Costmap, descend};
 use crate::scene::{Footprint, Object, objects_in_sight_from, planar_xy as planar};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -32,16 +35,18 @@ use std::f64::consts::TAU;
 /// Mixed into the seed of the extra noise, so that it draws apart from the preset's detector.
 const EXTRA_NOISE_STREAM: u64 = 0x9e37_79b9_7f4a_7c15;
 
-/// The robot's radius, metres: Habitat's ObjectNav agent (0.18 m, its challenge
-/// configurations), which Nav2's costmaps would inflate obstacles by.
-const ROBOT_RADIUS: f64 = 0.18;
-
 /// Decisions in a row that neither move the robot nor spend a step before the episode is
 /// ended as stuck: a guard against a policy that keeps a goal it cannot reach.
 const PATIENCE: u32 = 500;
 
 /// A goal of the same mode within this of the last one is the same goal, metres.
 const SAME_GOAL: f64 = 1.0;
+
+/// A goal that moved more than this is a new Nav2 goal, metres: the node sends one then.
+const NEW_NAV_GOAL: f64 = 0.01;
+
+/// A look-around within this of an earlier one would see little new, metres.
+const LOOKED_HERE: f64 = 1.0;
 
 /// Where the robot went, for pictures.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -67,6 +72,10 @@ pub enum SimError {
     UnknownWaypoint { episode: usize, scene: String, waypoint: String },
     #[error("episode {episode}: scene `{scene}` has no `{target}`")]
     TargetAbsent { episode: usize, scene: String, target: String },
+    #[error("episode {episode}: in scene `{scene}` the robot does not fit within 1 m of waypoint `{waypoint}` (furniture or walls)")]
+    StartBlocked { episode: usize, scene: String, waypoint: String },
+    #[error("episode {episode}: in scene `{scene}` no `{target}` can be reached from the start by a robot of radius 0.18 m")]
+    Unreachable { episode: usize, scene: String, target: String },
 }
 
 /// What the policy asks of the robot: the part of a [`Decision`] the simulator acts on.
@@ -74,13 +83,19 @@ pub enum SimError {
 pub struct Command {
     pub mode: Mode,
     pub goal: Option<[f64; 3]>,
+    /// The goal pose's heading, radians counter-clockwise from +x; `None` for any.
+    #[serde(default)]
+    pub facing: Option<f64>,
     #[serde(default)]
     pub look_around: bool,
 }
 
 impl From<&Decision> for Command {
     fn from(d: &Decision) -> Self {
-        Command { mode: d.mode, goal: d.goal, look_around: d.look_around }
+        // a goal pose always has an orientation: none is the identity, facing +x, as the node
+        // sends it to Nav2
+        let facing = d.goal.map(|_| d.facing.unwrap_or(0.0));
+        Command { mode: d.mode, goal: d.goal, facing, look_around: d.look_around }
     }
 }
 
@@ -96,18 +111,47 @@ pub struct Frame<'s> {
     /// Goes up whenever a cell of `map` changes, so a relay can send the map only then.
     #[serde(skip)]
     pub map_revision: u64,
+    /// Simulated seconds since the episode started: a relay stamps the frame's messages with
+    /// them, so that the node times progress as the navigator does in process.
+    pub seconds: f64,
+    /// What Nav2 says of the goal now: its feedback while it runs, and its result once, in the
+    /// frame after it ended.
+    pub nav: Option<NavReport>,
+}
+
+/// Nav2's answer about its goal: NavigateToPose's feedback and result, as the simulator's
+/// robot carries the goal out.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NavReport {
+    /// The goal it is about.
+    pub goal: [f64; 2],
+    pub state: NavState,
+    /// Metres left along the plan (the feedback's `distance_remaining`).
+    pub distance_remaining: Option<f64>,
+    /// Seconds since the goal was sent (the feedback's `navigation_time`).
+    pub navigation_time: f64,
+}
+
+impl NavReport {
+    /// The report as the navigator takes it: what the node makes of Nav2's messages.
+    pub fn answer(&self) -> Option<Nav2Answer> {
+        match self.state {
+            // a float32 in NavigateToPose's feedback: the navigator gets what the node gets
+            NavState::Active => self.distance_remaining.map(|d| Nav2Answer::Feedback(f64::from(d as f32))),
+            NavState::Succeeded => Some(Nav2Answer::Succeeded),
+            NavState::NoPlan | NavState::NoProgress => Some(Nav2Answer::Failed),
+        }
+    }
 }
 
 impl Frame<'_> {
     pub fn observation(&self) -> Observation<'_> {
-        Observation { position: self.position, detections: self.detections, steps: self.steps, map: Some(self.map) }
+        Observation { position: self.position, detections: self.detections, steps: self.steps, seconds: self.seconds, map: Some(self.map) }
     }
 }
 
 struct Robot<'w, 'a> {
     world: &'w World<'a>,
-    /// Last waypoint reached.
-    at: usize,
     position: [f64; 3],
     /// Radians, counter-clockwise from +x.
     heading: f64,
@@ -115,19 +159,22 @@ struct Robot<'w, 'a> {
     /// Of `steps`, those spent looking around.
     looking_steps: u32,
     travelled: f64,
-    /// Off the graph, on the straight leg to a target.
-    on_leg: bool,
     target: String,
     /// The target's instances' footprints, looked up once.
     targets: Vec<Footprint>,
+    /// The geodesic distance to success from the start.
+    shortest: f64,
     /// When a stop earned success.
     success_step: Option<u32>,
     /// When the paper's rule granted it: within the success distance of a target's box.
     paper_success_step: Option<u32>,
-    looked: Vec<bool>,
+    /// Where it looked around.
+    looked: Vec<[f64; 2]>,
     map: OccupancyGrid,
     /// Goes up whenever a cell of `map` changes.
     map_revision: u64,
+    /// `map`'s obstacles inflated by the robot's radius: what Nav2 plans over.
+    costmap: Costmap,
     /// The preset's detector; `None` when it is exact.
     detector: Option<Detector>,
     noise: Option<Noisy<'a>>,
@@ -145,14 +192,21 @@ struct Noisy<'a> {
 impl<'w, 'a> Robot<'w, 'a> {
     fn new(world: &'w World<'a>, episode: &Episode, trace: bool) -> Result<Self, SimError> {
         let scene = world.scene;
-        let start = scene.nav.waypoints.iter().position(|w| w.name == episode.start_waypoint).ok_or_else(|| SimError::UnknownWaypoint {
+        let missing =
+            || SimError::UnknownWaypoint { episode: episode.id, scene: scene.name.clone(), waypoint: episode.start_waypoint.clone() };
+        let waypoint = scene.nav.waypoints.iter().find(|w| w.name == episode.start_waypoint).ok_or_else(missing)?;
+        let targets: Vec<Footprint> = scene.instances_of(&episode.target).map(Object::footprint).collect();
+        if targets.is_empty() {
+            return Err(SimError::TargetAbsent { episode: episode.id, scene: scene.name.clone(), target: episode.target.clone() });
+        }
+        let start = world.start_at(waypoint).ok_or_else(|| SimError::StartBlocked {
             episode: episode.id,
             scene: scene.name.clone(),
             waypoint: episode.start_waypoint.clone(),
         })?;
-        let targets: Vec<Footprint> = scene.instances_of(&episode.target).map(Object::footprint).collect();
-        if targets.is_empty() {
-            return Err(SimError::TargetAbsent { episode: episode.id, scene: scene.name.clone(), target: episode.target.clone() });
+        let shortest = world.distance_to_success(start, &episode.target);
+        if !shortest.is_finite() {
+            return Err(SimError::Unreachable { episode: episode.id, scene: scene.name.clone(), target: episode.target.clone() });
         }
         let noise = &world.params.noise;
         // seeded per scene and episode: episode ids restart in every scene
@@ -168,22 +222,24 @@ impl<'w, 'a> Robot<'w, 'a> {
             rng: ChaCha8Rng::seed_from_u64(seed ^ EXTRA_NOISE_STREAM),
             categories: scene.object_categories().into_iter().collect(),
         });
+        let map = world.truth.blank();
+        let costmap = Costmap::new(&map, &GridThresholds::default(), ROBOT_RADIUS);
         let mut robot = Robot {
             world,
-            at: start,
-            position: scene.nav.waypoints[start].position.into(),
+            position: [start[0], start[1], waypoint.position.z],
             heading: episode.start_heading_deg.to_radians(),
             steps: 0,
             looking_steps: 0,
             travelled: 0.0,
-            on_leg: false,
             target: episode.target.clone(),
             targets,
+            shortest,
             success_step: None,
             paper_success_step: None,
-            looked: vec![false; scene.nav.waypoints.len()],
-            map: world.truth.blank(),
+            looked: Vec::new(),
+            map,
             map_revision: 0,
+            costmap,
             detector,
             noise,
             trace: trace.then(Trace::default),
@@ -191,6 +247,15 @@ impl<'w, 'a> Robot<'w, 'a> {
         robot.record();
         robot.check_paper_success();
         Ok(robot)
+    }
+
+    fn here(&self) -> [f64; 2] {
+        [self.position[0], self.position[1]]
+    }
+
+    /// Simulated seconds since the start.
+    fn seconds(&self) -> f64 {
+        f64::from(self.steps) * self.params().step_seconds
     }
 
     fn params(&self) -> &super::world::SimParams {
@@ -229,80 +294,67 @@ impl<'w, 'a> Robot<'w, 'a> {
         }
     }
 
-    /// Whether a step to `next` would take the robot into an obstacle: deeper into the
-    /// footprint of a target instance within the robot's radius, or from free space into an
-    /// occupied cell. Moving away or along is always allowed. Only the target's own box is in
-    /// the way: the robot walks the navigation graph through other furniture, until movement
-    /// leaves the graph (docs/evaluation.md).
-    fn blocked(&self, next: [f64; 3]) -> bool {
-        let (here, there) = ([self.position[0], self.position[1]], [next[0], next[1]]);
-        let into_target = self.targets.iter().any(|f| {
-            let d = f.distance_to(there);
-            d < ROBOT_RADIUS && d < f.distance_to(here) - 1e-9
-        });
-        let truth = &self.world.truth;
-        into_target || (truth.free_at(here[0], here[1]) && !truth.free_at(there[0], there[1]))
-    }
-
     fn turn_to(&mut self, heading: f64) {
-        let delta = (heading - self.heading + TAU / 2.0).rem_euclid(TAU) - TAU / 2.0;
+        let delta = turn_between(self.heading, heading);
         let turns = self.params().steps().turns_for(delta);
         self.steps = self.steps.saturating_add(turns).min(self.params().max_steps);
         self.heading = heading;
     }
 
-    /// Walks straight towards `point` in forward steps until within `stop_within` of it, out
-    /// of steps or, with `blocking`, stopped by an obstacle ([`Robot::blocked`]). Returns
-    /// whether it got there.
-    fn forward_to(&mut self, point: [f64; 3], stop_within: f64, blocking: bool) -> bool {
-        let (dx, dy) = (point[0] - self.position[0], point[1] - self.position[1]);
-        if dx.hypot(dy) > stop_within {
-            self.turn_to(dy.atan2(dx));
+    /// Turns towards `point` and takes one forward step towards it, no farther than it: as far
+    /// as the robot's body fits in the true occupancy, in tenths of a step (a step that fits
+    /// none of them is a bump: spent, not moved).
+    fn step_towards(&mut self, point: [f64; 2]) {
+        let here = self.here();
+        let length = (point[0] - here[0]).hypot(point[1] - here[1]);
+        if length <= 1e-9 {
+            return;
         }
-        loop {
-            let remaining = planar(&point, &self.position) - stop_within;
-            if remaining <= 1e-9 {
-                return true;
-            }
-            if !self.running() {
-                return false;
-            }
-            let length = planar(&point, &self.position);
-            let along = |step: f64, from: [f64; 3]| -> [f64; 3] { std::array::from_fn(|i| from[i] + (point[i] - from[i]) * step / length) };
-            let mut step = remaining.min(self.params().forward_step);
-            // the farthest part of the step clear of obstacles, in tenths
-            while blocking && step > 1e-9 && self.blocked(along(step, self.position)) {
-                step -= self.params().forward_step / 10.0;
-            }
-            if step <= 1e-9 {
-                return false;
-            }
-            self.position = along(step, self.position);
-            self.steps += 1;
+        self.turn_to((point[1] - here[1]).atan2(point[0] - here[0]));
+        if !self.running() {
+            return;
+        }
+        let along = |step: f64| [here[0] + (point[0] - here[0]) * step / length, here[1] + (point[1] - here[1]) * step / length];
+        let tenth = self.params().forward_step / 10.0;
+        let mut step = length.min(self.params().forward_step);
+        while step > 1e-9 && !self.world.body.segment_open(here, along(step)) {
+            step -= tenth;
+        }
+        self.steps += 1;
+        if step > 1e-9 {
+            let [x, y] = along(step);
+            (self.position[0], self.position[1]) = (x, y);
             self.travelled += step;
             self.record();
             self.check_paper_success();
         }
     }
 
-    fn walk_edge(&mut self, to: usize) -> bool {
-        let point = self.world.scene.nav.waypoints[to].position.into();
-        let arrived = self.forward_to(point, 0.0, false);
-        if arrived {
-            self.at = to;
-            self.position = point;
-            self.on_leg = false;
+    /// Carries out `nav` for up to `steps` steps, sensing after each into `detections`; stops
+    /// sooner when the goal ends or the target is detected (the navigator decides then).
+    fn drive(&mut self, nav: &mut NavGoal, steps: u32, detections: &mut Vec<Detection>) {
+        let until = self.steps.saturating_add(steps);
+        while self.running() && self.steps < until {
+            let now = self.seconds();
+            let Some(next) = nav.next_move(&self.costmap, self.here(), self.heading, self.map_revision, now) else { return };
+            match next {
+                Move::Towards(point) => self.step_towards(point),
+                Move::Turn(heading) => self.turn_to(heading),
+                Move::Wait => self.steps += 1,
+            }
+            let seen = self.view();
+            let target_seen = seen.iter().any(|d| d.label == self.target);
+            detections.extend(seen);
+            if target_seen {
+                return;
+            }
         }
-        arrived
     }
 
-    /// From a leg back to the waypoint it left, the way it came; what it sees there goes to
-    /// `detections`. Never ends the episode.
-    fn walk_back(&mut self, detections: &mut Vec<Detection>) -> Option<EndReason> {
-        if self.walk_edge(self.at) {
-            *detections = self.view();
-        }
-        None
+    /// Whether it looked around near here already.
+    fn looked_here(&self) -> bool {
+        let here = self.here();
+        self.looked.iter().any(|p| (p[0] - here[0]).hypot(p[1] - here[1]) <= LOOKED_HERE)
     }
 
     /// Twelve turns on the spot: everything in sight all round.
@@ -311,7 +363,7 @@ impl<'w, 'a> Robot<'w, 'a> {
         let before = self.steps;
         self.steps = self.steps.saturating_add(turns).min(self.params().max_steps);
         self.looking_steps += self.steps - before;
-        self.looked[self.at] = true;
+        self.looked.push(self.here());
         self.sense(None)
     }
 
@@ -327,30 +379,28 @@ impl<'w, 'a> Robot<'w, 'a> {
         let in_view =
             |bearing: f64| field.is_none_or(|(heading, half)| ((bearing - heading + TAU / 2.0).rem_euclid(TAU) - TAU / 2.0).abs() <= half);
         let world = self.world;
-        let (x, y) = (self.position[0], self.position[1]);
-        // off the graph (at the end of a leg to a target) nothing is cached for where it stands
-        let (cells, objects): (std::borrow::Cow<[SeenCell]>, std::borrow::Cow<[usize]>) = if self.on_leg {
-            let range = self.params().sight_range;
-            (world.truth.seen_from(x, y, range).into(), objects_in_sight_from(world.scene, &world.walls, [x, y], range).into())
-        } else {
-            (world.seen_from(self.at).into(), world.visible_from[self.at].as_slice().into())
-        };
+        let range = self.params().sight_range;
+        let [x, y] = self.here();
         let mut changed = false;
-        for &SeenCell { index, occupied, bearing, close } in cells.iter() {
-            if close || in_view(f64::from(bearing)) {
-                let value = if occupied { 100 } else { 0 };
-                changed |= std::mem::replace(&mut self.map.data[index as usize], value) != value;
+        for SeenCell { index, occupied } in world.truth.seen_from(x, y, range, field) {
+            let value = if occupied { 100 } else { 0 };
+            if std::mem::replace(&mut self.map.data[index as usize], value) != value {
+                changed = true;
+                if occupied {
+                    let width = self.map.width;
+                    self.costmap.add_obstacle((index % width, index / width));
+                }
             }
         }
         self.map_revision += u64::from(changed);
-        let in_sight: Vec<InSight> = objects
-            .iter()
-            .map(|&i| &world.scene.objects[i])
+        let in_sight: Vec<InSight> = objects_in_sight_from(world.scene, &world.walls, [x, y], range)
+            .into_iter()
+            .map(|i| &world.scene.objects[i])
             .filter(|o| in_view((o.position.y - y).atan2(o.position.x - x)))
             .map(|o| InSight { category: &o.category, position: o.position.into(), size: o.size })
             .collect();
         let seen = match &mut self.detector {
-            Some(detector) => detector.detect(self.position, self.heading, field.map(|f| f.1), self.world.params.sight_range, &in_sight),
+            Some(detector) => detector.detect(self.position, self.heading, field.map(|f| f.1), range, &in_sight),
             None => in_sight.iter().map(|o| Detection { label: o.category.to_owned(), position: o.position, confidence: None }).collect(),
         };
         self.corrupt(seen)
@@ -383,19 +433,8 @@ impl<'w, 'a> Robot<'w, 'a> {
         out
     }
 
-    fn outcome(&self, target: &str, ended: EndReason, goals: GoalCounts, effort: Effort) -> EpisodeOutcome {
-        let world = self.world;
-        let shortest_from = |w: usize| world.distance_to_success(world.paths_from(w), target);
-        let distance_to_success = if self.success_step.is_some() {
-            0.0
-        } else {
-            let back = planar(&self.position, &world.scene.nav.waypoints[self.at].position.into());
-            let via_graph = back + shortest_from(self.at);
-            let reach = self.params().success_distance;
-            let here = [self.position[0], self.position[1]];
-            let direct = self.targets.iter().map(|f| (f.distance_to(here) - reach).max(0.0)).fold(f64::INFINITY, f64::min);
-            if self.on_leg { via_graph.min(direct) } else { via_graph }
-        };
+    fn outcome(&self, ended: EndReason, goals: GoalCounts, effort: Effort) -> EpisodeOutcome {
+        let distance_to_success = if self.success_step.is_some() { 0.0 } else { self.world.distance_to_success(self.here(), &self.target) };
         let ended = if self.success_step.is_some() {
             EndReason::Success
         } else if self.steps >= self.params().max_steps && ended != EndReason::FalseStop {
@@ -407,7 +446,7 @@ impl<'w, 'a> Robot<'w, 'a> {
         EpisodeOutcome {
             success: self.success_step.is_some(),
             paper_success: self.paper_success_step.is_some(),
-            shortest: 0.0,
+            shortest: self.shortest,
             travelled: self.travelled,
             distance_to_success,
             steps: self.steps,
@@ -423,10 +462,13 @@ impl<'w, 'a> Robot<'w, 'a> {
 /// [`EpisodeSim::apply`] the command, until it is no longer running.
 pub struct EpisodeSim<'w, 'a> {
     robot: Robot<'w, 'a>,
-    episode: Episode,
     detections: Vec<Detection>,
     ended: Option<EndReason>,
     last_goal: Option<([f64; 3], Mode)>,
+    /// The Nav2 goal being carried out, or the last one, with when it was sent (seconds).
+    nav: Option<(NavGoal, f64)>,
+    /// The last goal's end has been reported.
+    nav_reported: bool,
     goals: GoalCounts,
     effort: Effort,
     /// Decisions in a row that changed nothing.
@@ -442,10 +484,11 @@ impl<'w, 'a> EpisodeSim<'w, 'a> {
         effort.add(Activity::LookingAround, robot.looking_steps, 0.0);
         Ok(EpisodeSim {
             robot,
-            episode: episode.clone(),
             detections,
             ended: None,
             last_goal: None,
+            nav: None,
+            nav_reported: false,
             goals: GoalCounts::default(),
             effort,
             idle: 0,
@@ -466,26 +509,43 @@ impl<'w, 'a> EpisodeSim<'w, 'a> {
             detections: &self.detections,
             map: &r.map,
             map_revision: r.map_revision,
+            seconds: r.seconds(),
+            nav: self.nav_report(),
         }
     }
 
-    /// Carries out one decision: look around, walk one edge towards the goal, take the final
-    /// leg to a seen target, or end the episode.
+    /// Nav2's feedback on the goal under way, or the result of the one that ended, once.
+    fn nav_report(&self) -> Option<NavReport> {
+        let (nav, sent) = self.nav.as_ref()?;
+        if !nav.active() && self.nav_reported {
+            return None;
+        }
+        let here = self.robot.here();
+        Some(NavReport {
+            goal: nav.goal,
+            state: nav.state,
+            distance_remaining: nav.distance_remaining(here),
+            navigation_time: self.robot.seconds() - sent,
+        })
+    }
+
+    /// Carries out one decision: look around, drive towards the goal for up to the decision
+    /// period, or end the episode.
     pub fn apply(&mut self, command: &Command) {
         if !self.running() {
             return;
         }
         self.count_goal(command);
-        let before = (self.robot.at, self.robot.steps, self.robot.on_leg);
+        let before = (self.robot.position, self.robot.steps);
         let (looked, travelled) = (self.robot.looking_steps, self.robot.travelled);
         self.detections = Vec::new();
+        // the end of the last goal went out with the frame this command answers
+        self.nav_reported = self.nav.as_ref().is_some_and(|(n, _)| !n.active());
         if let Some(reason) = self.act(command) {
             self.ended = Some(reason);
         }
-        let after = (self.robot.at, self.robot.steps, self.robot.on_leg);
-        // a decision that starts on a leg only finishes the approach, or walks back from it
-        let activity = if before.2 { Some(Activity::Approach) } else { None };
-        self.count_effort(command, activity, after.1 - before.1, self.robot.looking_steps - looked, self.robot.travelled - travelled);
+        let after = (self.robot.position, self.robot.steps);
+        self.count_effort(command, after.1 - before.1, self.robot.looking_steps - looked, self.robot.travelled - travelled);
         self.idle = if after == before { self.idle + 1 } else { 0 };
         if self.idle >= PATIENCE && self.ended.is_none() {
             self.ended = Some(EndReason::Stuck);
@@ -512,82 +572,68 @@ impl<'w, 'a> EpisodeSim<'w, 'a> {
     }
 
     /// Books a decision's steps and metres: looking around as such, the rest to the goal's kind.
-    fn count_effort(&mut self, command: &Command, activity: Option<Activity>, steps: u32, looking: u32, metres: f64) {
+    fn count_effort(&mut self, command: &Command, steps: u32, looking: u32, metres: f64) {
         self.effort.add(Activity::LookingAround, looking, 0.0);
-        let activity = activity.unwrap_or(match command.mode {
+        let activity = match command.mode {
             Mode::Exploring => Activity::Regions,
             Mode::Frontier => Activity::Frontiers,
             Mode::Approaching => Activity::Approach,
             // no goal: nothing but looking around moves the robot
             _ => Activity::LookingAround,
-        });
+        };
         self.effort.add(activity, steps - looking, metres);
     }
 
     /// Moves or senses as the command asks; the reason when it ends the episode.
     fn act(&mut self, command: &Command) -> Option<EndReason> {
         let robot = &mut self.robot;
-        let world = robot.world;
-        // a look-around belongs to a waypoint: none from a leg
-        if command.look_around && !robot.on_leg && !robot.looked[robot.at] {
+        if command.look_around && !robot.looked_here() {
             self.detections = robot.look_around();
             return None;
         }
-        let destination = match (command.mode, command.goal) {
+        let goal = match (command.mode, command.goal) {
             (Mode::Reached, _) => return Some(robot.stop()),
             (Mode::GaveUp, _) => return Some(EndReason::GaveUp),
-            (Mode::Approaching, Some(goal)) => {
-                let dest = approach_waypoint(world, robot.at, &goal, approach_tolerance(&world.params));
-                if robot.on_leg && dest != robot.at {
-                    // the goal moved to another instance: back to the graph first, not through walls
-                    return robot.walk_back(&mut self.detections);
-                }
-                if dest == robot.at {
-                    robot.on_leg = true;
-                    robot.forward_to(goal, world.params.approach_standoff, true);
-                    // a (closer) look at what it came for: the navigator verifies it or gives it
-                    // up; standing still spends nothing, and the navigator's stall count and
-                    // the simulator's patience bound how long
-                    self.detections = robot.view();
-                    return None;
-                }
-                dest
-            }
-            // the target was not taken: back to the graph, from where the robot left it
-            _ if robot.on_leg => return robot.walk_back(&mut self.detections),
-            (Mode::Exploring | Mode::Frontier, Some(goal)) => {
-                let dest = nearest_waypoint(world, robot.at, &goal);
-                if dest == robot.at {
-                    // as close as the graph allows: look, then let the navigator choose again
-                    // (it gives the goal up when it comes no closer)
-                    if !robot.looked[robot.at] {
-                        self.detections = robot.look_around();
-                    }
-                    return None;
-                }
-                dest
-            }
+            (Mode::Exploring | Mode::Frontier | Mode::Approaching, Some(goal)) => [goal[0], goal[1]],
             _ => {
                 // no goal: look around once here, then there is nothing left to do
-                if robot.looked[robot.at] {
+                if robot.looked_here() {
                     return Some(EndReason::NothingLeft);
                 }
                 self.detections = robot.look_around();
                 return None;
             }
         };
-        if let Some(next) = world.next_hop(robot.at, destination)
-            && robot.walk_edge(next)
-        {
-            self.detections = robot.view();
+        // a goal that moved is a new Nav2 goal, as the node sends one; so is the same goal sent
+        // again after Nav2 ended it
+        let moved = self
+            .nav
+            .as_ref()
+            .is_none_or(|(n, _)| !n.active() || planar(&[n.goal[0], n.goal[1], 0.0], &[goal[0], goal[1], 0.0]) > NEW_NAV_GOAL);
+        if moved {
+            self.nav = Some((NavGoal::new(goal, command.facing, robot.here(), robot.seconds()), robot.seconds()));
+            self.nav_reported = false;
+        }
+        let (nav, _) = self.nav.as_mut()?;
+        let before = robot.steps;
+        let period = robot.params().steps_in(robot.params().decision_seconds);
+        robot.drive(nav, period, &mut self.detections);
+        if robot.steps == before {
+            // Nav2 ended the goal where the robot stands: a look around, or a step's time
+            // looking ahead (at what it came for, when approaching)
+            if command.mode == Mode::Approaching || robot.looked_here() {
+                robot.steps += 1;
+                self.detections = robot.view();
+            } else {
+                self.detections = robot.look_around();
+            }
         }
         None
     }
 
     /// The outcome, and the trace when it was asked for.
     pub fn finish(self) -> EpisodeRun {
-        let mut outcome = self.robot.outcome(&self.episode.target, self.ended.unwrap_or(EndReason::Budget), self.goals, self.effort);
-        outcome.shortest = self.episode.shortest_distance;
+        let outcome = self.robot.outcome(self.ended.unwrap_or(EndReason::Budget), self.goals, self.effort);
         let Robot { map, mut trace, .. } = self.robot;
         if let Some(t) = trace.as_mut() {
             t.map = Some(map);
@@ -596,48 +642,49 @@ impl<'w, 'a> EpisodeSim<'w, 'a> {
     }
 }
 
-/// Runs one episode with the navigator choosing subgoals.
+/// Runs one episode with the navigator choosing subgoals. With the world's `nav2_answers`,
+/// Nav2's feedback and results reach the navigator before each decision, as they reach the
+/// node through NavigateToPose; without, it hears only what it senses, as through `goal_pose`.
 pub fn run_navigator(world: &World, episode: &Episode, navigator: &mut Navigator, trace: bool) -> Result<EpisodeRun, SimError> {
+    let nav2_answers = world.params.nav2_answers;
     let mut sim = EpisodeSim::start(world, episode, trace)?;
     while sim.running() {
-        let decision = navigator.decide(&sim.frame().observation());
+        let frame = sim.frame();
+        if let Some(answer) = frame.nav.and_then(|r| r.answer()).filter(|_| nav2_answers) {
+            navigator.on_nav2(answer);
+        }
+        let decision = navigator.decide(&frame.observation());
         sim.apply(&Command::from(&decision));
     }
     Ok(sim.finish())
 }
 
-/// Runs one episode along the shortest path to success: the oracle that defines SPL = 1.
+/// Runs one episode along the shortest path to success: the oracle that defines SPL = 1. It
+/// walks the geodesic SPL measures, pulled straight where the body fits, and stops.
 pub fn run_oracle(world: &World, episode: &Episode, trace: bool) -> Result<EpisodeRun, SimError> {
     let mut robot = Robot::new(world, episode, trace)?;
-    let paths = world.paths_from(robot.at);
-    let reach = world.params.success_distance;
-    if let Some(best) = world.best_end(paths, &episode.target) {
-        for hop in paths.walk_to(best.waypoint).into_iter().skip(1) {
-            if !robot.running() {
-                break;
+    let field = world.success_field(&episode.target).unwrap_or_default();
+    let path = world.body.cell_at(robot.here()).map(|cell| descend(&world.body, field, cell)).unwrap_or_default();
+    for point in path.into_iter().skip(1) {
+        while robot.running() && planar(&[point[0], point[1], 0.0], &[robot.position[0], robot.position[1], 0.0]) > 1e-9 {
+            let before = robot.here();
+            robot.step_towards(point);
+            if robot.here() == before {
+                break; // a bump: the geodesic's cells fit the body, so only rounding
             }
-            robot.walk_edge(hop);
-        }
-        if robot.running() {
-            robot.on_leg = true;
-            let here = [robot.position[0], robot.position[1]];
-            let [x, y] = best.object.footprint().nearest_point(here);
-            robot.forward_to([x, y, robot.position[2]], reach, true);
         }
     }
     let ended = if robot.running() { robot.stop() } else { EndReason::Budget };
     // the oracle only approaches: every step and metre goes to the target
     let mut effort = Effort::default();
     effort.add(Activity::Approach, robot.steps, robot.travelled);
-    let mut outcome = robot.outcome(&episode.target, ended, GoalCounts::default(), effort);
-    outcome.shortest = episode.shortest_distance;
-    Ok(EpisodeRun { outcome, trace: robot.trace })
+    Ok(EpisodeRun { outcome: robot.outcome(ended, GoalCounts::default(), effort), trace: robot.trace })
 }
 
 /// Runs one episode of the paper's Random baseline: each step an action drawn uniformly from
-/// Habitat's four (stop, forward 0.3 m, turn left, turn right), moving freely over the true
-/// free space (a forward step into an occupied cell is a bump: spent, not moved). Success
-/// needs the stop action within the success distance, as in Habitat's ObjectNav.
+/// Habitat's four (stop, forward 0.3 m, turn left, turn right), moving freely where the robot's
+/// body fits (a forward step that does not fit is a bump: spent, not moved). Success needs the
+/// stop action within the success distance, as in Habitat's ObjectNav.
 pub fn run_random_actions(world: &World, episode: &Episode, seed: u64, trace: bool) -> Result<EpisodeRun, SimError> {
     let mut robot = Robot::new(world, episode, trace)?;
     let mut rng = ChaCha8Rng::seed_from_u64(episode_noise_seed(seed, &episode.scene, episode.id));
@@ -652,10 +699,10 @@ pub fn run_random_actions(world: &World, episode: &Episode, seed: u64, trace: bo
             }
             1 => {
                 let step = world.params.forward_step;
-                let next =
-                    [robot.position[0] + step * robot.heading.cos(), robot.position[1] + step * robot.heading.sin(), robot.position[2]];
-                if world.truth.free_at(next[0], next[1]) && !robot.blocked(next) {
-                    robot.position = next;
+                let here = robot.here();
+                let next = [here[0] + step * robot.heading.cos(), here[1] + step * robot.heading.sin()];
+                if world.body.segment_open(here, next) {
+                    (robot.position[0], robot.position[1]) = (next[0], next[1]);
                     robot.travelled += step;
                     robot.record();
                     robot.check_paper_success();
@@ -665,49 +712,5 @@ pub fn run_random_actions(world: &World, episode: &Episode, seed: u64, trace: bo
             _ => robot.heading -= turn,
         }
     }
-    // the distance to success is measured from the waypoint nearest where it stopped
-    robot.at = nearest_waypoint(world, robot.at, &robot.position);
-    let mut outcome = robot.outcome(&episode.target, ended, GoalCounts::default(), Effort::default());
-    outcome.shortest = episode.shortest_distance;
-    Ok(EpisodeRun { outcome, trace: robot.trace })
-}
-
-/// How far from an approach goal a seen object may be and still be the one approached, metres:
-/// three standard deviations of the extra noise, and a metre under a noisy detector preset
-/// (its error at range; the navigator fuses detections within its merge distance).
-fn approach_tolerance(params: &super::world::SimParams) -> f64 {
-    let preset = if params.detector.model().is_exact() { 0.0 } else { 1.0 };
-    (3.0 * params.noise.position + preset).max(1e-6)
-}
-
-/// The waypoint to approach a seen object from: the object nearest `goal` within `tolerance`
-/// is what the detection came from (whatever the detector called it), and the waypoint is one
-/// that sees it, nearest along the graph plus the straight leg; the nearest waypoint to the goal
-/// when there is no such object (a hallucination) or no waypoint sees it.
-fn approach_waypoint(world: &World, from: usize, goal: &[f64; 3], tolerance: f64) -> usize {
-    let paths = world.paths_from(from);
-    let waypoints = &world.scene.nav.waypoints;
-    let apart = |o: &Object| planar(&o.position.into(), goal);
-    let source = world.scene.objects.iter().filter(|o| apart(o) < tolerance).min_by(|a, b| apart(a).total_cmp(&apart(b)));
-    let sees = |w: usize| source.is_some_and(|o| world.visible_from[w].contains(&o.id));
-    (0..waypoints.len())
-        .filter(|&w| paths.distance[w].is_finite() && sees(w))
-        .min_by(|&a, &b| {
-            let cost = |w: usize| paths.distance[w] + planar(&waypoints[w].position.into(), goal);
-            cost(a).total_cmp(&cost(b))
-        })
-        .unwrap_or_else(|| nearest_waypoint(world, from, goal))
-}
-
-/// The reachable waypoint nearest to `goal` (nearer along the graph on ties).
-fn nearest_waypoint(world: &World, from: usize, goal: &[f64; 3]) -> usize {
-    let paths = world.paths_from(from);
-    let waypoints = &world.scene.nav.waypoints;
-    (0..waypoints.len())
-        .filter(|&w| paths.distance[w].is_finite())
-        .min_by(|&a, &b| {
-            let d = |w: usize| planar(&waypoints[w].position.into(), goal);
-            d(a).total_cmp(&d(b)).then(paths.distance[a].total_cmp(&paths.distance[b]))
-        })
-        .unwrap_or(from)
+    Ok(EpisodeRun { outcome: robot.outcome(ended, GoalCounts::default(), Effort::default()), trace: robot.trace })
 }

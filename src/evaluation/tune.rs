@@ -20,9 +20,9 @@ pub const TUNING_BUDGET: usize = SHARPNESS.len() * STANDOFF.len();
 const POTENTIAL_SCALE: [f64; 7] = [1.0, 2.0, 3.0, 5.0, 8.0, 13.0, 21.0];
 /// explore_lite's `gain_scale`: its 1.0, or the size ignored.
 const GAIN_SCALE: [f64; 2] = [0.0, 1.0];
-/// explore_lite's `min_frontier_size`: its 0.75 m, or a cell-sized frontier kept.
+/// explore_lite's `min_frontier_size`: its 0.75 m, or a frontier of a few 0.1 m cells kept.
 const FRONTIER_SIZE: [f64; 2] = [0.25, 0.75];
-/// nearest-frontier's `min_frontier_size`, from a cell to a doorway's width and more, metres.
+/// nearest-frontier's `min_frontier_size`, from a few cells to a doorway's width and more, metres.
 const NEAREST_FRONTIER_SIZE: [f64; 7] = [0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0];
 
 /// A fit and every candidate compared for it.

@@ -1,12 +1,15 @@
-//! What the simulator knows about a scene, precomputed once: graph neighbours, what can be
-//! seen from each waypoint, and distances to success.
+//! What the simulator knows about a scene, precomputed once: the true occupancy, where the
+//! robot's body fits, and (per target class, on first use) the geodesic distance to success.
 
 use super::detector::DetectorPreset;
-use super::mapping::{SeenCell, TruthMap};
+use super::mapping::TruthMap;
 use crate::error::ParamError;
+use crate::exploration::{Cell, GridThresholds};
 use crate::navigator::StepModel;
-use crate::scene::{Geodesics, Object, Scene, ShortestPaths, WallMap, objects_in_sight_among};
+use crate::planning::{Costmap, distance_field};
+use crate::scene::{Scene, WallMap};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::sync::OnceLock;
 
 /// The simulated robot and its sensor.
@@ -22,10 +25,20 @@ pub struct SimParams {
     pub field_of_view_deg: f64,
     /// Success within this distance of a target instance, metres (the paper: 1.0).
     pub success_distance: f64,
-    /// The straight leg to a seen target stops this far from where it was seen, metres, as a
-    /// local planner stops short of an obstacle; success ends it sooner.
-    #[serde(default = "default_standoff")]
-    pub approach_standoff: f64,
+    /// Simulated seconds one step takes, turn or forward: at Nav2's default controller speeds
+    /// (DWB's `max_vel_x` 0.26 m/s, `max_vel_theta` 1.0 rad/s) a 0.3 m step takes 1.15 s and a
+    /// 30-degree turn 0.52 s; we take one second for either. Every timeout below is in seconds.
+    #[serde(default = "default_step_seconds")]
+    pub step_seconds: f64,
+    /// The navigator decides at least this often while the robot moves, seconds; sooner when a
+    /// Nav2 goal ends or the target comes into view. Our choice, between explore_lite's
+    /// `planner_frequency` defaults (1 Hz in code, 0.33 Hz in its shipped parameters).
+    #[serde(default = "default_decision_seconds")]
+    pub decision_seconds: f64,
+    /// Whether Nav2's feedback and results reach the navigator, as through NavigateToPose
+    /// (the default); without, as through `goal_pose`, it hears only what it senses.
+    #[serde(default = "default_nav2_answers")]
+    pub nav2_answers: bool,
     /// Episode length limit (the paper: 350).
     pub max_steps: u32,
     /// Cell size of the grid the robot maps into, metres; `f32` as in `nav_msgs/OccupancyGrid`.
@@ -75,12 +88,20 @@ impl DetectorNoise {
     }
 }
 
-fn default_standoff() -> f64 {
-    0.5
+fn default_step_seconds() -> f64 {
+    1.0
+}
+
+fn default_decision_seconds() -> f64 {
+    3.0
+}
+
+fn default_nav2_answers() -> bool {
+    true
 }
 
 fn default_map_resolution() -> f32 {
-    0.25
+    0.1
 }
 
 impl Default for SimParams {
@@ -92,7 +113,9 @@ impl Default for SimParams {
             sight_range: 6.0,
             field_of_view_deg: 90.0,
             success_distance: 1.0,
-            approach_standoff: default_standoff(),
+            step_seconds: default_step_seconds(),
+            decision_seconds: default_decision_seconds(),
+            nav2_answers: default_nav2_answers(),
             max_steps: 350,
             map_resolution: default_map_resolution(),
             detector: DetectorPreset::default(),
@@ -105,6 +128,11 @@ impl SimParams {
     /// The robot's action space.
     pub fn steps(&self) -> StepModel {
         StepModel { forward_step: self.forward_step, turn_step_deg: self.turn_step_deg }
+    }
+
+    /// Whole steps in `seconds`, at least one.
+    pub fn steps_in(&self, seconds: f64) -> u32 {
+        ((seconds / self.step_seconds).round() as u32).max(1)
     }
 
     /// Checks ranges, naming the parameter at fault.
@@ -120,8 +148,9 @@ impl SimParams {
             ("field_of_view_deg", self.field_of_view_deg),
             ("success_distance", self.success_distance),
             ("map_resolution", f64::from(self.map_resolution)),
+            ("step_seconds", self.step_seconds),
+            ("decision_seconds", self.decision_seconds),
         ])?;
-        ParamError::check_non_negative(&[("approach_standoff", self.approach_standoff)])?;
         if self.field_of_view_deg > 360.0 {
             return Err(ParamError::new("field_of_view_deg", format!("must be at most 360, got {}", self.field_of_view_deg)));
         }
@@ -133,53 +162,39 @@ impl SimParams {
 pub struct World<'a> {
     pub scene: &'a Scene,
     pub params: SimParams,
-    pub geodesics: Geodesics<'a>,
-    pub neighbours: Vec<Vec<usize>>,
-    /// Objects in sight (range and line of sight, any direction) from each waypoint.
-    pub visible_from: Vec<Vec<usize>>,
-    /// The true occupancy, on the grid the robot maps into.
+    /// The true occupancy, furniture included, on the grid the robot maps into.
     pub truth: TruthMap,
+    /// Where the robot's body fits in the true occupancy: what a move may not leave.
+    pub body: Costmap,
     /// The walls, for line of sight from anywhere.
     pub walls: WallMap,
-    /// Shortest paths from each waypoint, computed on first use and shared by all episodes.
-    paths: Vec<OnceLock<ShortestPaths>>,
-    /// Cells the range sensor sees all round from each waypoint, computed on first use.
-    seen: Vec<OnceLock<Vec<SeenCell>>>,
+    /// Per target class, the geodesic distance from every cell to success, computed on first
+    /// use and shared by all episodes.
+    success: BTreeMap<String, OnceLock<Vec<f32>>>,
 }
 
+/// The robot's radius, metres: Habitat's ObjectNav agent (0.18 m, its challenge
+/// configurations), which Nav2's costmaps inflate obstacles by.
+pub(crate) const ROBOT_RADIUS: f64 = 0.18;
+
+/// A start waypoint under furniture or too near a wall moves to the nearest cell the robot
+/// fits in within this, metres.
+const START_SLACK: f64 = 1.0;
+
 impl<'a> World<'a> {
-    /// What is in sight from where: [`crate::scene::objects_in_sight`].
     pub fn new(scene: &'a Scene, params: SimParams) -> Self {
-        let n = scene.nav.waypoints.len();
-        let mut neighbours = vec![Vec::new(); n];
-        for &[a, b] in &scene.nav.edges {
-            neighbours[a].push(b);
-            neighbours[b].push(a);
-        }
         let walls = WallMap::new(&scene.walls);
-        let visible_from = objects_in_sight_among(scene, &walls, params.sight_range);
-        let paths = (0..n).map(|_| OnceLock::new()).collect();
-        let seen = (0..n).map(|_| OnceLock::new()).collect();
         let truth = TruthMap::new(scene, params.map_resolution);
-        World { scene, params, geodesics: Geodesics::new(scene), neighbours, visible_from, truth, walls, paths, seen }
+        let body = Costmap::new(&truth.grid, &GridThresholds::default(), ROBOT_RADIUS);
+        let success = scene.object_categories().into_iter().map(|c| (c.to_owned(), OnceLock::new())).collect();
+        World { scene, params, truth, body, walls, success }
     }
 
-    /// The cells the range sensor sees all round from waypoint `at` (cached).
-    pub fn seen_from(&self, at: usize) -> &[SeenCell] {
-        self.seen[at].get_or_init(|| {
-            let p = &self.scene.nav.waypoints[at].position;
-            self.truth.seen_from(p.x, p.y, self.params.sight_range)
-        })
-    }
-
-    /// Shortest paths from waypoint `from` (cached).
-    pub fn paths_from(&self, from: usize) -> &ShortestPaths {
-        self.paths[from].get_or_init(|| self.geodesics.from(from))
-    }
-
-    /// The waypoint after `from` on a shortest walk to `to` (`None` if unreachable or equal).
-    pub fn next_hop(&self, from: usize, to: usize) -> Option<usize> {
-        self.paths_from(to).predecessor(from)
+    /// Where the robot stands at the start of an episode from `waypoint`: the centre of the
+    /// nearest cell its body fits in, within [`START_SLACK`].
+    pub fn start_at(&self, waypoint: &crate::scene::Waypoint) -> Option<[f64; 2]> {
+        let p = [waypoint.position.x, waypoint.position.y];
+        self.body.nearest_open(p, START_SLACK).map(|c| self.body.center(c))
     }
 
     /// Whether a stop at `at` succeeds: an instance of `category` whose footprint is within the
@@ -193,50 +208,49 @@ impl<'a> World<'a> {
         })
     }
 
-    /// Shortest distance from waypoint `from` to within the success distance of the footprint
-    /// of an instance of `category`: along the graph to a waypoint of the object's region, then
-    /// straight, less the success distance. Infinite when unreachable or absent.
-    pub fn distance_to_success(&self, paths: &ShortestPaths, category: &str) -> f64 {
-        self.best_end(paths, category).map_or(f64::INFINITY, |end| end.distance)
+    /// Metres from every cell to the nearest cell a stop at whose centre succeeds for
+    /// `category`, moving as the robot's body can, 8-connected (at most 8% longer than the
+    /// straight line between two points in the open); `None` for a class the scene lacks.
+    pub fn success_field(&self, category: &str) -> Option<&[f32]> {
+        let field = self.success.get(category)?.get_or_init(|| {
+            let sources = self.success_cells(category);
+            distance_field(&self.body, sources)
+        });
+        Some(field)
     }
 
-    /// Where the shortest way to success ends: the waypoint (of the object's region, or any
-    /// when none lies in it) and the instance, with the distance from `paths`' start.
-    pub fn best_end(&self, paths: &ShortestPaths, category: &str) -> Option<SuccessEnd<'a>> {
-        let scene: &'a Scene = self.scene;
-        let waypoints = &scene.nav.waypoints;
+    /// The geodesic distance from `at` to success for `category` (the shortest path SPL is
+    /// measured by, and the distance DTS reports): infinite when none can be reached.
+    pub fn distance_to_success(&self, at: [f64; 2], category: &str) -> f64 {
+        let (Some(field), Some(cell)) = (self.success_field(category), self.body.cell_at(at)) else { return f64::INFINITY };
+        // a straight move may cut a corner the field's moves do not: then from a neighbour
+        let through = |c: Cell| {
+            let p = self.body.center(c);
+            f64::from(field[self.body.index(c)]) + (p[0] - at[0]).hypot(p[1] - at[1])
+        };
+        let own = f64::from(field[self.body.index(cell)]);
+        if own.is_finite() { own } else { self.truth.grid.neighbours(cell, true).map(through).fold(f64::INFINITY, f64::min) }
+    }
+
+    /// The open cells from whose centre a stop succeeds for `category`.
+    fn success_cells(&self, category: &str) -> Vec<Cell> {
         let reach = self.params.success_distance;
-        scene
-            .objects
-            .iter()
-            .filter(|o| o.category == category)
-            .flat_map(|object| {
-                let in_region: Vec<usize> = (0..waypoints.len()).filter(|&w| waypoints[w].region == object.region).collect();
-                let ends = if in_region.is_empty() { (0..waypoints.len()).collect() } else { in_region };
-                ends.into_iter().map(move |waypoint| SuccessEnd {
-                    distance: paths.distance[waypoint]
-                        + (object.footprint().distance_to(xy(&waypoints[waypoint].position)) - reach).max(0.0),
-                    waypoint,
-                    object,
-                })
+        let mut cells: Vec<Cell> = self
+            .scene
+            .instances_of(category)
+            .flat_map(|o| {
+                let f = o.footprint();
+                let extent = f.half[0].hypot(f.half[1]) + reach;
+                self.truth.grid.cells_within(f.centre.map(|c| c - extent), f.centre.map(|c| c + extent))
             })
-            .filter(|end| end.distance.is_finite())
-            .min_by(|a, b| a.distance.total_cmp(&b.distance))
+            .filter(|&cell| self.body.open(cell) && self.stop_succeeds(self.body.center(cell), category))
+            .collect();
+        cells.sort_unstable();
+        cells.dedup();
+        cells
     }
 }
 
 /// A footprint's nearest point may lie this far into a wall and still be seen, metres: an
 /// object against a wall touches it.
 const SURFACE_SLACK: f64 = 0.05;
-
-fn xy(p: &crate::scene::Point) -> [f64; 2] {
-    [p.x, p.y]
-}
-
-/// The end of a shortest way to success: see [`World::best_end`].
-#[derive(Clone, Copy, Debug)]
-pub struct SuccessEnd<'a> {
-    pub distance: f64,
-    pub waypoint: usize,
-    pub object: &'a Object,
-}

@@ -165,6 +165,18 @@ impl OccupancyGrid {
         thresholds.state(self.value(cell))
     }
 
+    /// The cells of the grid that the box from `lo` to `hi` (map points) overlaps, row by row.
+    pub fn cells_within(&self, lo: [f64; 2], hi: [f64; 2]) -> impl Iterator<Item = Cell> + use<> {
+        let r = self.resolution();
+        let span = |lo: f64, hi: f64, origin: f64, cells: u32| {
+            let first = ((lo - origin) / r).floor().max(0.0).min(f64::from(cells)) as u32;
+            let last = ((hi - origin) / r).floor().max(-1.0).min(f64::from(cells) - 1.0);
+            first..(last + 1.0) as u32
+        };
+        let cols = span(lo[0], hi[0], self.origin[0], self.width);
+        span(lo[1], hi[1], self.origin[1], self.height).flat_map(move |row| cols.clone().map(move |col| (col, row)))
+    }
+
     /// The 4 or 8 neighbours of a cell that lie on the grid.
     pub fn neighbours(&self, (col, row): Cell, eight: bool) -> impl Iterator<Item = Cell> + '_ {
         const STEPS: [(i64, i64); 8] = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)];
@@ -189,6 +201,10 @@ mod tests {
         assert_eq!(grid.cell_at(-1.01, 2.0), None);
         assert_eq!(grid.center((3, 1)), [0.75, 2.75]);
         assert_eq!(grid.index((3, 1)), 7);
+        let cells: Vec<Cell> = grid.cells_within([-0.9, 2.4], [-0.4, 2.6]).collect();
+        assert_eq!(cells, vec![(0, 0), (1, 0), (0, 1), (1, 1)]);
+        assert_eq!(grid.cells_within([-5.0, -5.0], [-4.0, -4.0]).count(), 0, "off the grid");
+        assert_eq!(grid.cells_within([-5.0, -5.0], [9.0, 9.0]).count(), 12, "clamped to the grid");
     }
 
     #[test]

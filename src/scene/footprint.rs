@@ -41,7 +41,29 @@ impl Footprint {
     }
 }
 
+/// An object whose box starts at most this far above its region's floor stands on the floor,
+/// metres: our assumption, a little over a skirting board, so that legs and plinths count and
+/// a cushion on a sofa (0.4 m up) or a picture on a wall does not.
+const ON_FLOOR: f64 = 0.3;
+/// Objects thinner than this along either floor axis are against a wall (a curtain, a picture,
+/// a mirror, a towel, a wall-mounted screen), metres: our assumption; they do not narrow the
+/// floor by more than the wall's own cell.
+const MIN_OBSTACLE_DEPTH: f64 = 0.2;
+/// Objects lower than this are stepped round by no robot's costmap either (a rug's edge, a
+/// floor cushion), metres: our assumption, below a 2D lidar's usual mounting height.
+const MIN_OBSTACLE_HEIGHT: f64 = 0.3;
+
 impl Object {
+    /// Whether the object stands in the robot's way: on the floor (its box's bottom within
+    /// [`ON_FLOOR`] of `floor`, the height of its region's floor), at least
+    /// [`MIN_OBSTACLE_DEPTH`] deep along both floor axes and [`MIN_OBSTACLE_HEIGHT`] tall.
+    /// Such objects are obstacles in the true occupancy and a range sensor maps them; none
+    /// blocks the camera's line of sight (docs/evaluation.md says why).
+    pub fn obstructs(&self, floor: f64) -> bool {
+        let bottom = self.position.z - self.size[2] / 2.0;
+        bottom - floor <= ON_FLOOR && self.size[0].min(self.size[1]) >= MIN_OBSTACLE_DEPTH && self.size[2] >= MIN_OBSTACLE_HEIGHT
+    }
+
     /// The rectangle the object's box covers on the floor.
     pub fn footprint(&self) -> Footprint {
         Footprint {

@@ -252,6 +252,15 @@ impl Scene {
     pub fn instances_of<'a>(&'a self, category: &'a str) -> impl Iterator<Item = &'a Object> + 'a {
         self.objects.iter().filter(move |o| o.category == category)
     }
+
+    /// The objects in the robot's way ([`Object::obstructs`]), each judged against the floor
+    /// of its region (the lowest point of the region's box; 0 when the region is unknown).
+    pub fn obstacles(&self) -> impl Iterator<Item = &Object> + '_ {
+        self.objects.iter().filter(move |o| {
+            let floor = self.regions.iter().find(|r| r.id == o.region).map_or(0.0, |r| r.bbox.min.z);
+            o.obstructs(floor)
+        })
+    }
 }
 
 fn finite(p: &Point) -> bool {
