@@ -40,7 +40,7 @@ srgnav:
     pose_timeout: 1.0
     keepalive_period: 2.0
     planner_frequency: 1.0                   # decisions a second without a detection frame (explore_lite's default); 0: only on frames
-    stall_decisions: 50                      # no progress to a region or frontier goal over this many frames: choose another
+    progress_timeout: 30.0                   # no progress to a goal in this many seconds: give it up (explore_lite's default)
     # stopping at the target: only on verified evidence, seen again from within reach
     min_sightings: 2                         # frames a target instance must be detected in
     min_confidence_sum: 1.0                  # its detections' confidences added up (1 each when unknown)

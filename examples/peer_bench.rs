@@ -171,7 +171,7 @@ fn memory(model: &Model, sizes: &[usize]) -> serde_json::Value {
 }
 
 fn observe(detections: &[Detection]) -> Observation<'_> {
-    Observation { position: [0.0, 0.0, 0.0], detections, steps: 0, map: None }
+    Observation { position: [0.0, 0.0, 0.0], detections, steps: 0, seconds: 0.0, map: None }
 }
 
 fn pairs_json(pairs: &[Pair]) -> serde_json::Value {

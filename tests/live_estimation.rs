@@ -113,7 +113,7 @@ fn the_navigators_beliefs_are_those_of_its_whole_memory() {
                 detection(&(usize::from(n % 6), n % 17, (n / 3) % 13, n % 3, n % 4, n % 3), &labels, 0.7)
             })
             .collect();
-        navigator.decide(&Observation { position: [0.0; 3], detections: &frame, steps: step, map: None });
+        navigator.decide(&Observation { position: [0.0; 3], detections: &frame, steps: step, seconds: f64::from(step), map: None });
         let memory = navigator.memory();
         forgotten |= memory.objects().first().is_some_and(|o| o.id != ObjectId(0));
         let scratch = estimator.distributions(&memory.as_detections());

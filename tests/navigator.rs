@@ -19,7 +19,8 @@ fn seen(label: &str, x: f64, y: f64) -> Detection {
 }
 
 fn at(position: [f64; 3], detections: &[Detection], steps: u32) -> Observation<'_> {
-    Observation { position, detections, steps, map: None }
+    // a step a second
+    Observation { position, detections, steps, seconds: f64::from(steps), map: None }
 }
 
 #[test]
@@ -45,7 +46,12 @@ fn approaches_the_target_once_seen_and_stops_only_on_a_confirmed_sighting_in_rea
     let mut nav = navigator("sink");
     let d = nav.decide(&at([0.0; 3], &[seen("bed", 10.0, 0.0), seen("sink", 4.0, 0.0)], 0));
     assert_eq!(d.mode, Mode::Approaching);
-    assert_eq!(d.goal, Some([4.0, 0.0, 0.0]));
+    // not the sink's centre, which a planner cannot reach, but a viewpoint on the robot's
+    // side within reach of its box: 0.25 m (the priors' sink's footprint radius) + 0.75 m
+    // (the stop's reach) - 0.25 m (Nav2's goal tolerance) = 0.75 m short of it, facing it
+    let goal = d.goal.unwrap();
+    assert!((goal[0] - 3.25).abs() < 1e-12 && goal[1].abs() < 1e-12 && goal[2] == 0.0, "{goal:?}");
+    assert!(d.facing.unwrap().abs() < 1e-12, "{:?}", d.facing);
     // the priors' sink is 0.6 m by 0.5 m: its box is at least 0.25 m from its centre, so a stop
     // counts within 0.75 + 0.25 = 1.0 m of the centre; 1.1 m is not yet in reach
     assert_eq!(nav.decide(&at([2.9, 0.0, 0.0], &[], 10)).mode, Mode::Approaching);
@@ -91,20 +97,35 @@ fn a_stop_beside_a_bed_reaches_its_box_far_from_its_centre() {
 fn an_instance_the_planner_cannot_reach_is_given_up_with_the_reason() {
     let mut nav = navigator("sink");
     let frame = [seen("sink", 4.0, 0.0), seen("bed", 10.0, 0.0), seen("chair", 10.5, 0.5)];
-    assert_eq!(nav.decide(&at([0.0; 3], &frame, 0)).mode, Mode::Approaching);
+    let first = nav.decide(&at([0.0; 3], &frame, 0));
+    assert_eq!(first.mode, Mode::Approaching);
+    // Nav2 fails the viewpoint: the next side of the sink is tried, a quarter turn round it,
+    // then the far side and the last one
+    let mut goals = vec![first.goal.unwrap()];
+    for step in 1..4 {
+        nav.goal_unreachable();
+        let d = nav.decide(&at([0.0; 3], &[], step));
+        assert_eq!(d.mode, Mode::Approaching, "{}", d.explanation);
+        goals.push(d.goal.unwrap());
+    }
+    let expected = [[3.25, 0.0], [4.0, -0.75], [4.75, 0.0], [4.0, 0.75]];
+    for (goal, want) in goals.iter().zip(expected) {
+        assert!((goal[0] - want[0]).abs() < 1e-9 && (goal[1] - want[1]).abs() < 1e-9, "{goals:?}");
+    }
+    // none reachable: given up, with the reason
     nav.goal_unreachable();
-    let d = nav.decide(&at([0.0; 3], &[], 1));
+    let d = nav.decide(&at([0.0; 3], &[], 4));
     assert_eq!(d.mode, Mode::Exploring, "{}", d.explanation);
-    assert!(d.explanation.contains("gave up a sink: the planner could not reach it"), "{}", d.explanation);
-    // a robot that comes no closer to an instance gives it up after stall_decisions
-    let mut nav = Navigator::new("sink", Box::new(estimator()), Box::new(NearestChooser), params_with_stall(5)).unwrap();
+    assert!(d.explanation.contains("gave up a sink: approach unreachable: the planner reached none of its 4 sides"), "{}", d.explanation);
+    // a robot that comes no closer to an instance gives it up after progress_timeout (5 s)
+    let mut nav = Navigator::new("sink", Box::new(estimator()), Box::new(NearestChooser), params_with_stall(5.0)).unwrap();
     nav.decide(&at([0.0; 3], &frame, 0));
     let modes: Vec<Mode> = (1..=6).map(|step| nav.decide(&at([0.0; 3], &[], step)).mode).collect();
     assert_eq!(modes[..4], [Mode::Approaching; 4]);
     assert_eq!(modes[4], Mode::Exploring);
     // the planner's path length, once it reports one, is the measure: its first report (longer
     // than the straight line) is no stall, and progress along it keeps the approach going
-    let mut nav = Navigator::new("sink", Box::new(estimator()), Box::new(NearestChooser), params_with_stall(5)).unwrap();
+    let mut nav = Navigator::new("sink", Box::new(estimator()), Box::new(NearestChooser), params_with_stall(5.0)).unwrap();
     nav.decide(&at([0.0; 3], &frame, 0));
     nav.decide(&at([0.0; 3], &[], 1));
     nav.set_path_remaining(Some(9.0));
@@ -114,8 +135,22 @@ fn an_instance_the_planner_cannot_reach_is_given_up_with_the_reason() {
     }
 }
 
-fn params_with_stall(stall_decisions: u32) -> NavigatorParams {
-    NavigatorParams { stall_decisions, ..Default::default() }
+#[test]
+fn a_path_length_reported_for_one_goal_is_no_measure_of_the_next() {
+    let mut nav = Navigator::new("sink", Box::new(estimator()), Box::new(NearestChooser), params_with_stall(5.0)).unwrap();
+    // heading for the bedroom, Nav2 says 1 m of its path is left
+    assert_eq!(nav.decide(&at([0.0; 3], &[seen("bed", 10.0, 0.0), seen("chair", 10.5, 0.5)], 0)).mode, Mode::Exploring);
+    nav.set_path_remaining(Some(1.0));
+    // the sink comes into view: its approach is measured afresh, straight (3 m from its reach,
+    // 0.1 m closer a second), not against the bedroom's 1 m, which it never beats
+    for step in 1..=10 {
+        let d = nav.decide(&at([0.1 * f64::from(step), 0.0, 0.0], &[seen("sink", 4.0, 0.0)][..usize::from(step == 1)], step));
+        assert_eq!(d.mode, Mode::Approaching, "second {step}: {}", d.explanation);
+    }
+}
+
+fn params_with_stall(progress_timeout: f64) -> NavigatorParams {
+    NavigatorParams { progress_timeout, ..Default::default() }
 }
 
 #[test]
@@ -184,7 +219,7 @@ fn grid(rows: &[&str]) -> srgnav::exploration::OccupancyGrid {
 
 fn frontier_navigator() -> Navigator {
     let params = NavigatorParams {
-        stall_decisions: 3,
+        progress_timeout: 3.0,
         frontier: srgnav::exploration::FrontierParams { min_size: 1.0, ..Default::default() },
         ..Default::default()
     };
@@ -201,7 +236,7 @@ fn corridor() -> srgnav::exploration::OccupancyGrid {
 fn with_no_region_in_view_it_goes_to_the_cheapest_frontier() {
     let map = corridor();
     let mut nav = frontier_navigator();
-    let d = nav.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &[], steps: 0, map: Some(&map) });
+    let d = nav.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &[], steps: 0, seconds: 0.0, map: Some(&map) });
     assert_eq!(d.mode, Mode::Frontier, "{}", d.explanation);
     // the unknown cell at column 0 (centre x 0.5), 2 m from the robot; the east one is 6 m away
     assert_eq!(d.goal, Some([0.5, 1.5, 0.0]));
@@ -209,7 +244,7 @@ fn with_no_region_in_view_it_goes_to_the_cheapest_frontier() {
     assert_eq!(d.region, None);
     // the same grid without frontiers on the map's edge: nothing left to explore
     let closed = grid(&["#########", "#.......#", "#########"]);
-    let d = nav.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &[], steps: 1, map: Some(&closed) });
+    let d = nav.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &[], steps: 1, seconds: 1.0, map: Some(&closed) });
     assert_eq!(d.mode, Mode::Exhausted, "{}", d.explanation);
 }
 
@@ -217,11 +252,11 @@ fn with_no_region_in_view_it_goes_to_the_cheapest_frontier() {
 fn a_blacklisted_frontier_is_not_picked_again() {
     let map = corridor();
     let mut nav = frontier_navigator();
-    let here = |steps| Observation { position: [2.5, 1.5, 0.0], detections: &[], steps, map: Some(&map) };
+    let here = |steps: u32| Observation { position: [2.5, 1.5, 0.0], detections: &[], steps, seconds: f64::from(steps), map: Some(&map) };
     assert_eq!(nav.decide(&here(0)).goal, Some([0.5, 1.5, 0.0]));
     nav.goal_unreachable();
     assert_eq!(nav.blacklist(), &[[0.5, 1.5]]);
-    // fewer decisions than stall_decisions, so the east frontier is not given up in turn
+    // fewer seconds than progress_timeout, so the east frontier is not given up in turn
     for steps in 1..=2 {
         let d = nav.decide(&here(steps));
         assert_eq!(d.goal, Some([8.5, 1.5, 0.0]), "decision {steps}: {}", d.explanation);
@@ -230,11 +265,11 @@ fn a_blacklisted_frontier_is_not_picked_again() {
 }
 
 #[test]
-fn a_frontier_it_comes_no_closer_to_is_given_up_after_stall_decisions() {
+fn a_frontier_it_comes_no_closer_to_is_given_up_after_the_progress_timeout() {
     let map = corridor();
     let mut nav = frontier_navigator();
-    let here = |steps| Observation { position: [2.5, 1.5, 0.0], detections: &[], steps, map: Some(&map) };
-    // the first decision sets the goal; three more without getting closer give it up
+    let here = |steps: u32| Observation { position: [2.5, 1.5, 0.0], detections: &[], steps, seconds: f64::from(steps), map: Some(&map) };
+    // the first decision sets the goal; three seconds without getting closer give it up
     for steps in 0..3 {
         assert_eq!(nav.decide(&here(steps)).goal, Some([0.5, 1.5, 0.0]));
     }
@@ -244,7 +279,13 @@ fn a_frontier_it_comes_no_closer_to_is_given_up_after_stall_decisions() {
     // getting closer keeps a goal however long it takes
     let mut nav = frontier_navigator();
     for (steps, x) in [2.5, 2.4, 2.3, 2.2, 2.1, 2.0, 1.9].into_iter().enumerate() {
-        let d = nav.decide(&Observation { position: [x, 1.5, 0.0], detections: &[], steps: steps as u32, map: Some(&map) });
+        let d = nav.decide(&Observation {
+            position: [x, 1.5, 0.0],
+            detections: &[],
+            steps: steps as u32,
+            seconds: steps as f64,
+            map: Some(&map),
+        });
         assert_eq!(d.goal, Some([0.5, 1.5, 0.0]), "at x = {x}");
     }
 }
@@ -254,7 +295,7 @@ fn a_visible_region_comes_before_any_frontier() {
     let map = corridor();
     let mut nav = frontier_navigator();
     let frame = [seen("bed", 5.0, 1.5), seen("chair", 5.5, 1.5)];
-    let d = nav.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, map: Some(&map) });
+    let d = nav.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, seconds: 0.0, map: Some(&map) });
     assert_eq!(d.mode, Mode::Exploring);
     assert!(d.frontiers.is_empty());
 }
@@ -264,11 +305,11 @@ fn the_frontier_headed_for_is_kept_and_listed_first_even_when_another_becomes_ch
     let map = corridor();
     let mut nav = frontier_navigator();
     assert_eq!(
-        nav.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &[], steps: 0, map: Some(&map) }).goal,
+        nav.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &[], steps: 0, seconds: 0.0, map: Some(&map) }).goal,
         Some([0.5, 1.5, 0.0])
     );
     // at x = 6.5 the east end (2 m) is cheaper than the west one (6 m), but the goal holds
-    let d = nav.decide(&Observation { position: [6.5, 1.5, 0.0], detections: &[], steps: 1, map: Some(&map) });
+    let d = nav.decide(&Observation { position: [6.5, 1.5, 0.0], detections: &[], steps: 1, seconds: 1.0, map: Some(&map) });
     assert_eq!(d.goal, Some([0.5, 1.5, 0.0]), "{}", d.explanation);
     assert_eq!(d.frontiers[0].centroid, [0.5, 1.5], "the one headed for comes first, for RViz");
     assert_eq!(d.frontiers[1].centroid, [8.5, 1.5]);
@@ -278,7 +319,7 @@ fn the_frontier_headed_for_is_kept_and_listed_first_even_when_another_becomes_ch
 fn a_robot_off_the_maps_free_space_is_searching_not_exhausted() {
     let map = corridor();
     let mut nav = frontier_navigator();
-    let d = nav.decide(&Observation { position: [40.0, 40.0, 0.0], detections: &[], steps: 0, map: Some(&map) });
+    let d = nav.decide(&Observation { position: [40.0, 40.0, 0.0], detections: &[], steps: 0, seconds: 0.0, map: Some(&map) });
     assert_eq!(d.mode, Mode::Searching, "{}", d.explanation);
 }
 
@@ -306,24 +347,25 @@ fn the_prior_sends_the_robot_to_the_far_frontier_by_a_kitchen_and_without_one_fr
     // a counter (kitchen) by the east end, 6 m away; a chair and a picture (bedroom) by the west end, 2 m away
     let frame = [seen("counter", 7.5, 1.5), seen("chair", 0.8, 1.5), seen("picture", 1.0, 1.5)];
     let mut nav = utility_navigator("sink");
-    let d = nav.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, map: Some(&map) });
+    let d = nav.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, seconds: 0.0, map: Some(&map) });
     assert_eq!(d.mode, Mode::Frontier, "{}", d.explanation);
     // goals are frontiers' nearest cells
     assert_eq!(d.goal, Some([8.5, 1.5, 0.0]), "{}", d.explanation);
     // a target the embeddings know nothing of: every gain equal, explore_lite's cheapest frontier
     let mut blind = utility_navigator("spaceship");
-    let d = blind.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, map: Some(&map) });
+    let d = blind.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, seconds: 0.0, map: Some(&map) });
     assert_eq!(d.mode, Mode::Frontier, "{}", d.explanation);
     assert_eq!(d.goal, Some([0.5, 1.5, 0.0]), "{}", d.explanation);
     let params =
         NavigatorParams { frontier: srgnav::exploration::FrontierParams { min_size: 1.0, ..Default::default() }, ..Default::default() };
     let only_frontiers = Box::new(srgnav::navigator::FrontierOnlyChooser);
     let mut frontier = Navigator::new("spaceship", Box::new(estimator()), only_frontiers, params).unwrap();
-    let explore_lite = frontier.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, map: Some(&map) });
+    let explore_lite =
+        frontier.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, seconds: 0.0, map: Some(&map) });
     assert_eq!(d.goal, explore_lite.goal);
     // without a grid srgnav has no goal of its own (its goals are frontiers): it is searching
     let mut no_map = utility_navigator("sink");
-    let d = no_map.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, map: None });
+    let d = no_map.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, seconds: 0.0, map: None });
     assert_eq!((d.mode, d.goal), (Mode::Searching, None), "{}", d.explanation);
     assert!(!d.candidates.is_empty(), "the regions in view are still listed");
 }

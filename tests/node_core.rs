@@ -72,13 +72,14 @@ fn robot_frame_detections_are_moved_to_the_map_with_the_latest_pose() {
     let mut core = core();
     let now = Instant::now();
     core.on_target("sink", now);
-    // robot at (10, 5) facing +y: 4 m ahead in the robot frame is (10, 9) in the map
+    // robot at (10, 5) facing +y: 4 m ahead in the robot frame is (10, 9) in the map, and the
+    // approach's viewpoint 0.75 m short of it (the sink's reach less Nav2's tolerance)
     core.on_pose(Time::default(), &pose(10.0, 5.0, std::f64::consts::FRAC_PI_2), now);
     let out = core.on_detections(&frame("base_link", &[("sink", 4.0, 0.0)]), now);
     let s = subgoal(&out).unwrap();
     assert_eq!(s.mode, RegionSubgoal::APPROACHING);
     let g = goal(&out).unwrap();
-    assert!((g[0] - 10.0).abs() < 1e-9 && (g[1] - 9.0).abs() < 1e-9, "{g:?}");
+    assert!((g[0] - 10.0).abs() < 1e-9 && (g[1] - 8.25).abs() < 1e-9, "{g:?}");
 }
 
 #[test]
@@ -130,10 +131,11 @@ fn a_frame_newer_than_the_pose_waits_for_the_pose_of_its_time() {
     core.on_target("sink", now);
     core.on_pose(Time { sec: 1, nanosec: 0 }, &pose(0.0, 0.0, 0.0), now);
     assert!(core.on_detections(&stamped(frame("base_link", &[("sink", 4.0, 0.0)]), 2), now).is_empty(), "held");
-    // the pose of the frame's time: robot at (10, 5) facing +y, so the sink is at (10, 9)
+    // the pose of the frame's time: robot at (10, 5) facing +y, so the sink is at (10, 9) and
+    // its viewpoint at (10, 8.25)
     let out = core.on_pose(Time { sec: 2, nanosec: 0 }, &pose(10.0, 5.0, std::f64::consts::FRAC_PI_2), now);
     let g = goal(&out).expect("decided once its pose came");
-    assert!((g[0] - 10.0).abs() < 1e-9 && (g[1] - 9.0).abs() < 1e-9, "{g:?}");
+    assert!((g[0] - 10.0).abs() < 1e-9 && (g[1] - 8.25).abs() < 1e-9, "{g:?}");
     assert_eq!(subgoal(&out).unwrap().header.stamp, Time { sec: 2, nanosec: 0 }, "the decision carries the frame's stamp");
 }
 
@@ -167,17 +169,22 @@ fn every_decision_is_published_when_asked_for_lockstep_simulators() {
 
 #[test]
 fn a_goal_the_robot_cannot_get_closer_to_is_given_up_for_the_next_region() {
-    let params = NodeParams { model_path: "unused.json".into(), policy: "paper".into(), stall_decisions: 3, ..topic_goals() };
+    let params = NodeParams { model_path: "unused.json".into(), policy: "paper".into(), progress_timeout: 3.0, ..topic_goals() };
     let mut core = NodeCore::new(params, common::trained_model(1, 8, 30)).unwrap();
     let now = Instant::now();
     core.on_target("sink", now);
     core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now);
-    let first = goal(&core.on_detections(&kitchen_and_bedroom(), now)).expect("a first goal");
+    let mut first_frame = kitchen_and_bedroom();
+    first_frame.header.stamp = Time { sec: 100, nanosec: 0 };
+    let first = goal(&core.on_detections(&first_frame, now)).expect("a first goal");
+    // frames a second apart in ROS time (their stamps), the robot standing still
     let mut goals = Vec::new();
-    for _ in 0..3 {
-        goals.extend(goal(&core.on_detections(&frame("map", &[]), now)));
+    for sec in 101..=103 {
+        let mut f = frame("map", &[]);
+        f.header.stamp = Time { sec, nanosec: 0 };
+        goals.extend(goal(&core.on_detections(&f, now)));
     }
-    assert_eq!(goals.len(), 1, "the goal changes once, at the third frame without progress: {goals:?}");
+    assert_eq!(goals.len(), 1, "the goal changes once, 3 s on without progress: {goals:?}");
     assert!((goals[0][0] - first[0]).abs() > 5.0, "the other region: {first:?} then {goals:?}");
 }
 
@@ -300,7 +307,7 @@ fn with_wait_for_map_a_frame_whose_map_never_comes_is_dropped_not_decided() {
 
 #[test]
 fn a_frame_sent_again_is_answered_again_not_decided_twice() {
-    let mut core = core_with(NodeParams { publish_every_decision: true, stall_decisions: 1, ..topic_goals() });
+    let mut core = core_with(NodeParams { publish_every_decision: true, progress_timeout: 1e-9, ..topic_goals() });
     let now = Instant::now();
     core.on_target("sink", now);
     core.on_map(corridor_map(Time::default()), now);
@@ -309,7 +316,7 @@ fn a_frame_sent_again_is_answered_again_not_decided_twice() {
     let mut f = frame("map", &[]);
     f.header.stamp = stamp;
     let first = subgoal(&core.on_detections(&f, now)).cloned().expect("decided");
-    // with stall_decisions 1 a second decision here would give the frontier up
+    // with a progress timeout this short a second decision here would give the frontier up
     for _ in 0..3 {
         assert_eq!(subgoal(&core.on_detections(&f, now)), Some(&first));
     }

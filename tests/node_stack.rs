@@ -74,29 +74,50 @@ fn goals_go_to_nav2_once_and_a_refused_one_gives_way_to_the_next_region() {
     assert!(matches!(again[..], [(m, x2, _)] if m > n && x2 == x), "{again:?}");
 }
 
+/// Where the navigator approaches a sink at `target` from, for a robot at `robot`: 0.75 m
+/// from it towards the robot (the priors' sink's footprint radius, 0.25 m, plus the stop's
+/// reach, 0.75 m, less Nav2's goal tolerance, 0.25 m).
+fn sink_viewpoint(target: [f64; 2], robot: [f64; 2]) -> [f64; 2] {
+    let (dx, dy) = (robot[0] - target[0], robot[1] - target[1]);
+    let d = dx.hypot(dy);
+    [target[0] + 0.75 * dx / d, target[1] + 0.75 * dy / d]
+}
+
 #[test]
-fn nav2_aborting_the_approach_gives_that_instance_up_and_the_search_goes_on() {
+fn nav2_aborting_each_side_of_an_approach_gives_that_instance_up_and_the_search_goes_on() {
     let mut core = core_with(NodeParams::default());
     let now = Instant::now();
     core.on_target("sink", now);
     core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now);
     // a sink seen 4 m away, by a counter (one kitchen), and a bedroom
     let out = core.on_detections(&frame("map", &[("sink", 4.0, 0.0), ("counter", 6.0, 0.0), ("bed", -8.0, 0.0)]), now);
-    let [(approach, x, _)] = nav_goals(&out)[..] else { panic!("the approach goal: {out:?}") };
-    assert_eq!(x, 4.0);
-    let out = core.on_nav2_result(approach, NavOutcome::Aborted { error_code: 9000, error_msg: "no path".into() }, ms(now, 500));
-    assert!(out.iter().any(|o| matches!(o, Output::Warn(w) if w.contains("instance is given up"))), "{out:?}");
-    // the next decision explores instead of sending the same approach again
-    let out = core.on_detections(&frame("map", &[]), ms(now, 600));
-    let [(next, x2, _)] = nav_goals(&out)[..] else { panic!("a new goal: {out:?}") };
-    assert!(next > approach && (x2 - 4.0).abs() > 0.5, "not the sink again: {x2}");
+    let [(mut approach, x, y)] = nav_goals(&out)[..] else { panic!("the approach goal: {out:?}") };
+    assert!((x - 3.25).abs() < 1e-9 && y.abs() < 1e-9, "the viewpoint on the robot's side: {x}, {y}");
+    // Nav2 aborts it: the next side of the sink is tried, then the others
+    for (k, (wx, wy)) in [(4.0, -0.75), (4.75, 0.0), (4.0, 0.75)].into_iter().enumerate() {
+        let t = 500 + 200 * k as u64;
+        core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), ms(now, t));
+        let out = core.on_nav2_result(approach, NavOutcome::Aborted { error_code: 208, error_msg: "no valid path".into() }, ms(now, t));
+        assert!(out.iter().any(|o| matches!(o, Output::Status(s) if s.contains("another side"))), "{out:?}");
+        let out = core.on_detections(&frame("map", &[]), ms(now, t + 100));
+        let [(next, x, y)] = nav_goals(&out)[..] else { panic!("the next side: {out:?}") };
+        assert!(next > approach && (x - wx).abs() < 1e-9 && (y - wy).abs() < 1e-9, "side {k}: {x}, {y}");
+        approach = next;
+    }
+    // the last side aborted too: the next decision explores instead
+    core.on_nav2_result(approach, NavOutcome::Aborted { error_code: 208, error_msg: "no valid path".into() }, ms(now, 1200));
+    core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), ms(now, 1200));
+    let out = core.on_detections(&frame("map", &[]), ms(now, 1300));
+    let [(next, _, _)] = nav_goals(&out)[..] else { panic!("a new goal: {out:?}") };
+    let mode = out.iter().find_map(|o| if let Output::Subgoal(s) = o { Some(s.mode) } else { None });
+    assert!(next > approach && mode == Some(RegionSubgoal::EXPLORING), "the kitchen explored, not the sink approached: {out:?}");
     let status = out.iter().find_map(|o| if let Output::Status(s) = o { Some(s.clone()) } else { None }).unwrap();
-    assert!(status.contains("gave up a sink: the planner could not reach it"), "{status}");
+    assert!(status.contains("gave up a sink: approach unreachable: the planner reached none of its 4 sides"), "{status}");
 }
 
 #[test]
 fn nav2_reaching_a_region_goal_counts_as_arriving_and_its_path_length_measures_progress() {
-    let mut core = core_with(NodeParams { stall_decisions: 3, ..NodeParams::default() });
+    let mut core = core_with(NodeParams { progress_timeout: 3.0, ..NodeParams::default() });
     let now = Instant::now();
     core.on_target("sink", now);
     core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now);
@@ -263,7 +284,8 @@ fn vision_detections_in_a_camera_frame_with_the_pose_from_tf_decide_as_map_frame
     core.on_tf(&tf("map", "base_link", 6, nalgebra::Isometry3::translation(2.0, 0.0, 0.0)), false, now);
     let out = core.on_vision_detections_from([1; 16], &vision_frame(6, 2.0, &[("5", 4.0, 1.0)]), now);
     let g = nav_goals(&out);
-    assert!(matches!(g[..], [(_, x, y)] if (x - 4.0).abs() < 1e-6 && (y - 1.0).abs() < 1e-6), "{out:?}");
+    let [wx, wy] = sink_viewpoint([4.0, 1.0], [2.0, 0.0]);
+    assert!(matches!(g[..], [(_, x, y)] if (x - wx).abs() < 1e-6 && (y - wy).abs() < 1e-6), "{out:?}");
 }
 
 #[test]
@@ -324,7 +346,8 @@ fn a_frame_that_comes_before_its_own_transform_waits_for_it_rather_than_take_an_
     moved.transforms[0].header.stamp = at(50_000_000);
     let out = core.on_tf(&moved, false, ms(now, 20));
     let g = nav_goals(&out);
-    assert!(matches!(g[..], [(_, x, y)] if (x - 4.0).abs() < 1e-6 && (y - 1.0).abs() < 1e-6), "the target where it is: {out:?}");
+    let [wx, wy] = sink_viewpoint([4.0, 1.0], [2.0, 0.0]);
+    assert!(matches!(g[..], [(_, x, y)] if (x - wx).abs() < 1e-6 && (y - wy).abs() < 1e-6), "the target where it is: {out:?}");
     // the same transform again (a lockstep simulator sending its frame again) keeps poses fresh
     core.on_tf(&moved, false, ms(now, 900));
     assert!(!core.on_tick(ms(now, 1500)).iter().any(|o| matches!(o, Output::Status(s) if s.starts_with("paused"))));

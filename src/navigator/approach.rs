@@ -81,28 +81,49 @@ pub(crate) struct Approach {
     pub(crate) close_looks: u32,
     /// It was detected while the robot was within reach of it.
     pub(crate) seen_close: bool,
-    /// The least distance to stopping reach so far, and decisions since it last fell.
-    pub(crate) closest: f64,
-    pub(crate) stalled: u32,
+    /// The viewpoint headed for: kept while it stays within reach of the object's estimate
+    /// (up to half Nav2's goal tolerance farther than it was chosen), so that Nav2 keeps one
+    /// goal while the estimate moves by a detection's noise.
+    viewpoint: Option<[f64; 3]>,
+    /// Viewpoints Nav2 could not reach; each next one is a quarter turn round the object.
+    pub(crate) failed_viewpoints: u32,
 }
 
+/// Sides of an object tried before it is given up as unreachable: the robot's, the two beside
+/// it and the far one.
+pub(crate) const VIEWPOINTS: u32 = 4;
+
 impl Approach {
-    pub(crate) fn new(id: ObjectId, distance: f64) -> Self {
-        Approach { id, close_looks: 0, seen_close: false, closest: distance, stalled: 0 }
+    pub(crate) fn new(id: ObjectId) -> Self {
+        Approach { id, close_looks: 0, seen_close: false, viewpoint: None, failed_viewpoints: 0 }
     }
 
-    /// Progress is measured afresh from the next decision: its measure changed.
-    pub(crate) fn restart_progress(&mut self) {
-        (self.closest, self.stalled) = (f64::INFINITY, 0);
+    /// Nav2 reached the viewpoint but the robot is not yet within reach of the estimate, which
+    /// moved: the next goal is aimed again from where the robot stands.
+    pub(crate) fn aim_again(&mut self) {
+        self.viewpoint = None;
     }
 
-    /// Counts a decision that came no closer than `epsilon` to the best so far.
-    pub(crate) fn track(&mut self, distance: f64, epsilon: f64) {
-        if distance < self.closest - epsilon {
-            (self.closest, self.stalled) = (distance, 0);
-        } else {
-            self.stalled += 1;
+    /// Nav2 could not reach the viewpoint: the next side is tried. False once every side was.
+    pub(crate) fn viewpoint_failed(&mut self) -> bool {
+        self.failed_viewpoints += 1;
+        self.viewpoint = None;
+        self.failed_viewpoints < VIEWPOINTS
+    }
+
+    /// The goal for an object at `centre` seen from `robot`, `reach` the footprint radius plus
+    /// the stop distance: the viewpoint kept, or a new one on the side the count of failed
+    /// ones says.
+    pub(crate) fn goal(&mut self, centre: [f64; 3], robot: [f64; 3], reach: f64) -> [f64; 3] {
+        if let Some(goal) = self.viewpoint
+            && planar(&centre, &goal) <= reach - GOAL_TOLERANCE / 2.0
+        {
+            return goal;
         }
+        let turn = f64::from(self.failed_viewpoints) * std::f64::consts::FRAC_PI_2;
+        let goal = viewpoint(centre, robot, reach, turn);
+        self.viewpoint = Some(goal);
+        goal
     }
 }
 
@@ -110,6 +131,22 @@ impl Approach {
 /// radius: 0 or less once a stop there would be within the box's reach.
 pub(crate) fn beyond_reach(o: &Remembered, robot: [f64; 3], reach: f64, radii: &BTreeMap<String, f64>) -> f64 {
     planar(&o.position, &robot) - radii.get(&o.label).copied().unwrap_or(0.0) - reach
+}
+
+/// How much nearer than stopping reach an approach goal lies, metres: Nav2's default
+/// `xy_goal_tolerance`, so that a goal Nav2 calls reached is within reach.
+const GOAL_TOLERANCE: f64 = 0.25;
+
+/// Where to approach an object at `centre` from, for a robot at `robot`: [`GOAL_TOLERANCE`]
+/// inside `reach` (the footprint radius plus the stop distance) of the centre, on the line
+/// from the centre towards the robot turned by `turn` radians. Unturned, that is the side the
+/// robot has seen the object from, so the goal is on free floor beside it rather than in its
+/// box, which a planner cannot reach.
+pub(crate) fn viewpoint(centre: [f64; 3], robot: [f64; 3], reach: f64, turn: f64) -> [f64; 3] {
+    let standoff = (reach - GOAL_TOLERANCE).max(0.0);
+    let (dx, dy) = (robot[0] - centre[0], robot[1] - centre[1]);
+    let bearing = if dx.hypot(dy) > 1e-9 { dy.atan2(dx) } else { 0.0 } + turn;
+    [centre[0] + standoff * bearing.cos(), centre[1] + standoff * bearing.sin(), robot[2]]
 }
 
 #[cfg(test)]
@@ -149,6 +186,39 @@ mod tests {
         assert!(beyond_reach(&bed, [0.0, 0.98, 0.0], 0.75, &radii) <= 0.0);
         // 1.6 m away from the long side is out of reach of the box
         assert!(beyond_reach(&bed, [0.0, 2.4, 0.0], 0.75, &radii) > 0.0);
+    }
+
+    #[test]
+    fn the_approach_to_a_bed_ends_beside_it_within_reach() {
+        // a 2 m by 1.6 m bed at the origin, the robot 4 m off its long side: the goal is 0.8 +
+        // 0.75 - 0.25 = 1.3 m from the centre, 0.5 m from the box, towards the robot
+        let goal = viewpoint([0.0, 0.0, 0.3], [0.0, 4.0, 0.0], 0.8 + 0.75, 0.0);
+        assert!((goal[0]).abs() < 1e-12 && (goal[1] - 1.3).abs() < 1e-12 && goal[2] == 0.0, "{goal:?}");
+        let bed = remembered(2, 2, 2.0);
+        // anywhere Nav2 calls that goal reached is within stopping reach
+        assert!(beyond_reach(&bed, [0.25, 1.3, 0.0], 0.75, &default_footprint_radii()) <= 0.0);
+        assert!(beyond_reach(&bed, [0.0, 1.55, 0.0], 0.75, &default_footprint_radii()) <= 1e-12);
+        // the next side: a quarter turn round the bed, at its end
+        let beside = viewpoint([0.0, 0.0, 0.3], [0.0, 4.0, 0.0], 0.8 + 0.75, std::f64::consts::FRAC_PI_2);
+        assert!((beside[0] + 1.3).abs() < 1e-12 && beside[1].abs() < 1e-12, "{beside:?}");
+    }
+
+    #[test]
+    fn an_approach_keeps_its_viewpoint_and_tries_each_side_once() {
+        let mut a = Approach::new(ObjectId(0));
+        let first = a.goal([0.0, 0.0, 0.0], [0.0, 4.0, 0.0], 1.55);
+        // the robot moved and the estimate too, but the goal (1.3 m out) stays within 1.55 -
+        // 0.125 of it: the same goal
+        assert_eq!(a.goal([0.3, 0.0, 0.0], [2.0, 3.0, 0.0], 1.55), first);
+        // an estimate that moved more: chosen again, from where the robot is now
+        let moved = a.goal([1.0, 0.0, 0.0], [1.0, 4.0, 0.0], 1.55);
+        assert!((moved[0] - 1.0).abs() < 1e-12 && (moved[1] - 1.3).abs() < 1e-12, "{moved:?}");
+        // reached, out of reach still: aimed again from where the robot stands
+        a.aim_again();
+        let again = a.goal([1.0, 0.0, 0.0], [1.0, 1.6, 0.0], 1.55);
+        assert!((again[1] - 1.3).abs() < 1e-12, "{again:?}");
+        assert!(a.viewpoint_failed() && a.viewpoint_failed() && a.viewpoint_failed());
+        assert!(!a.viewpoint_failed(), "four sides failed");
     }
 
     #[test]

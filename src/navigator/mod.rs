@@ -11,12 +11,14 @@
 //! unexplored candidate is left and the caller gives an occupancy grid, it goes to the
 //! cheapest reachable frontier (explore_lite's rule, [`crate::exploration`]); it says
 //! "nothing left to explore" only when no reachable frontier remains. A goal the robot comes
-//! no closer to in `stall_decisions` decisions is given up: a region counts explored, a
-//! frontier is blacklisted.
+//! no closer to in `progress_timeout` seconds ([`progress`]) is given up: a region counts
+//! explored, a frontier is blacklisted, an instance is discounted. Nav2's answers, where the
+//! caller has them ([`Navigator::on_nav2`]), say sooner.
 
 mod approach;
 mod choosing;
 mod memory;
+mod progress;
 mod steps;
 
 pub use approach::{Verification, default_footprint_radii};
@@ -30,8 +32,9 @@ pub use steps::StepModel;
 use crate::decision::{Detection, LiveLabeler, ObjectId, RegionClass};
 use crate::error::ParamError;
 use crate::exploration::{Frontier, FrontierParams, GridThresholds, OccupancyGrid, PathLengths, find_frontiers};
-use approach::{Approach, beyond_reach};
+use approach::{Approach, VIEWPOINTS, beyond_reach};
 use memory::planar;
+use progress::{GoalKey, ProgressMonitor};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -56,10 +59,11 @@ pub struct NavigatorParams {
     pub memory_capacity: usize,
     /// What Algorithm 1 runs on.
     pub estimation_scope: EstimationScope,
-    /// Decisions in a row in which the robot comes no closer to its goal before the goal is
-    /// given up (a region counts explored, a frontier is blacklisted).
-    #[serde(default = "default_stall_decisions")]
-    pub stall_decisions: u32,
+    /// Seconds in which the robot comes no closer to its goal before the goal is given up (a
+    /// region counts explored, a frontier is blacklisted, an instance discounted):
+    /// explore_lite's `progress_timeout` (30 s).
+    #[serde(default = "default_progress_timeout")]
+    pub progress_timeout: f64,
     /// How frontiers are found and ranked when the caller gives a grid.
     #[serde(default)]
     pub frontier: FrontierParams,
@@ -95,8 +99,8 @@ fn default_reach_margin() -> f64 {
     0.25
 }
 
-fn default_stall_decisions() -> u32 {
-    50
+fn default_progress_timeout() -> f64 {
+    30.0
 }
 
 impl Default for NavigatorParams {
@@ -110,7 +114,7 @@ impl Default for NavigatorParams {
             merge_distance: 0.5,
             memory_capacity: 2000,
             estimation_scope: EstimationScope::Memory,
-            stall_decisions: default_stall_decisions(),
+            progress_timeout: default_progress_timeout(),
             frontier: FrontierParams::default(),
             grid: GridThresholds::default(),
             verification: Verification::default(),
@@ -135,9 +139,7 @@ impl NavigatorParams {
             let problem = format!("must be >= 0 and below success_distance ({}), got {}", self.success_distance, self.reach_margin);
             return Err(ParamError::new("reach_margin", problem));
         }
-        if self.stall_decisions == 0 {
-            return Err(ParamError::new("stall_decisions", "must be at least 1"));
-        }
+        ParamError::check_positive(&[("progress_timeout", self.progress_timeout)])?;
         if let Some((class, r)) = self.footprint_radii.iter().find(|(_, r)| !(r.is_finite() && **r >= 0.0)) {
             return Err(ParamError::new("footprint_radii", format!("`{class}` has {r}: a radius must be finite and >= 0")));
         }
@@ -156,6 +158,9 @@ pub struct Observation<'a> {
     pub detections: &'a [Detection],
     /// Steps (or their equivalent) used so far in the episode.
     pub steps: u32,
+    /// Seconds since the episode started (ROS time on the node, simulated time in the
+    /// evaluator): what progress is measured in.
+    pub seconds: f64,
     /// The latest occupancy grid (map frame), if the caller has one: frontiers come from it.
     pub map: Option<&'a OccupancyGrid>,
 }
@@ -229,7 +234,8 @@ pub struct Navigator {
     /// Frontier goals given up on.
     blacklist: Vec<[f64; 2]>,
     goal: Option<Goal>,
-    progress: Option<Progress>,
+    /// How the goal headed for (region, frontier or instance) is coming along.
+    progress: ProgressMonitor,
     /// Memory generation when it was last estimated as a whole ([`EstimationScope::Memory`]).
     estimated_generation: u64,
     /// The labeling of the whole memory kept up to date ([`EstimationScope::Memory`]), where
@@ -237,15 +243,29 @@ pub struct Navigator {
     live: Option<Box<dyn LiveLabeler>>,
     /// The caller's planner said the robot reached the region goal: it counts as arrived at.
     arrived: bool,
-    /// The caller's planner's path length to the current goal: stall detection counts progress
-    /// by it instead of the straight line.
-    path_remaining: Option<f64>,
+    /// The caller's planner's path length, with the goal it was reported for (the last
+    /// decision's): progress to that goal is counted by it instead of the straight line.
+    path_remaining: Option<(f64, [f64; 3])>,
+    /// The last decision's goal.
+    last_goal: Option<[f64; 3]>,
     /// The instance of the target being approached.
     approach: Option<Approach>,
     /// Instances of the target given up on: not confirmed from close, or not reachable.
     discounted: Vec<ObjectId>,
     /// Why an instance was last given up, for the next decision's explanation.
     given_up: Option<String>,
+    /// The mode of the last decision: what a Nav2 answer is about.
+    last_mode: Option<Mode>,
+}
+
+/// What Nav2 said about the goal last sent for the navigator ([`Navigator::on_nav2`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Nav2Answer {
+    /// `distance_remaining` of its feedback, metres.
+    Feedback(f64),
+    Succeeded,
+    /// Aborted or rejected.
+    Failed,
 }
 
 /// The goal being headed for.
@@ -258,26 +278,19 @@ enum Goal {
     Frontier { anchor: [f64; 3], centre: [f64; 3] },
 }
 
-/// How close the robot has come to the current goal, to notice one it cannot reach.
-#[derive(Clone, Copy, Debug)]
-struct Progress {
-    goal: [f64; 3],
-    closest: f64,
-    stalled: u32,
-}
-
 /// A distribution as the log-probabilities an object's region belief holds (floored, so that
 /// one frame's zero cannot rule a class out for good).
 fn log_belief(p: &[f64]) -> Vec<f64> {
     p.iter().map(|q| q.max(1e-9).ln()).collect()
 }
 
-/// Progress within this much of the closest distance so far is no progress, metres.
-const PROGRESS_EPSILON: f64 = 0.05;
-/// A goal that moved less than this is the same goal, metres.
-const SAME_GOAL: f64 = 0.25;
 /// A frontier goal is kept while a frontier centroid stays within this of it, metres.
 const FRONTIER_KEEP: f64 = 1.0;
+/// A path length reported for a goal this close to another is that goal's, metres: the node
+/// sends Nav2 a new goal when it moves farther.
+const SAME_NAV2_GOAL: f64 = 0.01;
+/// When no frontier of the minimum size is left, frontiers of this many cells are taken.
+const SMALLEST_FRONTIER_CELLS: f64 = 2.0;
 /// Frontiers listed in a decision, at most.
 const FRONTIERS_LISTED: usize = 20;
 /// Remembered objects this close to a frontier tell what room it opens from, metres.
@@ -313,13 +326,15 @@ impl Navigator {
             explored: Vec::new(),
             blacklist: Vec::new(),
             goal: None,
-            progress: None,
+            progress: ProgressMonitor::default(),
             estimated_generation: 0,
             arrived: false,
             path_remaining: None,
+            last_goal: None,
             approach: None,
             discounted: Vec::new(),
             given_up: None,
+            last_mode: None,
         })
     }
 
@@ -348,10 +363,15 @@ impl Navigator {
     /// The caller could not reach the current goal: a region counts explored, a frontier is
     /// blacklisted; the next decision chooses again.
     pub fn goal_unreachable(&mut self) {
-        self.progress = None;
+        self.progress.restart();
         self.path_remaining = None;
-        if let Some(a) = self.approach {
-            self.give_up(a.id, "the planner could not reach it");
+        if let Some(a) = &mut self.approach {
+            // the next side is another path: its count starts afresh
+            self.progress.clear();
+            if !a.viewpoint_failed() {
+                let id = a.id;
+                self.give_up(id, &format!("approach unreachable: the planner reached none of its {VIEWPOINTS} sides"));
+            }
             return;
         }
         match self.goal.take() {
@@ -372,25 +392,60 @@ impl Navigator {
         }
     }
 
-    /// The caller's planner's path length to the current goal (None: unknown). Stall detection
-    /// then counts progress along the path, which a detour around a wall does not stall.
+    /// The caller's planner's path length to the last decision's goal (None: unknown). Progress
+    /// to that goal is then counted along the path, which a detour around a wall does not
+    /// stall; another goal's progress is not.
     pub fn set_path_remaining(&mut self, metres: Option<f64>) {
         let metres = metres.filter(|m| m.is_finite() && *m >= 0.0);
+        let (Some(metres), Some(goal)) = (metres, self.last_goal) else {
+            self.path_remaining = None;
+            return;
+        };
         // progress so far was measured in straight lines: the path's count starts afresh
-        if metres.is_some() && self.path_remaining.is_none() {
-            self.progress = None;
-            if let Some(a) = &mut self.approach {
-                a.restart_progress();
-            }
+        if self.path_to(goal).is_none() {
+            self.progress.restart();
         }
-        self.path_remaining = metres;
+        self.path_remaining = Some((metres, goal));
+    }
+
+    /// The planner's path length to `goal`, if it reported one for it.
+    fn path_to(&self, goal: [f64; 3]) -> Option<f64> {
+        self.path_remaining.filter(|(_, reported)| planar(reported, &goal) <= SAME_NAV2_GOAL).map(|(metres, _)| metres)
     }
 
     /// Decides what to do next.
     pub fn decide(&mut self, observation: &Observation) -> Decision {
         let mut decision = self.choose(observation);
-        decision.facing = decision.goal.and_then(|goal| facing(observation.position, goal));
+        if decision.mode != Mode::Approaching {
+            decision.facing = decision.goal.and_then(|goal| facing(observation.position, goal));
+        }
+        self.last_mode = Some(decision.mode);
+        self.last_goal = decision.goal;
         decision
+    }
+
+    /// Takes in what Nav2 said about the last decision's goal: its feedback measures progress;
+    /// a region or frontier it reached counts as arrived at ([`Navigator::goal_reached`]), and
+    /// an approach's viewpoint reached is aimed again if the robot is not yet in reach; a goal
+    /// it failed counts as unreachable, and an approach's failed viewpoint gives way to the
+    /// next side of the object, the last one to giving it up ([`Navigator::goal_unreachable`]).
+    /// Returns whether the answer changed a goal: one about a decision without a goal is
+    /// nothing to the navigator.
+    pub fn on_nav2(&mut self, answer: Nav2Answer) -> bool {
+        let mode = self.last_mode;
+        let heading = matches!(mode, Some(Mode::Exploring | Mode::Frontier));
+        match answer {
+            Nav2Answer::Feedback(metres) => self.set_path_remaining(Some(metres)),
+            Nav2Answer::Succeeded if heading => self.goal_reached(),
+            Nav2Answer::Succeeded if mode == Some(Mode::Approaching) => {
+                if let Some(a) = &mut self.approach {
+                    a.aim_again();
+                }
+            }
+            Nav2Answer::Failed if heading || mode == Some(Mode::Approaching) => self.goal_unreachable(),
+            _ => return false,
+        }
+        !matches!(answer, Nav2Answer::Feedback(_))
     }
 
     fn choose(&mut self, observation: &Observation) -> Decision {
@@ -399,57 +454,42 @@ impl Navigator {
         if observation.steps >= self.params.max_steps {
             return self.decision(Mode::GaveUp, None, None, Vec::new(), format!("gave up: {} steps used", observation.steps));
         }
-        if let Some(decision) = self.approach(robot, &seen_now) {
-            self.progress = None;
+        if let Some(decision) = self.approach(robot, &seen_now, observation.seconds) {
             return decision;
         }
         let mut decision = self.explore(robot, observation.map);
         if let Some(why) = self.given_up.take() {
             decision.explanation = format!("{} ({why})", decision.explanation);
         }
-        if !self.stalled(&decision, robot) {
+        if !self.stalled(&decision, robot, observation.seconds) {
             return decision;
         }
         let given_up = decision.explanation;
         self.goal_unreachable();
+        self.progress.clear();
         let mut decision = self.explore(robot, observation.map);
         decision.explanation = format!(
-            "{} (gave up on the last goal after {} decisions without getting closer: {given_up})",
-            decision.explanation, self.params.stall_decisions
+            "{} (gave up on the last goal after {} s without getting closer: {given_up})",
+            decision.explanation, self.params.progress_timeout
         );
         decision
     }
 
-    /// Counts the decisions in which the robot came no closer to the goal; true when there
-    /// were `stall_decisions` of them in a row. A goal that moved more than a little (its
-    /// region seen better, its frontier grown) starts the count again.
-    fn stalled(&mut self, decision: &Decision, robot: [f64; 3]) -> bool {
+    /// Whether the robot has come no closer to the region or frontier headed for in
+    /// `progress_timeout` seconds, by the one progress rule ([`ProgressMonitor`]).
+    fn stalled(&mut self, decision: &Decision, robot: [f64; 3], now: f64) -> bool {
         let (Mode::Exploring | Mode::Frontier, Some(goal)) = (decision.mode, decision.goal) else {
-            self.progress = None;
+            self.progress.clear();
             return false;
         };
-        let distance = self.path_remaining.unwrap_or_else(|| planar(&goal, &robot));
+        let distance = self.path_to(goal).unwrap_or_else(|| planar(&goal, &robot));
         // the goal's identity is the point it was chosen by (a frontier headed for is sent as
         // its nearest cell, which moves as the map grows)
         let anchor = match self.goal {
             Some(Goal::Region(point, _) | Goal::Frontier { anchor: point, .. }) => point,
             None => goal,
         };
-        match &mut self.progress {
-            Some(p) if planar(&p.goal, &anchor) <= SAME_GOAL => {
-                p.goal = anchor;
-                if distance < p.closest - PROGRESS_EPSILON {
-                    (p.closest, p.stalled) = (distance, 0);
-                } else {
-                    p.stalled += 1;
-                }
-                p.stalled >= self.params.stall_decisions
-            }
-            _ => {
-                self.progress = Some(Progress { goal: anchor, closest: distance, stalled: 0 });
-                false
-            }
-        }
+        self.progress.stalled(GoalKey::Place(anchor), distance, now, self.params.progress_timeout)
     }
 
     /// Fuses the detections into memory and updates what each object says about its region.
@@ -523,8 +563,8 @@ impl Navigator {
     /// only within reach of its box, once it is verified and detected again from within reach
     /// (`seen_now`: this frame's), which a hallucination seen from afar is not. One not
     /// confirmed so in `close_look_decisions` decisions within reach, or that the robot comes
-    /// no closer to in `stall_decisions`, is given up, and the search goes on.
-    fn approach(&mut self, robot: [f64; 3], seen_now: &[ObjectId]) -> Option<Decision> {
+    /// no closer to in `progress_timeout` seconds, is given up, and the search goes on.
+    fn approach(&mut self, robot: [f64; 3], seen_now: &[ObjectId], now: f64) -> Option<Decision> {
         let reach = self.params.success_distance - self.params.reach_margin;
         let radii = &self.params.footprint_radii;
         let Some((i, beyond)) = self
@@ -542,12 +582,14 @@ impl Navigator {
         let o = &self.memory.objects()[i];
         let (id, position, verified) = (o.id, o.position, self.params.verification.verified(o));
         let evidence = self.params.verification.evidence(o);
-        // progress along the planner's path where it says, as for any other goal
-        let remaining = self.path_remaining.unwrap_or(beyond);
-        let (mut approach, continued) = match self.approach {
-            Some(a) if a.id == id => (a, true),
-            _ => (Approach::new(id, remaining), false),
+        let mut approach = match self.approach {
+            Some(a) if a.id == id => a,
+            _ => Approach::new(id),
         };
+        let reach_of_centre = self.params.footprint_radii.get(&self.target).copied().unwrap_or(0.0) + reach;
+        let goal = if beyond <= 0.0 { robot } else { approach.goal(position, robot, reach_of_centre) };
+        // progress along the planner's path to this goal where it says, as for any other goal
+        let remaining = self.path_to(goal).unwrap_or(beyond);
         let region = Some(self.target.clone());
         let distance = planar(&position, &robot);
         if beyond <= 0.0 {
@@ -563,20 +605,21 @@ impl Navigator {
                 self.give_up(id, &format!("not confirmed: {seen}, {evidence}"));
                 return None;
             }
-        } else if continued {
-            approach.track(remaining, PROGRESS_EPSILON);
-            if approach.stalled >= self.params.stall_decisions {
-                self.give_up(id, &format!("approach unreachable: no closer in {} decisions", self.params.stall_decisions));
-                return None;
-            }
+        } else if self.progress.stalled(GoalKey::Instance(id), remaining, now, self.params.progress_timeout) {
+            self.progress.clear();
+            self.give_up(id, &format!("approach unreachable: no closer in {} s", self.params.progress_timeout));
+            return None;
         }
-        self.approach = Some(approach);
         let why = if beyond <= 0.0 {
             format!("looking closer at the {} {distance:.1} m away: {evidence}", self.target)
         } else {
             format!("approaching the {} seen {distance:.1} m away: {evidence}", self.target)
         };
-        Some(self.decision(Mode::Approaching, Some(position), region, Vec::new(), why))
+        self.approach = Some(approach);
+        let mut decision = self.decision(Mode::Approaching, Some(goal), region, Vec::new(), why);
+        // at the goal the robot faces the object, for the look that confirms it
+        decision.facing = facing(goal, position);
+        Some(decision)
     }
 
     /// Gives up the instance `id` of the target, saying why in the next decision.
@@ -804,9 +847,19 @@ impl Navigator {
     /// cheapest first; `None` when the robot is not on the known free space.
     fn reachable_frontiers(&self, robot: [f64; 3], map: &OccupancyGrid) -> Option<Vec<Frontier>> {
         let tolerance = self.params.frontier.blacklist_cells * map.resolution();
-        let found = find_frontiers(map, &self.params.grid, &self.params.frontier, [robot[0], robot[1]])?;
         let blacklisted = |f: &Frontier| self.blacklist.iter().any(|b| (b[0] - f.centroid[0]).hypot(b[1] - f.centroid[1]) <= tolerance);
-        Some(found.into_iter().filter(|f| !blacklisted(f)).collect())
+        let search = |params: &FrontierParams| -> Option<Vec<Frontier>> {
+            let found = find_frontiers(map, &self.params.grid, params, [robot[0], robot[1]])?;
+            Some(found.into_iter().filter(|f| !blacklisted(f)).collect())
+        };
+        let frontiers = search(&self.params.frontier)?;
+        // furniture breaks a frontier into short pieces where the sensor's rays graze it:
+        // before saying nothing is left, the pieces too (explore_lite would stop here)
+        let last_resort = SMALLEST_FRONTIER_CELLS * map.resolution();
+        if frontiers.is_empty() && self.params.frontier.min_size > last_resort {
+            return search(&FrontierParams { min_size: last_resort, ..self.params.frontier.clone() });
+        }
+        Some(frontiers)
     }
 
     /// Candidates with their scores, in `order`, for the decision.

@@ -21,6 +21,16 @@ impl Time {
     pub fn as_secs_f64(self) -> f64 {
         f64::from(self.sec) + f64::from(self.nanosec) * 1e-9
     }
+
+    /// Seconds from `earlier` to `self`, from whole nanoseconds: exact for a whole number of
+    /// seconds however large the stamps (a difference of two `as_secs_f64` is not), as the
+    /// simulator's seconds are.
+    pub fn seconds_since(self, earlier: Time) -> f64 {
+        let nanos = |t: Time| i64::from(t.sec) * 1_000_000_000 + i64::from(t.nanosec);
+        let apart = nanos(self) - nanos(earlier);
+        // whole seconds, then the rest: a product with 1e-9 is not exact even for whole seconds
+        (apart.div_euclid(1_000_000_000) as f64) + (apart.rem_euclid(1_000_000_000) as f64) * 1e-9
+    }
 }
 
 /// `std_msgs/Header`
@@ -496,4 +506,20 @@ pub struct BondStatus {
     pub active: bool,
     pub heartbeat_timeout: f32,
     pub heartbeat_period: f32,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Time;
+
+    #[test]
+    fn seconds_between_stamps_are_exact_for_whole_seconds() {
+        let start = Time { sec: 1_766_000_000, nanosec: 123_456_789 };
+        for whole in [1, 29, 30, 31, 347] {
+            let later = Time { sec: start.sec + whole, nanosec: start.nanosec };
+            assert_eq!(later.seconds_since(start), f64::from(whole));
+        }
+        assert_eq!(Time { sec: 10, nanosec: 500_000_000 }.seconds_since(Time { sec: 9, nanosec: 750_000_000 }), 0.75);
+        assert_eq!(Time { sec: 9, nanosec: 0 }.seconds_since(Time { sec: 10, nanosec: 0 }), -1.0);
+    }
 }

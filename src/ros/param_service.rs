@@ -168,10 +168,10 @@ pub const SPECS: &[ParamSpec] = &[
         "decisions a second when no detection frame comes (Hz); 0: only on frames; never with wait_for_map",
     ),
     spec(
-        "stall_decisions",
+        "progress_timeout",
         EPISODE,
-        Range::Integer(1, u32::MAX as i64),
-        "a goal not come closer to over this many decisions counts as unreachable",
+        POSITIVE,
+        "a goal not come closer to in this many seconds is given up (explore_lite's progress_timeout)",
     ),
     spec(
         "min_sightings",

@@ -90,9 +90,10 @@ pub struct NodeParams {
     /// 1 Hz by default): a silent detector must not leave the robot parked. 0: only on frames.
     /// Never with `wait_for_map`, whose lockstep simulator decides on its frames alone.
     pub planner_frequency: f64,
-    /// A goal (region or frontier) the robot has come no closer to over this many decisions
-    /// (detection frames) counts as unreachable: the region is explored, the frontier blacklisted.
-    pub stall_decisions: i64,
+    /// A goal the robot has come no closer to in this many seconds is given up: a region counts
+    /// explored, a frontier blacklisted, a target instance discounted (explore_lite's
+    /// `progress_timeout`).
+    pub progress_timeout: f64,
     /// A target instance is stopped at only once detected in this many frames.
     pub min_sightings: i64,
     /// ... and its detections' confidences add up to this (1 each when unknown).
@@ -163,7 +164,7 @@ impl Default for NodeParams {
             pose_timeout: 1.0,
             keepalive_period: 2.0,
             planner_frequency: 1.0,
-            stall_decisions: navigator.stall_decisions.into(),
+            progress_timeout: navigator.progress_timeout,
             min_sightings: navigator.verification.min_sightings.into(),
             min_confidence_sum: navigator.verification.min_confidence,
             close_look_decisions: navigator.verification.close_look_decisions.into(),
@@ -197,6 +198,7 @@ impl NodeParams {
             ("cluster_distance", self.cluster_distance),
             ("explored_radius", self.explored_radius),
             ("pose_timeout", self.pose_timeout),
+            ("progress_timeout", self.progress_timeout),
             ("keepalive_period", self.keepalive_period),
             ("diagnostics_period", self.diagnostics_period),
         ])?;
@@ -205,7 +207,6 @@ impl NodeParams {
             ("max_steps", self.max_steps, 1),
             ("memory_capacity", self.memory_capacity, 1),
             ("max_detections_per_message", self.max_detections_per_message, 1),
-            ("stall_decisions", self.stall_decisions, 1),
             ("min_sightings", self.min_sightings, 1),
             ("close_look_decisions", self.close_look_decisions, 1),
             ("free_threshold", self.free_threshold, 0),
@@ -292,7 +293,7 @@ impl NodeParams {
             cluster_distance: self.cluster_distance,
             explored_radius: self.explored_radius,
             memory_capacity: usize::try_from(self.memory_capacity).unwrap_or(usize::MAX),
-            stall_decisions: u32::try_from(self.stall_decisions).unwrap_or(u32::MAX),
+            progress_timeout: self.progress_timeout,
             verification: Verification {
                 min_sightings: u32::try_from(self.min_sightings).unwrap_or(u32::MAX),
                 min_confidence: self.min_confidence_sum,

@@ -87,6 +87,8 @@ pub struct NodeCore {
     map: Option<(Time, OccupancyGrid)>,
     /// The sender's stamp of the last frame decided on (unset when it had none).
     decided_stamp: Time,
+    /// The ROS time of the episode's first decision: progress is measured from it.
+    episode_time_origin: Option<Time>,
     /// When the episode under way began (its target came).
     episode_started: Option<Instant>,
     /// Whether the episode is paused because poses stopped coming: no goals go out until they
@@ -166,6 +168,7 @@ impl NodeCore {
             held: None,
             map: None,
             decided_stamp: Time::default(),
+            episode_time_origin: None,
             episode_started: None,
             paused: false,
             drawn_frontiers: Vec::new(),
@@ -296,6 +299,7 @@ impl NodeCore {
         self.last = None;
         self.held = None;
         self.decided_stamp = Time::default();
+        self.episode_time_origin = None;
         self.paused = false;
         self.episode_started = None;
         // decisions on the timer only after the episode's first, which waits for a frame
@@ -635,10 +639,17 @@ impl NodeCore {
 
     /// Decides on the detections of the frame stamped `stamp`; the subgoal carries that stamp.
     fn decide(&mut self, detections: &[Detection], stamp: Time, now: Instant) -> Vec<Output> {
+        if self.navigator.is_none() || self.pose.is_none() {
+            return Vec::new();
+        }
+        // ROS time is the frame's stamp (the clock's, for an unstamped frame): in lockstep the
+        // simulator's, so that progress is timed as in process
+        let time = if stamp == Time::default() { (self.clock)() } else { stamp };
+        let seconds = time.seconds_since(*self.episode_time_origin.get_or_insert(time));
         let (Some(navigator), Some(pose)) = (self.navigator.as_mut(), self.pose.as_ref()) else { return Vec::new() };
         self.last_decided = Some(now);
         let map = if self.params.use_map { self.map.as_ref().map(|(_, grid)| grid) } else { None };
-        let observation = crate::navigator::Observation { position: pose.position, detections, steps: self.steps as u32, map };
+        let observation = crate::navigator::Observation { position: pose.position, detections, steps: self.steps as u32, seconds, map };
         let decision = navigator.decide(&observation);
         let header = Header { stamp, frame_id: self.params.map_frame.clone() };
         let subgoal = to_subgoal(&decision, navigator.target(), header, navigator);

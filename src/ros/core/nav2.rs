@@ -4,6 +4,7 @@
 //! `run`; here each goal is known by its number.
 
 use super::{NodeCore, Output};
+use crate::navigator::Nav2Answer;
 use crate::ros::msgs::{PoseStamped, RegionSubgoal};
 use std::time::Instant;
 
@@ -88,16 +89,14 @@ impl NodeCore {
             return Vec::new();
         }
         let at = *at;
-        let last_mode = self.last.as_ref().map(|l| l.mode);
-        let heading_to_region_or_frontier = last_mode.is_some_and(|m| [RegionSubgoal::EXPLORING, RegionSubgoal::FRONTIER].contains(&m));
-        let approaching = last_mode == Some(RegionSubgoal::APPROACHING);
         let why = match outcome {
             NavOutcome::Succeeded => {
                 *state = State::Reached;
-                if let (Some(navigator), true) = (self.navigator.as_mut(), heading_to_region_or_frontier) {
-                    navigator.goal_reached();
+                if let Some(navigator) = self.navigator.as_mut() {
+                    navigator.on_nav2(Nav2Answer::Succeeded);
                 }
-                return vec![Output::Info(format!("Nav2 reached the goal ({:.2}, {:.2})", at[0], at[1]))];
+                let text = format!("Nav2 reached the goal ({:.2}, {:.2})", at[0], at[1]);
+                return vec![Output::Info(text.clone()), Output::Status(text)];
             }
             // not ours to judge: the goal goes again with the next keep-alive
             NavOutcome::Canceled => {
@@ -117,20 +116,19 @@ impl NodeCore {
             NavOutcome::Aborted { error_code, error_msg } => format!("aborted it (error {error_code}: {error_msg})"),
         };
         *state = State::Failed;
-        let text = match self.navigator.as_mut() {
-            Some(navigator) if heading_to_region_or_frontier => {
-                navigator.goal_unreachable();
-                format!("Nav2 {why} for the goal ({:.2}, {:.2}): it counts as unreachable; choosing another", at[0], at[1])
-            }
-            Some(navigator) if approaching => {
-                // the instance is given up (another instance, or the search, goes on)
-                navigator.goal_unreachable();
-                format!("Nav2 {why} for the approach to ({:.2}, {:.2}): that instance is given up", at[0], at[1])
-            }
-            _ => {
-                self.nav2.current = None;
-                format!("Nav2 {why} for the goal ({:.2}, {:.2}); sending it again", at[0], at[1])
-            }
+        let approaching = self.last.as_ref().is_some_and(|l| l.mode == RegionSubgoal::APPROACHING);
+        let taken = self.navigator.as_mut().is_some_and(|n| n.on_nav2(Nav2Answer::Failed));
+        let text = if !taken {
+            self.nav2.current = None;
+            format!("Nav2 {why} for the goal ({:.2}, {:.2}); sending it again", at[0], at[1])
+        } else if approaching {
+            // the navigator tries the object from another side, and gives it up after the last
+            format!(
+                "Nav2 {why} for the approach viewpoint ({:.2}, {:.2}): another side of the object is tried, or it is given up",
+                at[0], at[1]
+            )
+        } else {
+            format!("Nav2 {why} for the goal ({:.2}, {:.2}): it counts as unreachable; choosing another", at[0], at[1])
         };
         let mut out = self.warn("nav2", text.clone(), now);
         out.push(Output::Status(text));
@@ -142,7 +140,7 @@ impl NodeCore {
         if let (Some((n, _, State::Sent | State::Accepted)), Some(navigator)) = (self.nav2.current, self.navigator.as_mut())
             && n == number
         {
-            navigator.set_path_remaining(Some(f64::from(distance_remaining)));
+            navigator.on_nav2(Nav2Answer::Feedback(f64::from(distance_remaining)));
         }
     }
 

@@ -352,6 +352,10 @@ async fn run(settings: Settings) -> Result<(), String> {
     loop {
         let now = Instant::now();
         tokio::select! {
+            // Nav2's answers first: what it said of a goal is taken in before a detection frame
+            // that came after it, as the in-process evaluator hands it to the navigator
+            biased;
+            Some(event) = events.recv() => io.on_event(event, now),
             Some(result) = detections.next() => match result {
                 Ok((frame, publisher)) => io.with_core(|core| match &frame {
                     Frame::Srgnav(msg) => core.on_detections_from(publisher, msg, now),
@@ -392,7 +396,6 @@ async fn run(settings: Settings) -> Result<(), String> {
                 Ok((msg, _)) => io.with_core(|core| core.on_target(&msg.data, now)),
                 Err(e) => io.warn_read("target", e),
             },
-            Some(event) = events.recv() => io.on_event(event, now),
             Some(request) = requests.next() => service_servers.answer(&mut io, request, now),
             _ = tick.tick() => {
                 io.heartbeat();
