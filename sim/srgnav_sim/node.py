@@ -91,6 +91,9 @@ class Topics:
         return [(self.world.map_pub, grid), (self.pose_pub, self._pose(frame, sec, nanosec)),
                 (self.detections_pub, self._detections(frame, sec, nanosec))]
 
+    def before_frame(self, frame: w.Frame):
+        """Nothing: without Nav2 the node hears only what it senses, as through goal_pose."""
+
     def answered(self, subgoal: RegionSubgoal):
         """Nothing to check here beyond the subgoal itself."""
 
@@ -142,6 +145,7 @@ class MockWorld(Node):
         self.create_subscription(RegionSubgoal, options.subgoal_topic, self._on_subgoal, RELIABLE)
         self.create_subscription(String, options.status_topic, lambda m: self.statuses.append(m.data), RELIABLE)
         self.last_stamp = 0
+        self.episode_base = 0
         self.answered = False
         self.grid: OccupancyGrid | None = None
         if options.stack:
@@ -191,21 +195,27 @@ class MockWorld(Node):
         interface."""
         self.subgoals.clear()
         self.grid = None
+        # the episode's frames are stamped in its simulated time, from a second past the last
+        # stamp (or now): the node times progress by stamps, as the navigator does in process
+        self.episode_base = max(time.time_ns(), self.last_stamp + 1_000_000_000)
         self.link.start_episode(target)
 
-    def _stamp(self):
-        now = max(time.time_ns(), self.last_stamp + 1000)
+    def _stamp(self, frame: w.Frame):
+        now = max(self.episode_base + round(frame.seconds * 1e9), self.last_stamp + 1000)
         self.last_stamp = now
         return now // 1_000_000_000, now % 1_000_000_000
 
     def decide(self, frame: w.Frame) -> RegionSubgoal:
         """Publishes the frame (the map and the interface's messages, one stamp) and returns the
         node's answer."""
-        sec, nanosec = self._stamp()
+        sec, nanosec = self._stamp(frame)
         if frame.map is not None:
             self.grid = self._grid(frame.map, sec, nanosec)
         else:  # unchanged: the last grid again, with this frame's stamp
             self.grid.header.stamp.sec, self.grid.header.stamp.nanosec = sec, nanosec
+        # what Nav2 says of its goal reaches the node before the frame it is decided with, as
+        # it reaches the navigator in process
+        self.link.before_frame(frame)
         messages = self.link.frame_messages(frame, self.grid, sec, nanosec)
         # Until the node has answered once, its side of discovery may still be matching our
         # writers (RustDDS learns of a new participant later than it learns of us): keep sending
@@ -243,12 +253,16 @@ class MockWorld(Node):
             self.destroy_node()
 
 
-def command_of(subgoal: RegionSubgoal) -> tuple[int, list[float] | None, bool]:
-    """The part of the node's answer the simulator acts on: mode, goal (for the modes that
-    have one) and look_around."""
-    p = subgoal.goal.pose.position
-    goal = [p.x, p.y, p.z] if subgoal.mode in GOAL_MODES else None
-    return subgoal.mode, goal, subgoal.look_around
+def command_of(subgoal: RegionSubgoal) -> tuple[int, list[float] | None, bool, float | None]:
+    """The part of the node's answer the simulator acts on: mode, goal and the heading its pose
+    faces (the yaw of its orientation, which Nav2 turns the robot to at the goal) for the modes
+    that have a goal, and look_around."""
+    pose = subgoal.goal.pose
+    if subgoal.mode not in GOAL_MODES:
+        return subgoal.mode, None, subgoal.look_around, None
+    q = pose.orientation
+    facing = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    return subgoal.mode, [pose.position.x, pose.position.y, pose.position.z], subgoal.look_around, facing
 
 
 def done_episodes(results: pathlib.Path) -> set[tuple[str, int]]:
@@ -277,7 +291,8 @@ def run_episode(node: MockWorld, sim: w.Simulator, episode: dict) -> w.End:
     frame = sim.start(episode)
     node.start_episode(episode["target"])
     while True:
-        reply = sim.command(*command_of(node.decide(frame)))
+        mode, goal, look_around, facing = command_of(node.decide(frame))
+        reply = sim.command(mode, goal, look_around, facing)
         if isinstance(reply, w.End):
             return reply
         frame = reply

@@ -12,9 +12,12 @@ outcomes can still be compared with the in-process evaluator's.
   simulator's map frame through the very transforms published; class ids are names, or numbers
   with a latched vision_msgs/LabelInfo;
 - Nav2's NavigateToPose is served as bt_navigator serves it (every goal accepted, a new goal
-  preempts the running one, which ends aborted; a goal runs until preempted or canceled). The
-  simulator still walks to the subgoal topic's goal: the Nav2 goals are only recorded and
-  compared with it, so that the episode stays the one in process.
+  preempts the running one, which ends aborted), and answered as the simulator's robot carries
+  the goal out (`srgnav sim-serve` plans and follows it as Nav2 would): feedback with
+  `distance_remaining` and `navigation_time` every frame while it runs, then success, or an
+  abort when no plan exists or the robot made no progress. Each answer reaches the node before
+  the frame decided with it, as it reaches the navigator in process. The simulator walks to
+  the subgoal topic's goal, which the Nav2 goals are compared with.
 
 Only messages are built here; the lockstep loop is node.MockWorld's."""
 from __future__ import annotations
@@ -63,6 +66,11 @@ MODE_NAMES = {RegionSubgoal.EXPLORING: "exploring", RegionSubgoal.SEARCHING: "se
 # NavigateToPose's result codes (Jazzy's .action defines NONE; UNKNOWN came as a constant later)
 NAV2_NONE = getattr(NavigateToPose.Result, "NONE", 0)
 NAV2_UNKNOWN = getattr(NavigateToPose.Result, "UNKNOWN", 9000)
+# the codes bt_navigator passes on from the server that failed: ComputePathToPose's
+# NO_VALID_PATH (planner server) and FollowPath's FAILED_TO_MAKE_PROGRESS (controller server)
+NAV2_FAILURES = {"no_plan": (208, "no valid path to the goal"), "no_progress": (105, "failed to make progress")}
+# after a feedback, the frame waits this long, seconds: the node takes in what came first
+FEEDBACK_SETTLE = 0.05
 
 
 def header(frame_id: str, sec: int, nanosec: int) -> Header:
@@ -188,10 +196,8 @@ class FindObjectGoal:
 class Navigate:
     """nav2_msgs/NavigateToPose served as Nav2's bt_navigator serves it: every goal accepted
     (but the first `reject_first`, for tests of the node's handling of a refusal), a new goal
-    preempting the one running, which ends aborted; a goal runs until preempted or canceled,
-    never succeeding: the robot is the simulator's, which walks to the subgoal topic's goals.
-    No feedback is published: the node would take it for progress and change its stall
-    detection against the in-process evaluator's."""
+    preempting the one running, which ends aborted. A goal's feedback and end are the
+    simulator's robot's, which carries out the subgoal topic's goal as Nav2 would (`serve`)."""
 
     def __init__(self, world, name: str, reject_first: int):
         self.reject_first = reject_first
@@ -206,6 +212,11 @@ class Navigate:
         self.latest = None  # position of the latest goal accepted in this episode
         self.lagging = 0  # frames whose subgoal's goal was not (yet) the latest Nav2 goal
         self.canceled = 0  # cancels the node asked for
+        self.feedback = 0  # feedback messages published
+        self.results = {"succeeded": 0, "no_plan": 0, "no_progress": 0}  # goals ended by the simulator's robot
+        self.unheard = 0  # results the node's status did not take up in time
+        self.unmatched = 0  # answers about another goal than the one running
+        self.ended = {}  # id of a goal handle (they are unhashable) -> how the simulator's robot ended it
 
     def _on_goal(self, goal) -> GoalResponse:
         p = goal.pose.pose.position
@@ -223,33 +234,75 @@ class Navigate:
         return CancelResponse.ACCEPT
 
     async def _execute(self, handle):
-        """Runs (handing the executor back at each turn, never blocking it) until canceled or
-        preempted."""
-        while handle is self.current and not handle.is_cancel_requested:
+        """Runs (handing the executor back at each turn, never blocking it) until the
+        simulator's robot ends it, or it is canceled or preempted."""
+        while handle is self.current and not handle.is_cancel_requested and id(handle) not in self.ended:
             await _NextTurn()
+        end = self.ended.pop(id(handle), None)
+        if end == "succeeded":
+            handle.succeed()
+            return NavigateToPose.Result(error_code=NAV2_NONE)
+        if end is not None:
+            code, why = NAV2_FAILURES[end]
+            handle.abort()
+            return NavigateToPose.Result(error_code=code, error_msg=why)
         if handle.is_cancel_requested:
             handle.canceled()
             return NavigateToPose.Result(error_code=NAV2_NONE)
         handle.abort()
         return NavigateToPose.Result(error_code=NAV2_UNKNOWN, error_msg="preempted by a newer goal")
 
+    def serve(self, world, frame: w.Frame):
+        """Nav2's answer in `frame` (the simulator's report on the goal its robot carries out),
+        for the goal running: feedback, then a pause for the node to take it in; or its end,
+        then a wait (up to the reply timeout) for the node's status to say what it made of it."""
+        report, handle = frame.nav, self.current
+        if report is None or handle is None or not handle.is_active or id(handle) in self.ended:
+            return
+        p = handle.request.pose.pose.position
+        if max(abs(p.x - report["goal"][0]), abs(p.y - report["goal"][1])) > SAME_GOAL:
+            self.unmatched += 1  # about a goal the node has not sent (or Nav2 not yet taken)
+            return
+        if report["state"] == "active":
+            if report["distance_remaining"] is None:
+                return
+            feedback = NavigateToPose.Feedback()
+            feedback.current_pose.header.frame_id = "map"
+            feedback.current_pose.pose.position.x, feedback.current_pose.pose.position.y = frame.position[0], frame.position[1]
+            seconds = float(report["navigation_time"])
+            feedback.navigation_time.sec, feedback.navigation_time.nanosec = int(seconds), int(round((seconds % 1.0) * 1e9)) % 1_000_000_000
+            feedback.distance_remaining = float(report["distance_remaining"])
+            handle.publish_feedback(feedback)
+            self.feedback += 1
+            world.spin_until(lambda: False, FEEDBACK_SETTLE)
+            return
+        said = len(world.statuses)
+        self.ended[id(handle)] = report["state"]
+        self.results[report["state"]] += 1
+        heard = lambda: any(s.startswith("Nav2 ") for s in world.statuses[said:])
+        if not world.spin_until(heard, world.options.reply_timeout):
+            self.unheard += 1
+
     def check(self, world, subgoal: RegionSubgoal):
         """The robot goes where Nav2 takes it: a subgoal with a goal waits (up to the reply
-        timeout) for the node's NavigateToPose goal to reach us, since the action's goal comes on
-        its own topics, after or before the subgoal's. A goal that does not come in that time is
-        counted as lagging, and the lockstep goes on (the simulator walks to the subgoal's goal)."""
+        timeout) for the node's NavigateToPose goal to reach us and run, since the action's goal
+        comes on its own topics, after or before the subgoal's, and what the simulator says of the
+        goal next is that goal's answer. A goal that does not run in that time is counted as
+        lagging, and the lockstep goes on (the simulator walks to the subgoal's goal)."""
         if subgoal.mode not in GOAL_MODES:
             return
         p = subgoal.goal.pose.position
         wanted = (p.x, p.y, p.z)
-        received = lambda: len(self.goals) > self.first and max(abs(a - b) for a, b in zip(self.goals[-1]["position"], wanted)) <= SAME_GOAL
-        if not world.spin_until(received, world.options.reply_timeout):
+        running = lambda: (self.latest is not None and self.current is not None and self.current.is_active
+                           and max(abs(a - b) for a, b in zip(self.latest, wanted)) <= SAME_GOAL)
+        if not world.spin_until(running, world.options.reply_timeout):
             self.lagging += 1
 
     def record(self) -> tuple[dict, dict]:
         goals = self.goals[self.first:]
         rejected = sum(not g["accepted"] for g in goals)
-        return ({"goals": len(goals), "rejected": rejected, "canceled": self.canceled, "lagging": self.lagging},
+        return ({"goals": len(goals), "rejected": rejected, "canceled": self.canceled, "lagging": self.lagging,
+                 "feedback": self.feedback, "results": dict(self.results), "unheard": self.unheard, "unmatched": self.unmatched},
                 {"nav2_goals": goals})
 
 
@@ -382,6 +435,10 @@ class Stack:
         (a detection frame waits for the transforms of its stamp), the map, the detections."""
         return [(self.tf_pub, tf_message(frame, sec, nanosec)), (self.world.map_pub, grid),
                 (self.detections_pub, detections_message(frame, self.class_id, self.ids, sec, nanosec))]
+
+    def before_frame(self, frame: w.Frame):
+        """Nav2's answer for the frame, served to the node first."""
+        self.nav.serve(self.world, frame)
 
     def answered(self, subgoal: RegionSubgoal):
         """A node answering IDLE while our goal runs has lost the episode (it was started anew

@@ -77,13 +77,18 @@ def load_episodes(path, scene: str) -> list[dict]:
 
 @dataclass
 class Frame:
-    """What the robot senses after a move: `map` is None when unchanged since the last frame."""
+    """What the robot senses after a move: `map` is None when unchanged since the last frame.
+    `nav` is what Nav2 says of the goal the robot carries out (the simulator's NavReport:
+    `state`, `distance_remaining`, `navigation_time`): its feedback while it runs, its result
+    once; None before the first goal. `seconds`: simulated time since the episode started."""
 
     position: list[float]
     heading: float
     steps: int
     detections: list[tuple[str, list[float]]]
     map: dict | None
+    nav: dict | None = None
+    seconds: float = 0.0
 
 
 @dataclass
@@ -120,13 +125,16 @@ class Simulator:
             raise SimulatorError(f"srgnav sim-serve answered a start with {sorted(reply)}, not a frame")
         return self._frame(reply["frame"])
 
-    def command(self, mode, goal, look_around: bool = False) -> Frame | End:
+    def command(self, mode, goal, look_around: bool = False, facing: float | None = None) -> Frame | End:
         """Carries out one decision: `mode` a RegionSubgoal mode (int) or its name, `goal`
-        [x, y, z] or None. The next frame while the episode runs, its `End` when it is over."""
+        [x, y, z] or None, `facing` the goal pose's heading (radians) or None. The next frame
+        while the episode runs, its `End` when it is over."""
         name = MODES.get(mode) if isinstance(mode, int) else mode
         if name is None:
             raise SimulatorError(f"mode {mode!r} is not a srgnav_msgs/RegionSubgoal mode")
-        reply = self._request({"command": {"mode": name, "goal": None if goal is None else [float(c) for c in goal], "look_around": bool(look_around)}})
+        command = {"mode": name, "goal": None if goal is None else [float(c) for c in goal], "look_around": bool(look_around),
+                   "facing": None if facing is None else float(facing)}
+        reply = self._request({"command": command})
         if "frame" in reply:
             return self._frame(reply["frame"])
         if "end" in reply:
@@ -137,7 +145,7 @@ class Simulator:
     @staticmethod
     def _frame(f: dict) -> Frame:
         return Frame(position=f["position"], heading=f["heading"], steps=f["steps"],
-                     detections=[(d["label"], d["position"]) for d in f["detections"]], map=f["map"])
+                     detections=[(d["label"], d["position"]) for d in f["detections"]], map=f["map"], nav=f.get("nav"), seconds=f.get("seconds", 0.0))
 
     def _request(self, request: dict) -> dict:
         if self.closed:

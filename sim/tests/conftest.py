@@ -93,16 +93,21 @@ def read_results(path):
 
 
 class House:
-    """A scene's files: the scene, its episodes and the in-process results on them."""
+    """A scene's files: the scene, its episodes and the in-process results on them: `in_process`
+    as the node hears Nav2 (the world's --stack), `in_process_topics` as it hears nothing of it
+    (the world's own topics, goals on goal_pose)."""
 
     def __init__(self, folder, scene):
         self.folder, self.scene = folder, scene
         self.episodes = folder / "episodes.jsonl"
         self.in_process = folder / "in_process.jsonl"
+        self.in_process_topics = folder / "in_process_topics.jsonl"
 
     def prepare(self, episodes, seed):
         srgnav("episodes", "--scenes", self.scene, "--model", MODEL, "--count", episodes, "--seed", seed, "-o", self.episodes)
         srgnav("run-episodes", "--model", MODEL, "--scenes", self.scene, "--episodes", self.episodes, "-o", self.in_process)
+        srgnav("run-episodes", "--model", MODEL, "--scenes", self.scene, "--episodes", self.episodes, "--goal-interface", "goal_pose",
+               "-o", self.in_process_topics)
         return self
 
 

@@ -57,7 +57,7 @@ def assert_identical(over_ros, in_process):
 def test_the_node_finds_targets_over_ros_exactly_as_the_in_process_evaluator_does(domain, lockstep_node, test_house, tmp_path):
     results = tmp_path / "ros.jsonl"
     err = finish(start_world(domain, test_house, results, "--trace-dir", tmp_path / "traces"))
-    over_ros, in_process = read_results(results), read_results(test_house.in_process)
+    over_ros, in_process = read_results(results), read_results(test_house.in_process_topics)
     assert len(over_ros) == 20 and "episode 20/20" in err
     assert mean(over_ros, "success") > 0.5, "the target is found in most episodes"
     assert all(r["via"] == "ros" and r["policy"] == "srgnav" for r in over_ros)
@@ -103,7 +103,7 @@ def test_the_node_keeps_working_through_bad_traffic_and_a_restart_of_the_world(d
     assert len(read_results(results)) < 20, "the world was killed before it finished"
     finish(start_world(domain, test_house, results, "--resume", "--quiet"))
     over_ros = sorted(read_results(results), key=lambda r: r["episode"])
-    assert_identical(over_ros, read_results(test_house.in_process))
+    assert_identical(over_ros, read_results(test_house.in_process_topics))
     assert lockstep_node.poll() is None
     lockstep_node.terminate()
     _, log = lockstep_node.communicate(timeout=10)
@@ -124,7 +124,8 @@ def test_noisy_detections_in_the_robot_frame(domain, lockstep_node, test_house, 
     # bits, which moved 1 of 20 outcomes when measured
     in_process = tmp_path / "noisy_in_process.jsonl"
     srgnav("run-episodes", "--model", MODEL, "--scenes", test_house.scene, "--episodes", test_house.episodes,
-           "--position-noise", 0.15, "--miss-rate", 0.2, "--false-positives", 0.3, "--noise-seed", 7, "-o", in_process)
+           "--position-noise", 0.15, "--miss-rate", 0.2, "--false-positives", 0.3, "--noise-seed", 7, "--goal-interface", "goal_pose",
+           "-o", in_process)
     agreeing = sum(same(a["outcome"], b["outcome"]) for a, b in zip(noisy, read_results(in_process)))
     assert agreeing >= 17, f"{agreeing} of 20 outcomes as in process"
 
@@ -134,4 +135,4 @@ def test_twenty_episodes_on_matterport3d_17DRP5sb8fy_exactly_as_in_process(domai
     finish(start_world(domain, mp3d_house, results, "--quiet"))
     over_ros = read_results(results)
     assert len(over_ros) == 20 and all(r["scene"] == "17DRP5sb8fy" for r in over_ros)
-    assert_identical(over_ros, read_results(mp3d_house.in_process))
+    assert_identical(over_ros, read_results(mp3d_house.in_process_topics))

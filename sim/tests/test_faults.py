@@ -31,7 +31,7 @@ HISTORY = QoSProfile(depth=100, durability=DurabilityPolicy.TRANSIENT_LOCAL, rel
 
 def test_a_node_killed_mid_episode_and_started_again_takes_the_episode_again(domain, rclpy_node, test_house, tmp_path):
     # the kill lands in the first long episode, once the node has answered a few of its frames
-    in_process = read_results(test_house.in_process)
+    in_process = read_results(test_house.in_process_topics)
     long = next(i for i, r in enumerate(in_process) if r["outcome"]["steps"] >= 60)
     target = in_process[long]["target"]
     answers = []
@@ -198,19 +198,23 @@ def two_rooms():
 
 
 class Nav2Stub:
-    """tests/nav2_stub.py as a process, and the goals it printed."""
+    """tests/nav2_stub.py as a process answering as `answer` says, the goals it printed and the
+    ends it gave them (`succeeded` or `aborted`, with the goal)."""
 
-    def __init__(self, domain):
+    def __init__(self, domain, answer="run"):
         stub = pathlib.Path(__file__).with_name("nav2_stub.py")
-        self.process = subprocess.Popen([sys.executable, str(stub)], env=dict(os.environ, ROS_DOMAIN_ID=str(domain)), stdout=subprocess.PIPE,
-                                        text=True)
-        self.goals = []
+        self.process = subprocess.Popen([sys.executable, str(stub), answer], env=dict(os.environ, ROS_DOMAIN_ID=str(domain)),
+                                        stdout=subprocess.PIPE, text=True)
+        self.goals, self.ends = [], []
         threading.Thread(target=self._read, daemon=True).start()
 
     def _read(self):
         for line in self.process.stdout:
-            if line.startswith("goal "):
-                self.goals.append(tuple(map(float, line.split()[1:])))
+            word, *rest = line.split()
+            if word == "goal":
+                self.goals.append(tuple(map(float, rest)))
+            elif word in ("succeeded", "aborted"):
+                self.ends.append((word, tuple(map(float, rest))))
 
     def kill(self):
         self.process.send_signal(signal.SIGKILL)
@@ -220,7 +224,7 @@ class Nav2Stub:
 def test_when_nav2s_action_server_goes_away_the_node_warns_and_its_goals_reach_nav2_when_it_returns(domain, rclpy_node):
     # the robot stands still here: no stall may give its goal up while Nav2 is away
     node = start_node(domain, "policy:=paper", "use_map:=false", "goal_interface:=navigate_to_pose", "keepalive_period:=1.0",
-                      "stall_decisions:=100000")
+                      "progress_timeout:=100000.0")
     nav2 = Nav2Stub(domain)
     warnings = []
     rclpy_node.create_subscription(Log, "/rosout", lambda m: warnings.append(m.msg) if m.level >= Log.WARN else None,

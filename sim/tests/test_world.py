@@ -23,30 +23,37 @@ def targets(house, category):
 
 
 def test_an_episode_runs_to_its_end_with_the_outcome_metrics_and_trace(test_house):
-    # the episode with the longest way to go, so that reaching it takes several commands
+    # the episode with the longest way to go, so that heading for its target takes several
+    # commands; the target's centre as the goal, as no policy would (the planner takes a goal in
+    # an obstacle to the nearest open cell within 0.5 m, which may not be in reach)
     episode = max(episodes(test_house), key=lambda e: e["shortest_distance"])
     goal = min(targets(test_house, episode["target"]), key=lambda t: math.dist(t, [0.0, 0.0, 0.0]))
     with simulator(test_house) as sim:
-        frame, steps = sim.start(episode), []
-        # approach until the robot stands still (at the target's box): a command that moves
-        # spends steps, one that cannot is a look from where it stands
+        frame, steps, states = sim.start(episode), [], []
+        # head for it until Nav2 is done with the goal: its feedback while it runs, then its end
         for _ in range(400):
             reply = sim.command("approaching", goal, False)
             assert isinstance(reply, w.Frame), "approaching never ends an episode: only a stop does"
-            if steps and reply.steps == steps[-1]:
-                break
             steps.append(reply.steps)
+            states.append(reply.nav["state"])
+            if states[-1] != "active":
+                break
         else:
-            pytest.fail("the approach did not come to rest")
-        # the stop there earns success
+            pytest.fail("Nav2 never ended the approach")
+        # the stop there is scored: a success only within 1 m of a true instance, in sight
         reply = sim.command("reached", None, False)
         assert isinstance(reply, w.End)
     assert frame.steps == 12, "the episode starts with a look around"
-    assert steps == sorted(steps) and steps[-1] > 12
+    assert steps == sorted(steps) and steps[-1] > 12 and len(steps) > 2
+    assert set(states[:-1]) == {"active"} and states[-1] in ("succeeded", "no_plan", "no_progress"), states
     outcome, metrics = reply.outcome, reply.metrics
     assert outcome["shortest"] == episode["shortest_distance"] and outcome["steps"] >= steps[-1]
-    assert outcome["success"] and outcome["distance_to_success"] == 0.0 and outcome["ended"] == "success"
-    assert metrics["success"] == 1.0 and 0.0 < metrics["spl"] <= 1.0 and metrics["dts"] == 0.0
+    assert outcome["ended"] == ("success" if outcome["success"] else "false_stop"), outcome
+    if outcome["success"]:
+        assert outcome["distance_to_success"] == 0.0 and metrics["success"] == 1.0 and 0.0 < metrics["spl"] <= 1.0
+    else:
+        assert outcome["distance_to_success"] > 0.0 and metrics["success"] == 0.0 and metrics["spl"] == 0.0
+    assert metrics["dts"] == outcome["distance_to_success"]
     assert outcome["goals"]["targets"] == 1
     trace = reply.trace
     assert len(trace["path"]) > 1 and trace["subgoals"] == [[goal, "approaching"]]
@@ -123,9 +130,12 @@ def test_the_node_relays_a_goal_only_for_the_modes_that_walk_to_one():
 
     msg = RegionSubgoal(mode=RegionSubgoal.FRONTIER, look_around=True)
     msg.goal.pose.position.x, msg.goal.pose.position.y = 1.5, -2.0
-    assert command_of(msg) == (RegionSubgoal.FRONTIER, [1.5, -2.0, 0.0], True)
+    # facing +y: a quarter turn about z
+    msg.goal.pose.orientation.z, msg.goal.pose.orientation.w = math.sin(math.pi / 4), math.cos(math.pi / 4)
+    mode, goal, look_around, facing = command_of(msg)
+    assert (mode, goal, look_around) == (RegionSubgoal.FRONTIER, [1.5, -2.0, 0.0], True) and abs(facing - math.pi / 2) < 1e-12
     msg.mode = RegionSubgoal.EXHAUSTED
-    assert command_of(msg) == (RegionSubgoal.EXHAUSTED, None, True)
+    assert command_of(msg) == (RegionSubgoal.EXHAUSTED, None, True, None)
     assert w.MODES[RegionSubgoal.IDLE] == "searching" and w.MODES[RegionSubgoal.GAVE_UP] == "gave_up"
 
 
