@@ -146,9 +146,9 @@ where
     Ok(())
 }
 
-/// A top-down picture: the robot's grid (when given), regions with their labels, walls,
-/// navigation edges, the path, the subgoals (numbered; orange for regions and targets, purple
-/// for frontiers) and the target instances.
+/// A top-down picture: the robot's grid (when given), regions with their labels, walls, the
+/// furniture in the way (brown outlines), navigation edges, the path, the subgoals (numbered;
+/// orange for regions and targets, purple for frontiers) and the target instances.
 pub fn top_down(path: &Path, picture: &TopDown) -> Result<(), String> {
     register_font();
     let scene = picture.scene;
@@ -191,6 +191,12 @@ pub fn top_down(path: &Path, picture: &TopDown) -> Result<(), String> {
         for w in &scene.walls {
             chart
                 .draw_series(std::iter::once(PathElement::new(vec![(w.from[0], w.from[1]), (w.to[0], w.to[1])], BLACK.stroke_width(2))))?;
+        }
+        let brown = RGBColor(150, 90, 40);
+        for o in scene.obstacles() {
+            let corners = o.footprint().corners();
+            let outline: Vec<(f64, f64)> = corners.iter().chain(&corners[..1]).map(|&[x, y]| (x, y)).collect();
+            chart.draw_series(std::iter::once(PathElement::new(outline, brown.stroke_width(2))))?;
         }
         let grey = RGBColor(190, 190, 190);
         for &[a, b] in &scene.nav.edges {

@@ -35,6 +35,15 @@ impl Footprint {
         (p[0] - q[0]).hypot(p[1] - q[1])
     }
 
+    /// The rectangle's corners, counter-clockwise.
+    pub fn corners(&self) -> [[f64; 2]; 4] {
+        let (s, c) = self.yaw.sin_cos();
+        [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]].map(|[u, v]| {
+            let (u, v) = (u * self.half[0], v * self.half[1]);
+            [self.centre[0] + c * u - s * v, self.centre[1] + s * u + c * v]
+        })
+    }
+
     pub fn contains(&self, p: [f64; 2]) -> bool {
         let [u, v] = self.local(p);
         u.abs() <= self.half[0] && v.abs() <= self.half[1]
@@ -99,5 +108,25 @@ mod tests {
         assert!((turned.distance_to([0.0, 1.7]) - 0.7).abs() < 1e-9);
         assert!((turned.distance_to([1.7, 0.0]) - 0.9).abs() < 1e-9);
         assert!(turned.contains([0.0, 0.95]) && !turned.contains([0.95, 0.0]));
+        // its corners too: (1, 0.8) turned a quarter is (-0.8, 1)
+        let corner = turned.corners()[2];
+        assert!((corner[0] + 0.8).abs() < 1e-12 && (corner[1] - 1.0).abs() < 1e-12, "{corner:?}");
+    }
+
+    #[test]
+    fn what_stands_on_the_floor_and_is_big_enough_is_in_the_way() {
+        let object = |size: [f64; 3], z: f64| Object {
+            id: 0,
+            category: "x".into(),
+            position: crate::scene::Point::new(0.0, 0.0, z),
+            size,
+            region: 0,
+            yaw: 0.0,
+        };
+        assert!(object([2.0, 1.6, 0.6], 0.3).obstructs(0.0), "a bed");
+        assert!(!object([0.4, 0.4, 0.2], 0.6).obstructs(0.0), "a cushion on a sofa, 0.5 m up");
+        assert!(!object([0.4, 0.4, 0.2], 0.1).obstructs(0.0), "a floor cushion: too low");
+        assert!(!object([0.8, 0.05, 0.6], 0.3).obstructs(0.0), "a picture: too thin");
+        assert!(object([0.5, 0.5, 0.9], 2.95).obstructs(2.5), "a chair on an upper floor, judged by that floor");
     }
 }
