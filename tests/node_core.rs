@@ -307,16 +307,18 @@ fn with_wait_for_map_a_frame_whose_map_never_comes_is_dropped_not_decided() {
 
 #[test]
 fn a_frame_sent_again_is_answered_again_not_decided_twice() {
-    let mut core = core_with(NodeParams { publish_every_decision: true, progress_timeout: 1e-9, ..topic_goals() });
+    let mut core = core_with(NodeParams { publish_every_decision: true, ..topic_goals() });
     let now = Instant::now();
     core.on_target("sink", now);
     core.on_map(corridor_map(Time::default()), now);
     let stamp = Time { sec: 5, nanosec: 0 };
     core.on_pose(stamp, &pose(0.5, 1.5, 0.0), now);
-    let mut f = frame("map", &[]);
+    // a sink in reach, seen once: one more frame decided on it would be the second sighting
+    // the stop needs
+    let mut f = frame("map", &[("sink", 1.2, 1.5)]);
     f.header.stamp = stamp;
     let first = subgoal(&core.on_detections(&f, now)).cloned().expect("decided");
-    // with a progress timeout this short a second decision here would give the frontier up
+    assert_eq!(first.mode, RegionSubgoal::APPROACHING, "{}", first.explanation);
     for _ in 0..3 {
         assert_eq!(subgoal(&core.on_detections(&f, now)), Some(&first));
     }

@@ -55,9 +55,9 @@ MAP_TO_ODOM = f.Transform((1.0, -2.0, 0.0), f.from_yaw(0.3))
 BASE_TO_CAMERA = f.Transform((0.1, 0.0, 1.2), f.OPTICAL)
 SCORE = 0.9
 BOX = 0.5  # edge of each detection's bounding box, metres
-# a Nav2 goal this close to the subgoal's is its goal: the node sends Nav2 no goal within 0.01 m
-# of the one Nav2 has (that would restart Nav2's navigation for nothing)
-SAME_GOAL = 0.01
+# a Nav2 goal this close to the subgoal's is its goal: the node sends Nav2 no goal within 0.25 m
+# of the one Nav2 has (that would restart Nav2's navigation for nothing; srgnav's NEW_NAV2_GOAL)
+SAME_GOAL = 0.25
 STATUS_NAMES = {GoalStatus.STATUS_SUCCEEDED: "succeeded", GoalStatus.STATUS_ABORTED: "aborted", GoalStatus.STATUS_CANCELED: "canceled",
                 GoalStatus.STATUS_UNKNOWN: "unknown"}  # unknown: a server that never had the goal (a node started anew)
 MODE_NAMES = {RegionSubgoal.EXPLORING: "exploring", RegionSubgoal.SEARCHING: "searching", RegionSubgoal.APPROACHING: "approaching",

@@ -71,7 +71,7 @@ def test_an_approach_nav2_aborts_tries_each_side_of_the_object_then_gives_it_up(
             want = (4.0 + 0.75 * math.cos(bearing), 0.75 * math.sin(bearing))
             assert math.dist(goal, want) < 0.02, (k, nav2.goals)
         # none reached: the sink is given up, with the reason, and the search goes on
-        gave_up = lambda: driver.said("gave up a sink: approach unreachable")
+        gave_up = lambda: driver.said("gave up a sink: approach unreachable: the planner reached none of its 4 sides")
         assert driver.drive(gave_up, 10, detections=a_sink_by_a_kitchen, target=None), driver.statuses[-3:]
         assert node.poll() is None
     finally:

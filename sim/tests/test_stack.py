@@ -56,6 +56,8 @@ def test_an_episode_runs_over_the_jazzy_stack_and_agrees_with_in_process(domain,
             assert find["status"] in ("canceled", "aborted") and find["found"] is False, (success, find)
         assert r["nav2"]["goals"] > 0, f"episode {r['episode']}: no NavigateToPose goal reached the world"
         assert r["nav2"]["lagging"] == 0, f"episode {r['episode']}: frames whose goal never reached Nav2: {r['nav2']}"
+        # every answer of the simulator's Nav2 went to the goal it was about, and the node took it up
+        assert r["nav2"]["unmatched"] == 0 and r["nav2"]["unheard"] == 0, r["nav2"]
     assert stack_node.poll() is None
 
 

@@ -80,6 +80,23 @@ impl NavGoal {
         self.state == NavState::Active
     }
 
+    /// Whether the robot at `at`, facing `heading`, has arrived: within the goal tolerances, the
+    /// goal then succeeded (the goal checker runs with every control cycle, not only before a
+    /// move).
+    pub fn check_arrival(&mut self, at: [f64; 2], heading: f64) -> bool {
+        let facing_ok = self.facing.is_none_or(|f| turn_between(heading, f).abs() <= YAW_GOAL_TOLERANCE);
+        if self.active() && distance(at, self.goal) <= XY_GOAL_TOLERANCE && facing_ok {
+            self.state = NavState::Succeeded;
+        }
+        self.state == NavState::Succeeded
+    }
+
+    /// The robot stood still for something else (a look around): the progress checker counts
+    /// from `now` at `at`.
+    pub fn paused(&mut self, at: [f64; 2], now: f64) {
+        self.checkpoint = (at, now);
+    }
+
     /// Metres left along the plan from `at`, as Nav2's feedback's `distance_remaining`.
     pub fn distance_remaining(&self, at: [f64; 2]) -> Option<f64> {
         let plan = self.plan.as_ref()?;

@@ -24,7 +24,7 @@ use super::nav2::{Move, NavGoal, NavState, turn_between};
 use super::world::{DetectorNoise, ROBOT_RADIUS, World};
 use crate::decision::Detection;
 use crate::exploration::{GridThresholds, OccupancyGrid};
-use crate::navigator::{Decision, Mode, Nav2Answer, Navigator, Observation};
+use crate::navigator::{Decision, Mode, NEW_NAV2_GOAL, Nav2Answer, Navigator, Observation};
 use crate::planning::{Costmap, descend};
 use crate::scene::{Footprint, Object, objects_in_sight_from, planar_xy as planar};
 use rand::{Rng, SeedableRng};
@@ -41,9 +41,6 @@ const PATIENCE: u32 = 500;
 
 /// A goal of the same mode within this of the last one is the same goal, metres.
 const SAME_GOAL: f64 = 1.0;
-
-/// A goal that moved more than this is a new Nav2 goal, metres: the node sends one then.
-const NEW_NAV_GOAL: f64 = 0.01;
 
 /// A look-around within this of an earlier one would see little new, metres.
 const LOOKED_HERE: f64 = 1.0;
@@ -345,7 +342,7 @@ impl<'w, 'a> Robot<'w, 'a> {
             let seen = self.view();
             let target_seen = seen.iter().any(|d| d.label == self.target);
             detections.extend(seen);
-            if target_seen {
+            if nav.check_arrival(self.here(), self.heading) || target_seen {
                 return;
             }
         }
@@ -589,6 +586,9 @@ impl<'w, 'a> EpisodeSim<'w, 'a> {
         let robot = &mut self.robot;
         if command.look_around && !robot.looked_here() {
             self.detections = robot.look_around();
+            if let Some((nav, _)) = &mut self.nav {
+                nav.paused(robot.here(), robot.seconds());
+            }
             return None;
         }
         let goal = match (command.mode, command.goal) {
@@ -604,12 +604,9 @@ impl<'w, 'a> EpisodeSim<'w, 'a> {
                 return None;
             }
         };
-        // a goal that moved is a new Nav2 goal, as the node sends one; so is the same goal sent
-        // again after Nav2 ended it
-        let moved = self
-            .nav
-            .as_ref()
-            .is_none_or(|(n, _)| !n.active() || planar(&[n.goal[0], n.goal[1], 0.0], &[goal[0], goal[1], 0.0]) > NEW_NAV_GOAL);
+        // a goal that moved is a new Nav2 goal, as the node sends one then; one that did not
+        // (ended or not) is what Nav2 has
+        let moved = self.nav.as_ref().is_none_or(|(n, _)| planar(&[n.goal[0], n.goal[1], 0.0], &[goal[0], goal[1], 0.0]) > NEW_NAV2_GOAL);
         if moved {
             self.nav = Some((NavGoal::new(goal, command.facing, robot.here(), robot.seconds()), robot.seconds()));
             self.nav_reported = false;

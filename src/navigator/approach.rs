@@ -87,6 +87,9 @@ pub(crate) struct Approach {
     viewpoint: Option<[f64; 3]>,
     /// Viewpoints Nav2 could not reach; each next one is a quarter turn round the object.
     pub(crate) failed_viewpoints: u32,
+    /// The bearing from the object to the first side tried (the robot's, when first chosen):
+    /// the sides after it are counted from it, wherever the robot has gone since.
+    first_side: Option<f64>,
 }
 
 /// Sides of an object tried before it is given up as unreachable: the robot's, the two beside
@@ -95,7 +98,7 @@ pub(crate) const VIEWPOINTS: u32 = 4;
 
 impl Approach {
     pub(crate) fn new(id: ObjectId) -> Self {
-        Approach { id, close_looks: 0, seen_close: false, viewpoint: None, failed_viewpoints: 0 }
+        Approach { id, close_looks: 0, seen_close: false, viewpoint: None, failed_viewpoints: 0, first_side: None }
     }
 
     /// Nav2 reached the viewpoint but the robot is not yet within reach of the estimate, which
@@ -112,16 +115,23 @@ impl Approach {
     }
 
     /// The goal for an object at `centre` seen from `robot`, `reach` the footprint radius plus
-    /// the stop distance: the viewpoint kept, or a new one on the side the count of failed
-    /// ones says.
+    /// the stop distance: the viewpoint kept, or a new one: on the robot's side until a side
+    /// has failed, then the side the count of failed ones says, from the first.
     pub(crate) fn goal(&mut self, centre: [f64; 3], robot: [f64; 3], reach: f64) -> [f64; 3] {
         if let Some(goal) = self.viewpoint
             && planar(&centre, &goal) <= reach - GOAL_TOLERANCE / 2.0
         {
             return goal;
         }
-        let turn = f64::from(self.failed_viewpoints) * std::f64::consts::FRAC_PI_2;
-        let goal = viewpoint(centre, robot, reach, turn);
+        let (dx, dy) = (robot[0] - centre[0], robot[1] - centre[1]);
+        let robots_side = if dx.hypot(dy) > 1e-9 { dy.atan2(dx) } else { 0.0 };
+        let first = match self.first_side {
+            Some(first) if self.failed_viewpoints > 0 => first,
+            _ => robots_side,
+        };
+        self.first_side = Some(first);
+        let bearing = first + f64::from(self.failed_viewpoints) * std::f64::consts::FRAC_PI_2;
+        let goal = viewpoint(centre, bearing, robot[2], reach);
         self.viewpoint = Some(goal);
         goal
     }
@@ -137,16 +147,13 @@ pub(crate) fn beyond_reach(o: &Remembered, robot: [f64; 3], reach: f64, radii: &
 /// `xy_goal_tolerance`, so that a goal Nav2 calls reached is within reach.
 const GOAL_TOLERANCE: f64 = 0.25;
 
-/// Where to approach an object at `centre` from, for a robot at `robot`: [`GOAL_TOLERANCE`]
-/// inside `reach` (the footprint radius plus the stop distance) of the centre, on the line
-/// from the centre towards the robot turned by `turn` radians. Unturned, that is the side the
-/// robot has seen the object from, so the goal is on free floor beside it rather than in its
-/// box, which a planner cannot reach.
-pub(crate) fn viewpoint(centre: [f64; 3], robot: [f64; 3], reach: f64, turn: f64) -> [f64; 3] {
+/// Where to approach an object at `centre` from: [`GOAL_TOLERANCE`] inside `reach` (the
+/// footprint radius plus the stop distance) of the centre, at `bearing` (radians) from it, at
+/// height `z`. Towards the robot, that is the side it has seen the object from, so the goal is
+/// on free floor beside it rather than in its box, which a planner cannot reach.
+pub(crate) fn viewpoint(centre: [f64; 3], bearing: f64, z: f64, reach: f64) -> [f64; 3] {
     let standoff = (reach - GOAL_TOLERANCE).max(0.0);
-    let (dx, dy) = (robot[0] - centre[0], robot[1] - centre[1]);
-    let bearing = if dx.hypot(dy) > 1e-9 { dy.atan2(dx) } else { 0.0 } + turn;
-    [centre[0] + standoff * bearing.cos(), centre[1] + standoff * bearing.sin(), robot[2]]
+    [centre[0] + standoff * bearing.cos(), centre[1] + standoff * bearing.sin(), z]
 }
 
 #[cfg(test)]
@@ -192,14 +199,14 @@ mod tests {
     fn the_approach_to_a_bed_ends_beside_it_within_reach() {
         // a 2 m by 1.6 m bed at the origin, the robot 4 m off its long side: the goal is 0.8 +
         // 0.75 - 0.25 = 1.3 m from the centre, 0.5 m from the box, towards the robot
-        let goal = viewpoint([0.0, 0.0, 0.3], [0.0, 4.0, 0.0], 0.8 + 0.75, 0.0);
+        let goal = viewpoint([0.0, 0.0, 0.3], std::f64::consts::FRAC_PI_2, 0.0, 0.8 + 0.75);
         assert!((goal[0]).abs() < 1e-12 && (goal[1] - 1.3).abs() < 1e-12 && goal[2] == 0.0, "{goal:?}");
         let bed = remembered(2, 2, 2.0);
         // anywhere Nav2 calls that goal reached is within stopping reach
         assert!(beyond_reach(&bed, [0.25, 1.3, 0.0], 0.75, &default_footprint_radii()) <= 0.0);
         assert!(beyond_reach(&bed, [0.0, 1.55, 0.0], 0.75, &default_footprint_radii()) <= 1e-12);
         // the next side: a quarter turn round the bed, at its end
-        let beside = viewpoint([0.0, 0.0, 0.3], [0.0, 4.0, 0.0], 0.8 + 0.75, std::f64::consts::FRAC_PI_2);
+        let beside = viewpoint([0.0, 0.0, 0.3], std::f64::consts::PI, 0.0, 0.8 + 0.75);
         assert!((beside[0] + 1.3).abs() < 1e-12 && beside[1].abs() < 1e-12, "{beside:?}");
     }
 
@@ -217,7 +224,12 @@ mod tests {
         a.aim_again();
         let again = a.goal([1.0, 0.0, 0.0], [1.0, 1.6, 0.0], 1.55);
         assert!((again[1] - 1.3).abs() < 1e-12, "{again:?}");
-        assert!(a.viewpoint_failed() && a.viewpoint_failed() && a.viewpoint_failed());
+        // a side fails: the next is a quarter turn from the first (the robot's side, north),
+        // wherever the robot has gone meanwhile
+        assert!(a.viewpoint_failed());
+        let west = a.goal([1.0, 0.0, 0.0], [5.0, -3.0, 0.0], 1.55);
+        assert!((west[0] + 0.3).abs() < 1e-12 && west[1].abs() < 1e-12, "{west:?}");
+        assert!(a.viewpoint_failed() && a.viewpoint_failed());
         assert!(!a.viewpoint_failed(), "four sides failed");
     }
 

@@ -158,8 +158,9 @@ pub struct Observation<'a> {
     pub detections: &'a [Detection],
     /// Steps (or their equivalent) used so far in the episode.
     pub steps: u32,
-    /// Seconds since the episode started (ROS time on the node, simulated time in the
-    /// evaluator): what progress is measured in.
+    /// The episode's clock, seconds (ROS time on the node, counted from its first decision;
+    /// simulated time in the evaluator, from the start): progress is measured in it, by
+    /// differences only.
     pub seconds: f64,
     /// The latest occupancy grid (map frame), if the caller has one: frontiers come from it.
     pub map: Option<&'a OccupancyGrid>,
@@ -286,9 +287,12 @@ fn log_belief(p: &[f64]) -> Vec<f64> {
 
 /// A frontier goal is kept while a frontier centroid stays within this of it, metres.
 const FRONTIER_KEEP: f64 = 1.0;
-/// A path length reported for a goal this close to another is that goal's, metres: the node
-/// sends Nav2 a new goal when it moves farther.
-const SAME_NAV2_GOAL: f64 = 0.01;
+/// A goal that moved farther than this from the one Nav2 has is a new Nav2 goal, metres: one
+/// that drifts less (a region's centre or a frontier's nearest cell as more of it is seen, an
+/// approach re-aimed) does not restart Nav2's navigation and recoveries. The node and the
+/// simulator's Nav2 both go by it, and a path length Nav2 reported counts for the goals within
+/// it.
+pub const NEW_NAV2_GOAL: f64 = 0.25;
 /// When no frontier of the minimum size is left, frontiers of this many cells are taken.
 const SMALLEST_FRONTIER_CELLS: f64 = 2.0;
 /// Frontiers listed in a decision, at most.
@@ -410,7 +414,7 @@ impl Navigator {
 
     /// The planner's path length to `goal`, if it reported one for it.
     fn path_to(&self, goal: [f64; 3]) -> Option<f64> {
-        self.path_remaining.filter(|(_, reported)| planar(reported, &goal) <= SAME_NAV2_GOAL).map(|(metres, _)| metres)
+        self.path_remaining.filter(|(_, reported)| planar(reported, &goal) <= NEW_NAV2_GOAL).map(|(metres, _)| metres)
     }
 
     /// Decides what to do next.

@@ -66,8 +66,8 @@ pub fn plan(costmap: &Costmap, start: [f64; 2], goal: [f64; 2], tolerance: f64) 
     let from = costmap.cell_at(start)?;
     let to = costmap.nearest_open(goal, tolerance)?;
     let cells = a_star(costmap, from, to)?;
-    let mut points = vec![start];
-    points.extend(pull_straight(costmap, &cells));
+    // from where the robot stands, not its cell's centre, which may lie behind it
+    let mut points = pull_straight(costmap, start, &cells);
     if costmap.cell_at(goal) == Some(to) {
         points.push(goal);
     }
@@ -115,10 +115,13 @@ fn walk_back(costmap: &Costmap, came_from: &[u32], to: Cell) -> Vec<Cell> {
     cells
 }
 
-/// The cells' centres, with every run of them that one open straight segment covers replaced
-/// by its two ends. The first cell is kept whatever it is: the robot stands in it.
-fn pull_straight(costmap: &Costmap, cells: &[Cell]) -> Vec<[f64; 2]> {
-    let centres: Vec<[f64; 2]> = cells.iter().map(|&c| costmap.center(c)).collect();
+/// `first` (a point in the first cell, where the robot stands) and the other cells' centres,
+/// with every run of them that one open straight segment covers replaced by its two ends.
+fn pull_straight(costmap: &Costmap, first: [f64; 2], cells: &[Cell]) -> Vec<[f64; 2]> {
+    let mut centres: Vec<[f64; 2]> = cells.iter().map(|&c| costmap.center(c)).collect();
+    if let Some(c) = centres.first_mut() {
+        *c = first;
+    }
     let mut points = Vec::new();
     let mut anchor = 0;
     while anchor < centres.len() {
@@ -162,7 +165,7 @@ pub fn distance_field(costmap: &Costmap, sources: impl IntoIterator<Item = Cell>
 /// straight segments: the shortest way the field measures. Empty when `cell` cannot reach one.
 pub fn descend(costmap: &Costmap, field: &[f32], cell: Cell) -> Vec<[f64; 2]> {
     let cells = descent(costmap, field, cell);
-    if cells.is_empty() { Vec::new() } else { pull_straight(costmap, &cells) }
+    if cells.is_empty() { Vec::new() } else { pull_straight(costmap, costmap.center(cell), &cells) }
 }
 
 /// The cells from `cell` down `field` to a source: each the neighbour the field's distance came
@@ -207,6 +210,10 @@ mod tests {
         assert_eq!(plan.points, vec![[0.5, 0.5], [1.5, 3.5], [3.5, 3.5], [4.5, 0.5]]);
         let expected = 2.0 * 10f64.sqrt() + 2.0;
         assert!((plan.length - expected).abs() < 1e-9, "{}", plan.length);
+        // from off its cell's centre, the plan starts where the robot stands, not at the centre
+        let off = super::plan(&c, [0.8, 0.3], [4.5, 0.5], 0.0).unwrap();
+        assert_eq!(off.points[0], [0.8, 0.3]);
+        assert_ne!(off.points[1], [0.5, 0.5], "{:?}", off.points);
     }
 
     #[test]

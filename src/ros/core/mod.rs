@@ -659,10 +659,13 @@ impl NodeCore {
             out.push(Output::Subgoal(subgoal.clone()));
         }
         let robot = pose.position;
+        // Nav2 gets every goal that moved from the one it has (send_goal judges); goal_pose only
+        // a changed one
+        let to_nav2 = self.params.goal_interface == "navigate_to_pose";
+        if decision.goal.is_some() && (changed || to_nav2) {
+            out.extend(self.send_goal(subgoal.goal.clone()));
+        }
         if changed {
-            if decision.goal.is_some() {
-                out.extend(self.send_goal(subgoal.goal.clone()));
-            }
             out.push(Output::Status(format!("{}: {}", mode_name(subgoal.mode), subgoal.explanation)));
             out.push(Output::Regions(region_markers(&subgoal)));
             out.extend(self.find_feedback(&subgoal));

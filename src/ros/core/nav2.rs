@@ -4,7 +4,7 @@
 //! `run`; here each goal is known by its number.
 
 use super::{NodeCore, Output};
-use crate::navigator::Nav2Answer;
+use crate::navigator::{NEW_NAV2_GOAL, Nav2Answer};
 use crate::ros::msgs::{PoseStamped, RegionSubgoal};
 use std::time::Instant;
 
@@ -39,9 +39,6 @@ pub(super) struct Nav2Goal {
     current: Option<(u64, [f64; 2], State)>,
 }
 
-/// Goals closer than this are one goal: sending it again would restart Nav2's navigation.
-const SAME_GOAL: f64 = 0.01;
-
 impl NodeCore {
     /// A goal in the configured way: on `goal_pose`, or as a NavigateToPose goal unless Nav2
     /// has this goal already (sent, under way, reached, or refused: the navigator chooses
@@ -52,7 +49,7 @@ impl NodeCore {
         }
         let at = [goal.pose.position.x, goal.pose.position.y];
         if let Some((_, current, _)) = self.nav2.current
-            && (current[0] - at[0]).hypot(current[1] - at[1]) < SAME_GOAL
+            && (current[0] - at[0]).hypot(current[1] - at[1]) <= NEW_NAV2_GOAL
         {
             return None;
         }
