@@ -273,7 +273,7 @@ impl<'w, 'a> Robot<'w, 'a> {
     /// The paper's rule: success as soon as the robot is within the success distance of a
     /// target's box, stop or not, sight or not.
     fn check_paper_success(&mut self) {
-        // walks stop at exactly the success distance; allow for rounding
+        // a point exactly at the success distance is in reach; allow for rounding
         let reach = self.params().success_distance + 1e-6;
         let here = [self.position[0], self.position[1]];
         if self.paper_success_step.is_none() && self.targets.iter().any(|f| f.distance_to(here) <= reach) {
@@ -373,8 +373,7 @@ impl<'w, 'a> Robot<'w, 'a> {
     /// Maps the cells and detects the objects within `field` (heading and half-width, radians;
     /// `None` all round).
     fn sense(&mut self, field: Option<(f64, f64)>) -> Vec<Detection> {
-        let in_view =
-            |bearing: f64| field.is_none_or(|(heading, half)| ((bearing - heading + TAU / 2.0).rem_euclid(TAU) - TAU / 2.0).abs() <= half);
+        let in_view = |bearing: f64| field.is_none_or(|(heading, half)| turn_between(heading, bearing).abs() <= half);
         let world = self.world;
         let range = self.params().sight_range;
         let [x, y] = self.here();

@@ -200,7 +200,7 @@ impl<'a> World<'a> {
     /// Whether a stop at `at` succeeds: an instance of `category` whose footprint is within the
     /// success distance, with the nearest point of it in line of sight.
     pub fn stop_succeeds(&self, at: [f64; 2], category: &str) -> bool {
-        // walks end at exactly the success distance; allow for rounding
+        // a point exactly at the success distance is in reach; allow for rounding
         let reach = self.params.success_distance + 1e-6;
         self.scene.instances_of(category).any(|o| {
             let footprint = o.footprint();
