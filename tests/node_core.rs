@@ -296,6 +296,23 @@ fn with_wait_for_map_a_frame_waits_for_a_map_as_new_as_it() {
 }
 
 #[test]
+fn with_wait_for_map_a_map_from_before_the_clock_jumped_back_is_not_taken_for_the_frames() {
+    // a world restarted mid-episode stamps from an earlier time than its last map's: the frame
+    // of 11 s waits for its own map instead of being decided on the old one of 500 s
+    let (mut core, waiting, now, new) = waiting_for_the_map();
+    core.on_map(corridor_map(Time { sec: 500, nanosec: 0 }), now);
+    assert!(subgoal(&core.on_detections(&waiting, now)).is_none(), "not decided on the map of the old time");
+    let out = core.on_map(corridor_map(new), now);
+    assert_eq!(subgoal(&out).expect("decided once its own map came").header.stamp, new);
+    // a map stamped a little after the frame still serves it, as a lockstep world's maps do
+    let mut later = frame("map", &[]);
+    later.header.stamp = Time { sec: 12, nanosec: 0 };
+    core.on_pose(later.header.stamp, &pose(0.5, 1.5, 0.0), now);
+    core.on_map(corridor_map(Time { sec: 12, nanosec: 500_000_000 }), now);
+    assert!(subgoal(&core.on_detections(&later, now)).is_some(), "a map 0.5 s newer is the frame's");
+}
+
+#[test]
 fn with_wait_for_map_a_frame_whose_map_never_comes_is_dropped_not_decided() {
     let (mut core, waiting, now, new) = waiting_for_the_map();
     assert!(core.on_detections(&waiting, now).is_empty());

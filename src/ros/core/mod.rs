@@ -204,10 +204,13 @@ impl NodeCore {
         if !self.params.wait_for_map {
             return !is_after(stamp, pose);
         }
-        // lockstep: the pose of exactly the frame's time, and a map at least as new
+        // lockstep: the pose of exactly the frame's time, and a map at least as new, but not a
+        // map from before a clock that jumped back (a world restarted mid-episode): that one
+        // is stamped in the old time's future and would pass for the new frame's
         let map = self.map.as_ref().map(|(t, _)| *t).unwrap_or_default();
         let pose_ok = if stamp == Time::default() { true } else { pose == stamp };
-        pose_ok && !(self.params.use_map && (map == Time::default() || is_after(stamp, map)))
+        let from_old_time = is_after(map, stamp) && map.as_secs_f64() - stamp.as_secs_f64() >= TIME_JUMP_BACK;
+        pose_ok && !(self.params.use_map && (map == Time::default() || is_after(stamp, map) || from_old_time))
     }
 
     /// A map (nav_msgs/OccupancyGrid): checked and kept for the next decision. A held frame
