@@ -70,7 +70,7 @@ pub fn make_episodes(world: &World, count: usize, seed: u64, targets: Option<&[S
         let start = rng.random_range(0..waypoints.len());
         let target = categories[rng.random_range(0..categories.len())];
         let heading = f64::from(rng.random_range(0..12u8)) * 30.0;
-        let shortest = world.start_at(&waypoints[start]).map_or(f64::INFINITY, |at| world.distance_to_success(at, target));
+        let shortest = world.start_at(&waypoints[start], target).map_or(f64::INFINITY, |at| world.distance_to_success(at, target));
         if !(shortest.is_finite() && shortest > 0.0) {
             continue;
         }

@@ -24,7 +24,7 @@ pub use labelling::{fit_room_params, label_quality};
 pub use metrics::{EndReason, EpisodeOutcome, Estimate, GoalCounts, Summary};
 pub use simulator::{Command, EpisodeRun, EpisodeSim, Frame, SimError, Trace, run_navigator, run_oracle, run_random_actions};
 pub use tune::{Candidate, TUNING_BUDGET, Tuned, baseline_grid, tune_baseline, tune_choice};
-pub use world::{DetectorNoise, SimParams, World};
+pub use world::{DetectorNoise, SimParams, StartProblem, World};
 
 use crate::decision::{EstimatorError, EstimatorParams, Ranker, RcnLabeler, RegionEstimator, RoomEstimator, RoomModel, RoomParams};
 use crate::error::ParamError;

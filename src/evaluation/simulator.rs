@@ -21,7 +21,7 @@ use super::episodes::Episode;
 use super::mapping::SeenCell;
 use super::metrics::{Activity, Effort, EndReason, EpisodeOutcome, GoalCounts};
 use super::nav2::{Move, NavGoal, NavState, turn_between};
-use super::world::{DetectorNoise, ROBOT_RADIUS, World};
+use super::world::{DetectorNoise, ROBOT_RADIUS, START_SLACK, StartProblem, World};
 use crate::decision::Detection;
 use crate::exploration::{GridThresholds, OccupancyGrid};
 use crate::navigator::{Decision, Mode, NEW_NAV2_GOAL, Nav2Answer, Navigator, Observation};
@@ -69,10 +69,10 @@ pub enum SimError {
     UnknownWaypoint { episode: usize, scene: String, waypoint: String },
     #[error("episode {episode}: scene `{scene}` has no `{target}`")]
     TargetAbsent { episode: usize, scene: String, target: String },
-    #[error("episode {episode}: in scene `{scene}` the robot does not fit within 1 m of waypoint `{waypoint}` (furniture or walls)")]
+    #[error("episode {episode}: in scene `{scene}` the robot does not fit within {START_SLACK} m of waypoint `{waypoint}` (furniture or walls)")]
     StartBlocked { episode: usize, scene: String, waypoint: String },
-    #[error("episode {episode}: in scene `{scene}` no `{target}` can be reached from the start by a robot of radius 0.18 m")]
-    Unreachable { episode: usize, scene: String, target: String },
+    #[error("episode {episode}: in scene `{scene}` no `{target}` can be reached from waypoint `{waypoint}` by a robot of radius {ROBOT_RADIUS} m")]
+    Unreachable { episode: usize, scene: String, waypoint: String, target: String },
 }
 
 /// What the policy asks of the robot: the part of a [`Decision`] the simulator acts on.
@@ -196,15 +196,14 @@ impl<'w, 'a> Robot<'w, 'a> {
         if targets.is_empty() {
             return Err(SimError::TargetAbsent { episode: episode.id, scene: scene.name.clone(), target: episode.target.clone() });
         }
-        let start = world.start_at(waypoint).ok_or_else(|| SimError::StartBlocked {
-            episode: episode.id,
-            scene: scene.name.clone(),
-            waypoint: episode.start_waypoint.clone(),
+        let (id, scene_name, waypoint_name) = (episode.id, scene.name.clone(), episode.start_waypoint.clone());
+        let start = world.start_at(waypoint, &episode.target).map_err(|problem| match problem {
+            StartProblem::Blocked => SimError::StartBlocked { episode: id, scene: scene_name, waypoint: waypoint_name },
+            StartProblem::Unreachable => {
+                SimError::Unreachable { episode: id, scene: scene_name, waypoint: waypoint_name, target: episode.target.clone() }
+            }
         })?;
         let shortest = world.distance_to_success(start, &episode.target);
-        if !shortest.is_finite() {
-            return Err(SimError::Unreachable { episode: episode.id, scene: scene.name.clone(), target: episode.target.clone() });
-        }
         let noise = &world.params.noise;
         // seeded per scene and episode: episode ids restart in every scene
         let seed = episode_noise_seed(noise.seed, &scene.name, episode.id);

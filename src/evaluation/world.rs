@@ -179,7 +179,16 @@ pub(crate) const ROBOT_RADIUS: f64 = 0.18;
 
 /// A start waypoint under furniture or too near a wall moves to the nearest cell the robot
 /// fits in within this, metres.
-const START_SLACK: f64 = 1.0;
+pub(crate) const START_SLACK: f64 = 1.0;
+
+/// Why an episode cannot start from a waypoint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StartProblem {
+    /// The robot's body fits nowhere within [`START_SLACK`] of it.
+    Blocked,
+    /// It fits, but success cannot be reached from anywhere it fits.
+    Unreachable,
+}
 
 impl<'a> World<'a> {
     pub fn new(scene: &'a Scene, params: SimParams) -> Self {
@@ -190,11 +199,16 @@ impl<'a> World<'a> {
         World { scene, params, truth, body, walls, success }
     }
 
-    /// Where the robot stands at the start of an episode from `waypoint`: the centre of the
-    /// nearest cell its body fits in, within [`START_SLACK`].
-    pub fn start_at(&self, waypoint: &crate::scene::Waypoint) -> Option<[f64; 2]> {
+    /// Where the robot stands at the start of an episode for `target` from `waypoint`: the
+    /// centre of the nearest cell within [`START_SLACK`] that its body fits in and from which
+    /// success can be reached. The nearest cell the body fits in may be a pocket, open only
+    /// diagonally, that no move leaves; a start there could never be an episode.
+    pub fn start_at(&self, waypoint: &crate::scene::Waypoint, target: &str) -> Result<[f64; 2], StartProblem> {
         let p = [waypoint.position.x, waypoint.position.y];
-        self.body.nearest_open(p, START_SLACK).map(|c| self.body.center(c))
+        self.body.nearest_open(p, START_SLACK).ok_or(StartProblem::Blocked)?;
+        let field = self.success_field(target).ok_or(StartProblem::Unreachable)?;
+        let reaches = |c: Cell| field[self.body.index(c)].is_finite();
+        self.body.nearest_where(p, START_SLACK, reaches).map(|c| self.body.center(c)).ok_or(StartProblem::Unreachable)
     }
 
     /// Whether a stop at `at` succeeds: an instance of `category` whose footprint is within the

@@ -98,8 +98,14 @@ impl Costmap {
 
     /// The open cell nearest `p` within `radius` metres (`p`'s own cell when open).
     pub fn nearest_open(&self, p: [f64; 2], radius: f64) -> Option<Cell> {
-        let here = self.cell_at(p);
-        if let Some(c) = here.filter(|&c| self.open(c)) {
+        self.nearest_where(p, radius, |_| true)
+    }
+
+    /// The open cell nearest `p` within `radius` metres that `wanted` accepts (`p`'s own cell
+    /// when it is one).
+    pub fn nearest_where(&self, p: [f64; 2], radius: f64, wanted: impl Fn(Cell) -> bool) -> Option<Cell> {
+        let fits = |c: Cell| self.open(c) && wanted(c);
+        if let Some(c) = self.cell_at(p).filter(|&c| fits(c)) {
             return Some(c);
         }
         let span = (radius / self.resolution).ceil() as i64 + 1;
@@ -111,7 +117,7 @@ impl Costmap {
                 let cell = (c as u32, r as u32);
                 let q = self.center(cell);
                 let d = (q[0] - p[0]).hypot(q[1] - p[1]);
-                if d <= radius && self.open(cell) && best.is_none_or(|(bd, _)| d < bd) {
+                if d <= radius && best.is_none_or(|(bd, _)| d < bd) && fits(cell) {
                     best = Some((d, cell));
                 }
             }
