@@ -350,9 +350,9 @@ mod tests {
         let start = |e: &Episode| json!({ "start": e }).to_string();
         let mut broken = episode.clone();
         broken.start_waypoint = "nowhere".into();
-        let start_position = scene.nav.waypoints.iter().find(|w| w.name == episode.start_waypoint).unwrap().position;
-        let stay =
-            json!({ "command": { "mode": "exploring", "goal": [start_position.x, start_position.y, start_position.z] } }).to_string();
+        let waypoint = scene.nav.waypoints.iter().find(|w| w.name == episode.start_waypoint).unwrap();
+        let at = worlds[0].start_at(waypoint, &episode.target).unwrap();
+        let stay = json!({ "command": { "mode": "exploring", "goal": [at[0], at[1], 0.0] } }).to_string();
         let replies = session(&worlds, &[start(&episode), "not json".into(), stay.clone(), start(&broken), stay.clone()]);
         let first = &replies[0]["frame"];
         let cells = first["map"]["data"].as_array().expect("the first frame carries the map").len() as u64;

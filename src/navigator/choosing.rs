@@ -1,6 +1,7 @@
 //! How candidate regions get their labels and scores: the pluggable halves of a policy.
 
 use crate::decision::{Detection, LiveAlgorithm1, LiveLabeler, LiveRooms, Ranker, RcnLabeler, RegionClass, RegionEstimator};
+use super::selector::Offer;
 use crate::model::{ChoiceParams, Model};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -90,46 +91,50 @@ pub struct Candidate {
     pub distribution: Vec<f64>,
 }
 
-/// A goal as a chooser that weighs regions against frontiers sees it.
-#[derive(Clone, Debug, PartialEq)]
-pub struct GoalOption {
-    pub kind: GoalKind,
-    /// Path length over the known map, metres.
-    pub cost: f64,
-    /// What is known of the room the goal lies in or opens from: a distribution over the
-    /// labeler's region classes; `None` when nothing is seen near it.
-    pub context: Option<Vec<f64>>,
-}
-
-/// Which goal an option is.
+/// Which goal an option of an [`Offer`] is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GoalKind {
-    /// A candidate region, by its index among the candidates.
+    /// A candidate region, by its index among the offer's candidates.
     Region(usize),
-    /// A frontier, by its index among the reachable frontiers.
+    /// A frontier, by its index among the offer's reachable frontiers (cheapest first by
+    /// explore_lite's cost).
     Frontier(usize),
 }
 
-/// Scores candidates; the navigator goes to the highest score (nearest on ties).
+/// Scores the goals offered at a decision: the candidate regions and the reachable frontiers.
+/// The goal selector ([`super::selector`]) takes the highest score, and keeps the goal headed
+/// for while the chooser [keeps](RegionChooser::keeps) it; when the chooser scores no option,
+/// explore_lite's order chooses among the frontiers.
 pub trait RegionChooser: Send {
-    fn score(&mut self, candidates: &[Candidate], robot: [f64; 3]) -> Vec<f64>;
+    /// One score per option of the offer, higher better; `NEG_INFINITY` for a goal this
+    /// chooser does not go to.
+    fn score(&mut self, offer: &Offer) -> Vec<f64>;
     /// Short name for explanations and reports.
     fn name(&self) -> &'static str;
-    /// Whether candidate regions are goals at all; a chooser that says no leaves every choice
-    /// to frontier exploration.
-    fn explores_regions(&self) -> bool {
+    /// Whether the goal headed for, scoring `kept` now, stays the goal over the best option,
+    /// scoring `best`: by default while it scores at all, so that the robot does not turn from
+    /// a region or frontier it set out for.
+    fn keeps(&self, kept: f64, _best: f64) -> bool {
+        kept.is_finite()
+    }
+    /// Whether the scores read the remembered objects' region classes; when they do not, the
+    /// objects are not labelled, which saves the estimate's cost.
+    fn reads_regions(&self) -> bool {
         true
     }
-    /// Whether regions and frontiers are weighed together ([`RegionChooser::score_goals`]);
-    /// otherwise frontiers are explored only when no candidate region is left.
-    fn weighs_frontiers(&self) -> bool {
-        false
-    }
-    /// Scores every goal option, higher first; `None` when what this chooser knows tells the
-    /// options apart no better than chance, so the choice falls back to frontier exploration.
-    fn score_goals(&mut self, _options: &[GoalOption]) -> Option<Vec<f64>> {
-        None
-    }
+}
+
+/// The score of every region option by `region`, and none of the frontiers: for the choosers
+/// that go to regions and leave frontiers to explore_lite's order once none is left.
+fn regions_only(offer: &Offer, mut region: impl FnMut(&Candidate) -> f64) -> Vec<f64> {
+    offer
+        .options
+        .iter()
+        .map(|kind| match *kind {
+            GoalKind::Region(i) => region(&offer.candidates[i]),
+            GoalKind::Frontier(_) => f64::NEG_INFINITY,
+        })
+        .collect()
 }
 
 /// srgnav's choice (method step 5): cosine of the region class embedding with the target's.
@@ -145,8 +150,8 @@ impl EmbeddingChooser {
 }
 
 impl RegionChooser for EmbeddingChooser {
-    fn score(&mut self, candidates: &[Candidate], _robot: [f64; 3]) -> Vec<f64> {
-        candidates.iter().map(|c| self.scores.get(c.region.0).copied().unwrap_or(f64::NEG_INFINITY)).collect()
+    fn score(&mut self, offer: &Offer) -> Vec<f64> {
+        regions_only(offer, |c| self.scores.get(c.region.0).copied().unwrap_or(f64::NEG_INFINITY))
     }
     fn name(&self) -> &'static str {
         "srg-embedding"
@@ -165,8 +170,8 @@ impl RandomChooser {
 }
 
 impl RegionChooser for RandomChooser {
-    fn score(&mut self, candidates: &[Candidate], _robot: [f64; 3]) -> Vec<f64> {
-        candidates.iter().map(|_| self.rng.random::<f64>()).collect()
+    fn score(&mut self, offer: &Offer) -> Vec<f64> {
+        regions_only(offer, |_| self.rng.random::<f64>())
     }
     fn name(&self) -> &'static str {
         "random"
@@ -177,8 +182,8 @@ impl RegionChooser for RandomChooser {
 pub struct NearestChooser;
 
 impl RegionChooser for NearestChooser {
-    fn score(&mut self, candidates: &[Candidate], robot: [f64; 3]) -> Vec<f64> {
-        candidates.iter().map(|c| -super::memory::planar(&c.centroid, &robot)).collect()
+    fn score(&mut self, offer: &Offer) -> Vec<f64> {
+        regions_only(offer, |c| -super::memory::planar(&c.centroid, &offer.robot))
     }
     fn name(&self) -> &'static str {
         "nearest"
@@ -190,13 +195,13 @@ impl RegionChooser for NearestChooser {
 pub struct FrontierOnlyChooser;
 
 impl RegionChooser for FrontierOnlyChooser {
-    fn score(&mut self, candidates: &[Candidate], _robot: [f64; 3]) -> Vec<f64> {
-        vec![f64::NEG_INFINITY; candidates.len()]
+    fn score(&mut self, offer: &Offer) -> Vec<f64> {
+        vec![f64::NEG_INFINITY; offer.options.len()]
     }
     fn name(&self) -> &'static str {
         "frontier"
     }
-    fn explores_regions(&self) -> bool {
+    fn reads_regions(&self) -> bool {
         false
     }
 }
@@ -271,9 +276,28 @@ impl UtilityChooser {
 }
 
 impl RegionChooser for UtilityChooser {
-    /// Regions alone (no grid): their gains, or none at all when only frontiers are goals.
-    fn score(&mut self, candidates: &[Candidate], _robot: [f64; 3]) -> Vec<f64> {
-        candidates.iter().map(|c| if self.regions { self.gain(Some(&c.distribution)) } else { f64::NEG_INFINITY }).collect()
+    fn score(&mut self, offer: &Offer) -> Vec<f64> {
+        let selectable = |kind: &GoalKind| self.regions || matches!(kind, GoalKind::Frontier(_));
+        let gains: Vec<f64> = (0..offer.options.len()).map(|i| self.gain(offer.context(i))).collect();
+        // only goals that can be chosen tell anything apart
+        let (lo, hi) = offer
+            .options
+            .iter()
+            .zip(&gains)
+            .filter(|(kind, _)| selectable(kind))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (_, g)| (lo.min(*g), hi.max(*g)));
+        // NaN gains (none here) would count as telling nothing apart
+        let apart = hi - lo > 1e-9;
+        let frontiers = offer.options.iter().any(|kind| matches!(kind, GoalKind::Frontier(_)));
+        // equal gains know nothing: explore_lite's order chooses among the frontiers (the
+        // regions, if goals, go by path length only once none is left)
+        if !self.blind && !apart && frontiers {
+            return vec![f64::NEG_INFINITY; offer.options.len()];
+        }
+        let score = |(i, (kind, gain)): (usize, (&GoalKind, f64))| {
+            if selectable(kind) { gain / (offer.cost(i).max(0.0) + self.standoff) } else { f64::NEG_INFINITY }
+        };
+        offer.options.iter().zip(gains).enumerate().map(score).collect()
     }
     fn name(&self) -> &'static str {
         match (self.blind, self.regions) {
@@ -282,35 +306,24 @@ impl RegionChooser for UtilityChooser {
             (false, false) => "utility over frontiers",
         }
     }
-    fn weighs_frontiers(&self) -> bool {
-        true
+    /// Chosen afresh at every decision, as what the last step revealed moves the scores; the
+    /// goal headed for stays while it scores within [`KEEP_SHARE`] of the best, so that two
+    /// near-equal goals do not take turns (and the progress rule sees one goal).
+    fn keeps(&self, kept: f64, best: f64) -> bool {
+        kept >= KEEP_SHARE * best
     }
-    fn score_goals(&mut self, options: &[GoalOption]) -> Option<Vec<f64>> {
-        let selectable = |o: &GoalOption| self.regions || matches!(o.kind, GoalKind::Frontier(_));
-        let gains: Vec<f64> = options.iter().map(|o| self.gain(o.context.as_deref())).collect();
-        // only goals that can be chosen tell anything apart
-        let (lo, hi) = options
-            .iter()
-            .zip(&gains)
-            .filter(|(o, _)| selectable(o))
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (_, g)| (lo.min(*g), hi.max(*g)));
-        // NaN gains (none here) would count as telling nothing apart
-        let apart = hi - lo > 1e-9;
-        if !self.blind && !apart {
-            return None;
-        }
-        let scores = options
-            .iter()
-            .zip(gains)
-            .map(|(o, gain)| if selectable(o) { gain / (o.cost.max(0.0) + self.standoff) } else { f64::NEG_INFINITY })
-            .collect();
-        Some(scores)
+    fn reads_regions(&self) -> bool {
+        !self.blind
     }
 }
+
+/// The goal headed for is kept while its utility is at least this share of the best's.
+const KEEP_SHARE: f64 = 0.8;
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::exploration::Frontier;
     use std::collections::HashMap;
 
     /// Two region classes, 0 and 1; the target's embedding is class 0's, orthogonal to 1's.
@@ -320,8 +333,17 @@ mod tests {
         UtilityChooser::new(&ranker, "sink", 2.0, &[1.0, 3.0], true, params)
     }
 
-    fn option(kind: GoalKind, cost: f64, context: Option<Vec<f64>>) -> GoalOption {
-        GoalOption { kind, cost, context }
+    /// The chooser's scores of an offer of regions (path length, distribution) and frontiers
+    /// (path length, context), in that order.
+    fn scores(c: &mut impl RegionChooser, regions: &[(f64, Vec<f64>)], frontiers: &[(f64, Option<Vec<f64>>)]) -> Vec<f64> {
+        let candidates: Vec<Candidate> = regions
+            .iter()
+            .map(|(_, d)| Candidate { region: RegionClass(0), centroid: [0.0; 3], members: vec![0], confidence: 1.0, distribution: d.clone() })
+            .collect();
+        let found: Vec<Frontier> = frontiers.iter().map(|_| Frontier { size: 10, centroid: [0.0; 2], nearest: [0.0; 2], distance: 0.0 }).collect();
+        let costs: Vec<f64> = regions.iter().map(|r| r.0).chain(frontiers.iter().map(|f| f.0)).collect();
+        let contexts: Vec<Option<Vec<f64>>> = frontiers.iter().map(|f| f.1.clone()).collect();
+        c.score(&Offer::new([0.0; 3], &candidates, &found, move || costs, move || contexts))
     }
 
     #[test]
@@ -340,10 +362,8 @@ mod tests {
     #[test]
     fn a_near_likely_region_beats_a_far_one_of_equal_likelihood_and_likelihood_can_beat_distance() {
         let mut c = chooser(ChoiceParams { sharpness: 1.0, standoff: 1.0 });
-        let kitchen = Some(vec![1.0, 0.0]);
-        let options = [option(GoalKind::Region(0), 9.0, kitchen.clone()), option(GoalKind::Region(1), 1.0, kitchen.clone())];
-        let scores =
-            c.score_goals(&[options[0].clone(), options[1].clone(), option(GoalKind::Frontier(0), 1.0, Some(vec![0.0, 1.0]))]).unwrap();
+        let kitchen = vec![1.0, 0.0];
+        let scores = scores(&mut c, &[(9.0, kitchen.clone()), (1.0, kitchen.clone())], &[(1.0, Some(vec![0.0, 1.0]))]);
         let lead0 = 1.0 / (1.0 + (-2.0f64).exp());
         // gain per metre of path plus the 1 m standoff
         assert!((scores[0] - lead0 / 10.0).abs() < 1e-12 && (scores[1] - lead0 / 2.0).abs() < 1e-12);
@@ -354,22 +374,21 @@ mod tests {
         // sharper gains let a likely goal 3 m away beat an unlikely one at 1 m:
         // 0.88^8 / 4 = 0.090 against 0.5^8 / 2 = 0.002
         let mut sharp = chooser(ChoiceParams { sharpness: 8.0, standoff: 1.0 });
-        let scores = sharp
-            .score_goals(&[option(GoalKind::Frontier(0), 3.0, kitchen), option(GoalKind::Frontier(1), 1.0, Some(vec![0.0, 1.0]))])
-            .unwrap();
-        assert!(scores[0] > scores[1], "{scores:?}");
+        let sharp_scores = super::tests::scores(&mut sharp, &[], &[(3.0, Some(kitchen)), (1.0, Some(vec![0.0, 1.0]))]);
+        assert!(sharp_scores[0] > sharp_scores[1], "{sharp_scores:?}");
     }
 
     #[test]
     fn with_every_gain_equal_the_choice_falls_back_to_frontier_exploration() {
+        let none = |s: &[f64]| s.iter().all(|v| *v == f64::NEG_INFINITY);
         let mut c = chooser(ChoiceParams::default());
         let same = Some(vec![0.5, 0.5]);
-        assert_eq!(c.score_goals(&[option(GoalKind::Frontier(0), 1.0, same.clone()), option(GoalKind::Frontier(1), 5.0, same)]), None);
+        assert!(none(&scores(&mut c, &[], &[(1.0, same.clone()), (5.0, same)])));
         // an unknown target: every class equally likely to lead to it
         let ranker = Ranker::new(vec![vec![1.0, 0.0], vec![0.0, 1.0]], HashMap::new());
         let mut unknown = UtilityChooser::new(&ranker, "spaceship", 2.0, &[1.0, 3.0], false, ChoiceParams::default());
-        let options = [option(GoalKind::Frontier(0), 1.0, Some(vec![1.0, 0.0])), option(GoalKind::Frontier(1), 5.0, Some(vec![0.0, 1.0]))];
-        assert_eq!(unknown.score_goals(&options), None);
+        let apart = [(1.0, Some(vec![1.0, 0.0])), (5.0, Some(vec![0.0, 1.0]))];
+        assert!(none(&scores(&mut unknown, &[], &apart)));
         // only frontiers are goals: a region that would score differently tells them no more apart
         let mut frontiers_only = UtilityChooser::new(
             &Ranker::new(vec![vec![1.0, 0.0], vec![0.0, 1.0]], HashMap::from([("sink".to_string(), vec![1.0, 0.0])])),
@@ -379,15 +398,13 @@ mod tests {
             false,
             ChoiceParams::default(),
         );
-        let with_region = [
-            option(GoalKind::Region(0), 1.0, Some(vec![1.0, 0.0])),
-            option(GoalKind::Frontier(0), 1.0, None),
-            option(GoalKind::Frontier(1), 4.0, None),
-        ];
-        assert_eq!(frontiers_only.score_goals(&with_region), None);
-        assert!(frontiers_only.score(&[], [0.0; 3]).is_empty());
+        assert!(none(&scores(&mut frontiers_only, &[(1.0, vec![1.0, 0.0])], &[(1.0, None), (4.0, None)])));
+        assert!(none(&scores(&mut frontiers_only, &[(1.0, vec![1.0, 0.0])], &[])), "a region is no goal of it");
+        // with no frontier left, regions of equal gain go by path length
+        let regions = scores(&mut c, &[(3.0, vec![0.5, 0.5]), (1.0, vec![0.5, 0.5])], &[]);
+        assert!(regions[1] > regions[0], "{regions:?}");
         // blind, by design, never falls back: nearest first
-        let scores = UtilityChooser::blind(1.0).score_goals(&options).unwrap();
-        assert!(scores[0] > scores[1]);
+        let blind = scores(&mut UtilityChooser::blind(1.0), &[], &apart);
+        assert!(blind[0] > blind[1], "{blind:?}");
     }
 }

@@ -19,13 +19,14 @@ mod approach;
 mod choosing;
 mod memory;
 mod progress;
+mod selector;
 mod steps;
 
 pub use approach::{Verification, default_footprint_radii};
 pub use choosing::{
-    Candidate, EmbeddingChooser, FrontierOnlyChooser, GoalKind, GoalOption, NearestChooser, RandomChooser, RegionChooser, RegionLabeler,
-    UtilityChooser,
+    Candidate, EmbeddingChooser, FrontierOnlyChooser, GoalKind, NearestChooser, RandomChooser, RegionChooser, RegionLabeler, UtilityChooser,
 };
+pub use selector::Offer;
 pub use memory::{ObjectMemory, Remembered};
 pub use steps::StepModel;
 
@@ -35,6 +36,7 @@ use crate::exploration::{Frontier, FrontierParams, GridThresholds, OccupancyGrid
 use approach::{Approach, VIEWPOINTS, beyond_reach};
 use memory::planar;
 use progress::{GoalKey, ProgressMonitor};
+use selector::{Basis, Chosen, Goal};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -269,24 +271,12 @@ pub enum Nav2Answer {
     Failed,
 }
 
-/// The goal being headed for.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Goal {
-    /// A candidate region: its centre and class index.
-    Region([f64; 3], RegionClass),
-    /// A frontier: the centre it was chosen by (its identity while kept) and its centre now
-    /// (what is blacklisted if it is given up).
-    Frontier { anchor: [f64; 3], centre: [f64; 3] },
-}
-
 /// A distribution as the log-probabilities an object's region belief holds (floored, so that
 /// one frame's zero cannot rule a class out for good).
 fn log_belief(p: &[f64]) -> Vec<f64> {
     p.iter().map(|q| q.max(1e-9).ln()).collect()
 }
 
-/// A frontier goal is kept while a frontier centroid stays within this of it, metres.
-const FRONTIER_KEEP: f64 = 1.0;
 /// A goal that moved farther than this from the one Nav2 has is a new Nav2 goal, metres: one
 /// that drifts less (a region's centre or a frontier's nearest cell as more of it is seen, an
 /// approach re-aimed) does not restart Nav2's navigation and recoveries. The node and the
@@ -303,8 +293,8 @@ const CONTEXT_RADIUS: f64 = 3.0;
 const REGION_REACH: f64 = 1.0;
 /// A frontier's path length is taken to the free cell nearest its nearest cell within this.
 const FRONTIER_REACH: f64 = 0.5;
-/// The goal headed for is kept while its score is at least this share of the best's.
-const KEEP_SHARE: f64 = 0.8;
+/// What a decision says when no goal is left.
+const NOTHING_LEFT: &str = "nothing left to explore: no unexplored region in view and no reachable frontier";
 /// A goal with no known free path to it costs its straight-line distance times this.
 const UNMAPPED_DETOUR: f64 = 1.5;
 
@@ -380,7 +370,7 @@ impl Navigator {
         }
         match self.goal.take() {
             Some(Goal::Region(point, _)) => self.explored.push(point),
-            Some(Goal::Frontier { centre, .. }) => self.blacklist.push([centre[0], centre[1]]),
+            Some(Goal::Frontier(centre)) => self.blacklist.push([centre[0], centre[1]]),
             None => {}
         }
     }
@@ -391,7 +381,7 @@ impl Navigator {
     pub fn goal_reached(&mut self) {
         match self.goal {
             Some(Goal::Region(..)) => self.arrived = true,
-            Some(Goal::Frontier { .. }) => self.goal_unreachable(),
+            Some(Goal::Frontier(_)) => self.goal_unreachable(),
             None => {}
         }
     }
@@ -487,12 +477,9 @@ impl Navigator {
             return false;
         };
         let distance = self.path_to(goal).unwrap_or_else(|| planar(&goal, &robot));
-        // the goal's identity is the point it was chosen by (a frontier headed for is sent as
+        // the goal's identity is the point it is known by (a frontier headed for is sent as
         // its nearest cell, which moves as the map grows)
-        let anchor = match self.goal {
-            Some(Goal::Region(point, _) | Goal::Frontier { anchor: point, .. }) => point,
-            None => goal,
-        };
+        let anchor = self.goal.map_or(goal, |g| g.anchor());
         self.progress.stalled(GoalKey::Place(anchor), distance, now, self.params.progress_timeout)
     }
 
@@ -500,7 +487,7 @@ impl Navigator {
     fn remember(&mut self, detections: &[Detection], robot: [f64; 3]) -> Vec<ObjectId> {
         let mut seen = Vec::new();
         let frame: Vec<Detection> = detections.iter().filter(|d| d.position.iter().all(|c| c.is_finite())).cloned().collect();
-        let labelled = self.chooser.explores_regions(); // otherwise region classes would go unused
+        let labelled = self.chooser.reads_regions();
         match self.params.estimation_scope {
             EstimationScope::Frame if labelled && !frame.is_empty() => {
                 let distributions = self.labeler.distributions(&frame);
@@ -638,6 +625,7 @@ impl Navigator {
         &self.discounted
     }
 
+    /// The next region or frontier to head for, by the one goal selector ([`selector`]).
     fn explore(&mut self, robot: [f64; 3], map: Option<&OccupancyGrid>) -> Decision {
         let mut arrived = false;
         let reported = std::mem::take(&mut self.arrived);
@@ -648,203 +636,77 @@ impl Navigator {
             self.goal = None;
             arrived = true;
         }
-        let mut decision = match map {
-            Some(map) if self.chooser.weighs_frontiers() => self.choose_weighted(robot, map),
-            _ => self.choose_region(robot),
+        let candidates = self.unexplored_candidates();
+        // `None`: no grid, or the robot is off its known free space; regions alone are offered
+        let reachable = map.and_then(|m| self.reachable_frontiers(robot, m));
+        let frontiers = reachable.clone().unwrap_or_default();
+        let (params, memory) = (&self.params, &self.memory);
+        let costs = || path_costs(map, params, robot, &candidates, &frontiers);
+        let contexts = || frontiers.iter().map(|f| context_near(memory, f.centroid)).collect();
+        let offer = Offer::new(robot, &candidates, &frontiers, costs, contexts);
+        let selection = selector::select(&mut *self.chooser, &offer, self.goal, self.params.explored_radius);
+        let region_scores = &selection.scores[..candidates.len()];
+        let scored = self.scored(&candidates, &best_first(&candidates, region_scores, robot), region_scores);
+        let (mut decision, goal) = match selection.chosen {
+            Some(chosen) => self.selected(&offer, chosen, selection.scores[chosen.option], scored),
+            None => (self.nothing_selected(map.is_some(), reachable.is_some(), scored), None),
         };
-        if decision.mode == Mode::Searching
-            && let Some(map) = map
-        {
-            decision = self.choose_frontier(robot, self.reachable_frontiers(robot, map), decision.candidates);
-        }
+        self.goal = goal;
         decision.look_around = arrived;
         decision
     }
 
-    /// Regions and frontiers weighed together by the chooser ([`RegionChooser::score_goals`]),
-    /// each at its path length over the known map. When the chooser cannot tell the goals
-    /// apart, frontier exploration chooses.
-    fn choose_weighted(&mut self, robot: [f64; 3], map: &OccupancyGrid) -> Decision {
-        let candidates = self.unexplored_candidates();
-        let Some(frontiers) = self.reachable_frontiers(robot, map) else {
-            return self.choose_region(robot); // off the known free space: regions alone, as without a grid
+    /// The decision for the selector's choice, and the goal it heads for.
+    fn selected(&self, offer: &Offer, chosen: Chosen, score: f64, scored: Vec<ScoredCandidate>) -> (Decision, Option<Goal>) {
+        let Chosen { option, basis, kept } = chosen;
+        let (candidates, frontiers, robot) = (offer.candidates, offer.frontiers, offer.robot);
+        let by = |what: String| {
+            match kept {
+                true => format!("still heading for {what} (score {score:.3} by {})", self.chooser.name()),
+                false => format!("going to {what} (score {score:.3} by {}, best of {})", self.chooser.name(), offer.options.len()),
+            }
         };
-        let paths = PathLengths::from(map, &self.params.grid, [robot[0], robot[1]], self.params.frontier.start_search_radius);
-        let cost = |point: [f64; 2], reach: f64, straight: f64| {
-            paths.as_ref().and_then(|p| p.to(point, reach)).unwrap_or(UNMAPPED_DETOUR * straight)
-        };
-        let mut options: Vec<GoalOption> = candidates
-            .iter()
-            .enumerate()
-            .map(|(i, c)| GoalOption {
-                kind: GoalKind::Region(i),
-                cost: cost([c.centroid[0], c.centroid[1]], REGION_REACH, planar(&c.centroid, &robot)),
-                context: Some(c.distribution.clone()),
-            })
-            .collect();
-        options.extend(frontiers.iter().enumerate().map(|(i, f)| GoalOption {
-            kind: GoalKind::Frontier(i),
-            cost: cost(f.nearest, FRONTIER_REACH.max(1.5 * map.resolution()), f.distance),
-            context: self.context_near(f.centroid),
-        }));
-        let Some(scores) = self.chooser.score_goals(&options) else {
-            // nothing tells the goals apart: explore_lite's choice
-            let unscored = vec![f64::NAN; candidates.len()];
-            let scored = self.scored(&candidates, &best_first(&candidates, &unscored, robot), &unscored);
-            let decision = self.choose_frontier(robot, Some(frontiers), scored);
-            return if decision.mode == Mode::Exhausted && !candidates.is_empty() { self.choose_region(robot) } else { decision };
-        };
-        let region_scores = &scores[..candidates.len()];
-        let scored = self.scored(&candidates, &best_first(&candidates, region_scores, robot), region_scores);
-        // chosen afresh at every decision, as what the last step revealed moves the scores; the
-        // goal headed for is kept while it scores within KEEP_SHARE of the best, so that two
-        // near-equal goals do not take turns (and stall detection sees one goal)
-        let best = (0..options.len())
-            .filter(|&i| scores[i].is_finite())
-            .max_by(|&a, &b| scores[a].total_cmp(&scores[b]).then(options[b].cost.total_cmp(&options[a].cost)));
-        let kept = best.and_then(|b| self.kept_option(&options, &candidates, &frontiers).filter(|&k| scores[k] >= KEEP_SHARE * scores[b]));
-        let best = kept.or(best);
-        let Some(best) = best else {
-            self.goal = None;
-            return self.decision(
-                Mode::Exhausted,
-                None,
-                None,
-                scored,
-                "nothing left to explore: no unexplored region in view and no reachable frontier".into(),
-            );
-        };
-        let labels = self.labeler.region_labels();
-        let why = |what: String| {
-            format!(
-                "going to {what} (score {:.3} over {:.1} m by {}, best of {})",
-                scores[best],
-                options[best].cost,
-                self.chooser.name(),
-                options.len()
-            )
-        };
-        match options[best].kind {
+        match offer.options[option] {
             GoalKind::Region(i) => {
                 let c = &candidates[i];
-                self.goal = Some(Goal::Region(c.centroid, c.region));
-                let label = c.region.label(labels).to_owned();
-                let explanation = why(format!("the {label}"));
-                self.decision(Mode::Exploring, Some(c.centroid), Some(label), scored, explanation)
+                let label = c.region.label(self.labeler.region_labels()).to_owned();
+                let why = by(format!("the {label} of {} objects", c.members.len()));
+                (self.decision(Mode::Exploring, Some(c.centroid), Some(label), scored, why), Some(Goal::Region(c.centroid, c.region)))
             }
             GoalKind::Frontier(i) => {
-                // its nearest cell, not its centre: the unknown space beyond it comes into view
-                // from there, and the walk on into a dead end is saved (explore_lite goes to the
-                // centre; the `frontier` policy still does)
                 let f = &frontiers[i];
-                let goal = [f.nearest[0], f.nearest[1], robot[2]];
-                let anchor = match (kept, self.goal) {
-                    (Some(_), Some(Goal::Frontier { anchor, .. })) => anchor,
-                    _ => [f.centroid[0], f.centroid[1], robot[2]],
+                let what = format!("the frontier of {} cells {:.1} m away", f.size, f.distance);
+                // a chosen frontier's goal is its nearest cell, not its centre: the unknown
+                // beyond it comes into view from there, and the walk on into a dead end is
+                // saved; explore_lite's order goes to the centre, as explore_lite does
+                let (point, why) = match basis {
+                    Basis::Scored => (f.nearest, by(what)),
+                    Basis::ExploreLite if kept => (f.centroid, format!("still heading for {what} (explore_lite's order)")),
+                    Basis::ExploreLite => {
+                        let n = frontiers.len();
+                        (f.centroid, format!("no goal scored by {}: going to the cheapest of {n} frontiers, {what}", self.chooser.name()))
+                    }
                 };
-                self.goal = Some(Goal::Frontier { anchor, centre: [f.centroid[0], f.centroid[1], robot[2]] });
-                let explanation = why(format!("the frontier of {} cells", f.size));
-                let mut listed = frontiers.clone();
+                let mut listed = frontiers.to_vec();
                 let chosen = listed.remove(i);
                 listed.insert(0, chosen);
                 listed.truncate(FRONTIERS_LISTED);
-                let mut decision = self.decision(Mode::Frontier, Some(goal), None, scored, explanation);
+                let mut decision = self.decision(Mode::Frontier, Some([point[0], point[1], robot[2]]), None, scored, why);
                 decision.frontiers = listed;
-                decision
+                (decision, Some(Goal::Frontier([f.centroid[0], f.centroid[1], robot[2]])))
             }
         }
     }
 
-    /// The option of the current goal while it is still there: the nearest candidate of its
-    /// class near it, or the frontier whose centre is nearest the one it was chosen by.
-    fn kept_option(&self, options: &[GoalOption], candidates: &[Candidate], frontiers: &[Frontier]) -> Option<usize> {
-        let apart = |a: [f64; 2], b: [f64; 3]| (a[0] - b[0]).hypot(a[1] - b[1]);
-        let distance = |o: &GoalOption| match (o.kind, self.goal) {
-            (GoalKind::Region(i), Some(Goal::Region(goal, class))) if candidates[i].region == class => {
-                Some(apart([candidates[i].centroid[0], candidates[i].centroid[1]], goal)).filter(|d| *d <= self.params.explored_radius)
-            }
-            (GoalKind::Frontier(i), Some(Goal::Frontier { anchor, .. })) => {
-                Some(apart(frontiers[i].centroid, anchor)).filter(|d| *d <= FRONTIER_KEEP)
-            }
-            _ => None,
+    /// The decision when nothing offered is a goal: with a grid the robot is on, nothing is
+    /// left to explore; otherwise the caller should search on its own.
+    fn nothing_selected(&self, has_map: bool, on_free_space: bool, scored: Vec<ScoredCandidate>) -> Decision {
+        let why = match (has_map, on_free_space) {
+            (true, true) => return self.decision(Mode::Exhausted, None, None, scored, NOTHING_LEFT.into()),
+            (true, false) => "searching: the robot is not on the map's known free space".to_string(),
+            (false, _) => format!("searching: no unexplored region {} goes to in view", self.chooser.name()),
         };
-        (0..options.len()).filter_map(|i| distance(&options[i]).map(|d| (d, i))).min_by(|a, b| a.0.total_cmp(&b.0)).map(|(_, i)| i)
-    }
-
-    /// The mean region-class distribution of the remembered objects near `point`; `None` when
-    /// none with a belief is that close.
-    fn context_near(&self, point: [f64; 2]) -> Option<Vec<f64>> {
-        let mut sum: Vec<f64> = Vec::new();
-        let mut count = 0usize;
-        for o in self.memory.objects() {
-            if o.region_belief.is_empty() || (o.position[0] - point[0]).hypot(o.position[1] - point[1]) > CONTEXT_RADIUS {
-                continue;
-            }
-            let q = normalised(&o.region_belief);
-            if sum.is_empty() {
-                sum = vec![0.0; q.len()];
-            }
-            if q.len() == sum.len() {
-                sum.iter_mut().zip(&q).for_each(|(s, p)| *s += p);
-                count += 1;
-            }
-        }
-        (count > 0).then(|| sum.into_iter().map(|s| s / count as f64).collect())
-    }
-
-    /// The cheapest of the reachable frontiers `found` (`None`: the robot is off the known free
-    /// space); the current frontier goal while a frontier is still there.
-    fn choose_frontier(&mut self, robot: [f64; 3], found: Option<Vec<Frontier>>, candidates: Vec<ScoredCandidate>) -> Decision {
-        let Some(mut frontiers) = found else {
-            self.goal = None;
-            return self.decision(
-                Mode::Searching,
-                None,
-                None,
-                candidates,
-                "searching: the robot is not on the map's known free space".into(),
-            );
-        };
-        let at = |f: &Frontier| [f.centroid[0], f.centroid[1], robot[2]];
-        let kept = match self.goal {
-            Some(Goal::Frontier { anchor: goal, .. }) => (0..frontiers.len())
-                .filter(|&i| planar(&at(&frontiers[i]), &goal) <= FRONTIER_KEEP)
-                .min_by(|&a, &b| planar(&at(&frontiers[a]), &goal).total_cmp(&planar(&at(&frontiers[b]), &goal))),
-            _ => None,
-        };
-        // the one headed for first, then the cheapest
-        if let Some(i) = kept {
-            let chosen = frontiers.remove(i);
-            frontiers.insert(0, chosen);
-        }
-        frontiers.truncate(FRONTIERS_LISTED);
-        let (chosen, why) = match (kept, frontiers.first()) {
-            (Some(_), Some(f)) => (f.clone(), format!("still heading for the frontier of {} cells {:.1} m away", f.size, f.distance)),
-            (None, Some(f)) => (
-                f.clone(),
-                format!(
-                    "no unexplored region in view: going to the cheapest of {} frontiers ({} cells, {:.1} m away)",
-                    frontiers.len(),
-                    f.size,
-                    f.distance
-                ),
-            ),
-            (_, None) => {
-                self.goal = None;
-                return self.decision(
-                    Mode::Exhausted,
-                    None,
-                    None,
-                    candidates,
-                    "nothing left to explore: no unexplored region in view and no reachable frontier".into(),
-                );
-            }
-        };
-        let goal = at(&chosen);
-        self.goal = Some(Goal::Frontier { anchor: goal, centre: goal });
-        let mut decision = self.decision(Mode::Frontier, Some(goal), None, candidates, why);
-        decision.frontiers = frontiers;
-        decision
+        self.decision(Mode::Searching, None, None, scored, why)
     }
 
     /// The frontiers reachable from the robot over known free space that were not given up on,
@@ -879,52 +741,6 @@ impl Navigator {
                 members: candidates[i].members.clone(),
             })
             .collect()
-    }
-
-    fn choose_region(&mut self, robot: [f64; 3]) -> Decision {
-        if !self.chooser.explores_regions() {
-            return self.decision(
-                Mode::Searching,
-                None,
-                None,
-                Vec::new(),
-                format!("searching: {} does not choose regions", self.chooser.name()),
-            );
-        }
-        let candidates = self.unexplored_candidates();
-        let scores = self.chooser.score(&candidates, robot);
-        let order = best_first(&candidates, &scores, robot);
-        let scored = self.scored(&candidates, &order, &scores);
-        let labels = self.labeler.region_labels();
-        // keep the current goal while a candidate of its class is still there (its centre may
-        // drift as more of the region is seen)
-        if let Some(Goal::Region(goal, region)) = self.goal {
-            let kept = candidates
-                .iter()
-                .filter(|c| c.region == region && planar(&c.centroid, &goal) <= self.params.explored_radius)
-                .min_by(|a, b| planar(&a.centroid, &goal).total_cmp(&planar(&b.centroid, &goal)));
-            if let Some(c) = kept {
-                self.goal = Some(Goal::Region(c.centroid, region));
-                let why = format!("still heading for the {} ({})", region.label(labels), self.chooser.name());
-                return self.decision(Mode::Exploring, Some(c.centroid), Some(region.label(labels).to_owned()), scored, why);
-            }
-            self.goal = None;
-        }
-        // a chooser that scores a candidate -inf does not go there (srgnav's goals are frontiers)
-        let Some(&best) = order.first().filter(|&&i| scores[i].is_finite()) else {
-            return self.decision(Mode::Searching, None, None, scored, "searching: no unexplored region to go to in view".into());
-        };
-        let chosen = &candidates[best];
-        self.goal = Some(Goal::Region(chosen.centroid, chosen.region));
-        let why = format!(
-            "going to the {} (score {:+.3} by {}, {} objects), best of {}",
-            chosen.region.label(labels),
-            scores[best],
-            self.chooser.name(),
-            chosen.members.len(),
-            candidates.len()
-        );
-        self.decision(Mode::Exploring, Some(chosen.centroid), Some(chosen.region.label(labels).to_owned()), scored, why)
     }
 
     /// Remembered objects grouped by region class, each class split into clusters by single
@@ -974,6 +790,37 @@ impl Navigator {
     ) -> Decision {
         Decision { mode, goal, region, candidates, frontiers: Vec::new(), look_around: false, explanation, facing: None }
     }
+}
+
+/// Path lengths over the known map to every option of an offer (the candidates, then the
+/// frontiers); straight lines times [`UNMAPPED_DETOUR`] where no free path is known.
+fn path_costs(map: Option<&OccupancyGrid>, params: &NavigatorParams, robot: [f64; 3], candidates: &[Candidate], frontiers: &[Frontier]) -> Vec<f64> {
+    let paths = map.and_then(|map| PathLengths::from(map, &params.grid, [robot[0], robot[1]], params.frontier.start_search_radius));
+    let cost = |point: [f64; 2], reach: f64, straight: f64| paths.as_ref().and_then(|p| p.to(point, reach)).unwrap_or(UNMAPPED_DETOUR * straight);
+    let frontier_reach = FRONTIER_REACH.max(1.5 * map.map_or(0.0, |m| m.resolution()));
+    let regions = candidates.iter().map(|c| cost([c.centroid[0], c.centroid[1]], REGION_REACH, planar(&c.centroid, &robot)));
+    regions.chain(frontiers.iter().map(|f| cost(f.nearest, frontier_reach, f.distance))).collect()
+}
+
+/// The mean region-class distribution of the remembered objects near `point`; `None` when
+/// none with a belief is that close.
+fn context_near(memory: &ObjectMemory, point: [f64; 2]) -> Option<Vec<f64>> {
+    let mut sum: Vec<f64> = Vec::new();
+    let mut count = 0usize;
+    for o in memory.objects() {
+        if o.region_belief.is_empty() || (o.position[0] - point[0]).hypot(o.position[1] - point[1]) > CONTEXT_RADIUS {
+            continue;
+        }
+        let q = normalised(&o.region_belief);
+        if sum.is_empty() {
+            sum = vec![0.0; q.len()];
+        }
+        if q.len() == sum.len() {
+            sum.iter_mut().zip(&q).for_each(|(s, p)| *s += p);
+            count += 1;
+        }
+    }
+    (count > 0).then(|| sum.into_iter().map(|s| s / count as f64).collect())
 }
 
 /// The heading from `robot` to `goal`, when they are apart.
