@@ -42,9 +42,10 @@ srgnav:
     planner_frequency: 1.0                   # decisions a second without a detection frame (explore_lite's default); 0: only on frames
     progress_timeout: 30.0                   # no progress to a goal in this many seconds: give it up (explore_lite's default)
     # stopping at the target: only on verified evidence, seen again from within reach
-    min_sightings: 2                         # frames a target instance must be detected in
+    min_sightings: 0                         # frames a target instance must be detected in (0: the model's fit, else 2)
+    min_viewpoints: 0                        # places 0.5 m apart it must be seen from (0: the model's fit, else 1)
     min_confidence_sum: 1.0                  # its detections' confidences added up (1 each when unknown)
-    close_look_decisions: 3                  # decisions within reach of an unconfirmed instance before it is given up
+    close_look_decisions: 0                  # decisions within reach of an unconfirmed instance before it is given up (0: the model's fit, else 3)
     # exploring the map (nav_msgs/OccupancyGrid) when no unexplored region is in view
     use_map: true                            # false: no map; the node answers SEARCHING and leaves exploring to its caller
     wait_for_map: false                      # true: a frame waits for a map as new as it (lockstep simulators)

@@ -20,12 +20,16 @@ $srgnav trajectories --scenes "$out/train_houses" -o "$out/train_trajectories.js
 $srgnav srg --scenes "$out/train_houses" --trajectories "$out/train_trajectories.jsonl" -o "$out/srg_generated.json"
 $srgnav train --quiet --srg "$out/srg_generated.json" --trajectories "$out/train_trajectories.jsonl" \
   -o "$out/model_generated.json" --loss-csv "$out/loss_generated.csv" --loss-png "$out/loss_generated.png"
-# srgnav's choice, and the semantics-blind baselines' parameters with the same budget, are
-# learned on the training houses only, under the report's headline detector
+# the stop's verification (every policy's), then srgnav's choice and the semantics-blind
+# baselines' parameters with the same budget, are learned on the training houses only, under
+# the report's headline detector
 tune_all() {  # model, tag
-  for policy in srgnav frontier nearest-frontier; do
-    $srgnav tune --model "$1" --scenes "$out/train_houses" --policy "$policy" --detector typical
-  done | tee "$out/tune_$2.md"
+  {
+    $srgnav tune --model "$1" --scenes "$out/train_houses" --verification --detector typical
+    for policy in srgnav frontier nearest-frontier; do
+      $srgnav tune --model "$1" --scenes "$out/train_houses" --policy "$policy" --detector typical
+    done
+  } | tee "$out/tune_$2.md"
 }
 tune_all "$out/model_generated.json" generated
 $srgnav train-rcn --quiet --scenes "$out/train_houses" -o "$out/rcn_generated.json"

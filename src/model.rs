@@ -4,6 +4,7 @@
 //! The file carries the SHA-256 of its `model` member's exact text, so a damaged file is
 //! refused rather than silently navigating with wrong numbers.
 
+use crate::error::ParamError;
 use crate::srg::Srg;
 pub use crate::versioned::{Inconsistency, ModelError, ModelErrorKind, sha256_file};
 use crate::versioned::{load_checked, save_checked};
@@ -37,6 +38,10 @@ pub struct Model {
     /// the same budget as srgnav's choice, so that the comparison is fair.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub baselines: BTreeMap<String, BaselineFit>,
+    /// When a seen target is believed enough to stop at, fitted by `srgnav tune
+    /// --verification` on the same training scenes (absent until fitted: the defaults).
+    #[serde(default, rename = "verification", skip_serializing_if = "Option::is_none")]
+    pub verification_fit: Option<VerificationFit>,
 }
 
 /// A semantics-blind baseline's parameters as `srgnav tune --policy` found them.
@@ -101,10 +106,71 @@ pub struct ChoiceFit {
     pub spl: f64,
 }
 
+/// When a remembered instance of the target is believed enough to stop at; the navigator
+/// also asks that it be detected again from within reach. `srgnav tune --verification` fits
+/// the counts on training houses and records them in the model ([`Model::verification`]),
+/// which the evaluator and srgnav_node use. The defaults, for a model without a fit, are our
+/// choice: two frames tell a one-off false detection from an object, and the look from close
+/// tells a hallucination that recurs from one far viewpoint; one place suffices, so that a
+/// target first seen from close is not given up.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Verification {
+    /// Frames it must have been detected in.
+    pub min_sightings: u32,
+    /// Distinct places it must have been seen from.
+    pub min_viewpoints: u32,
+    /// Its detections' confidences added up (1 each when the detector gives none).
+    pub min_confidence: f64,
+    /// Viewpoints closer together than this are one place, metres.
+    pub viewpoint_spacing: f64,
+    /// Decisions within reach of an instance not yet verified before it is discounted.
+    pub close_look_decisions: u32,
+}
+
+impl Default for Verification {
+    fn default() -> Self {
+        Verification { min_sightings: 2, min_viewpoints: 1, min_confidence: 1.0, viewpoint_spacing: 0.5, close_look_decisions: 3 }
+    }
+}
+
+impl Verification {
+    /// Checks ranges, naming the parameter at fault.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        ParamError::check_non_negative(&[("verification.min_confidence", self.min_confidence)])?;
+        ParamError::check_positive(&[("verification.viewpoint_spacing", self.viewpoint_spacing)])?;
+        if self.close_look_decisions == 0 {
+            return Err(ParamError::new("verification.close_look_decisions", "must be at least 1"));
+        }
+        Ok(())
+    }
+}
+
+/// [`Verification`] as `srgnav tune --verification` found it, and where: shared by every
+/// policy, as the stop is the navigator's, not a policy's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct VerificationFit {
+    pub params: Verification,
+    /// Candidates compared.
+    pub candidates: usize,
+    pub scenes: usize,
+    pub episodes: usize,
+    /// The detector preset the candidates were compared under.
+    pub detector: String,
+    /// The SPL the chosen parameters reached on them, and the share of false stops.
+    pub spl: f64,
+    pub false_stops: f64,
+}
+
 impl Model {
     /// The choice's parameters: as tuned, or the defaults.
     pub fn choice_params(&self) -> ChoiceParams {
         self.choice.as_ref().map(|c| c.params).unwrap_or_default()
+    }
+
+    /// The stop's verification: as fitted, or the defaults.
+    pub fn verification(&self) -> Verification {
+        self.verification_fit.as_ref().map(|v| v.params.clone()).unwrap_or_default()
     }
 }
 
@@ -171,6 +237,9 @@ impl Model {
             if !(sharpness.is_finite() && sharpness >= 0.0 && standoff.is_finite() && standoff > 0.0) {
                 return Err(format!("choice: sharpness must be >= 0 and standoff > 0, got {sharpness} and {standoff}"));
             }
+        }
+        if let Some(fit) = &self.verification_fit {
+            fit.params.validate().map_err(|e| format!("verification.{}", e.to_string().trim_start_matches("verification.")))?;
         }
         for (policy, fit) in &self.baselines {
             let p = fit.params;

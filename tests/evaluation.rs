@@ -151,6 +151,26 @@ fn policies_on_generated_houses_behave_as_their_definitions_say() {
 }
 
 #[test]
+fn the_models_fitted_verification_is_every_policys_stop_rule() {
+    use srgnav::model::{Verification, VerificationFit};
+    let priors = HousePriors::builtin();
+    let mut model = common::trained_model(1, 4, 60);
+    let test = generate_corpus(&priors, 7_000, 1, (6, 8), LayoutKind::Hub).unwrap();
+    let config = EvalConfig::default();
+    let episodes = make_episodes(&World::new(&test[0], config.sim.clone()), 10, 3, None, |c| model.object_labels.iter().any(|l| l == c));
+    let found = |model: &srgnav::model::Model, policy| {
+        evaluate(model, &test, &episodes, policy, &config).unwrap().iter().filter(|r| r.outcome.success).count()
+    };
+    assert!(found(&model, Policy::Frontier) > 0 && found(&model, Policy::Srgnav) > 0);
+    // a fit that asks more sightings than an episode can give: no stop anywhere, by any policy
+    let never = Verification { min_sightings: 100_000, ..Verification::default() };
+    let fit =
+        VerificationFit { params: never, candidates: 1, scenes: 1, episodes: 1, detector: "exact".into(), spl: 0.0, false_stops: 0.0 };
+    model.verification_fit = Some(fit);
+    assert_eq!((found(&model, Policy::Frontier), found(&model, Policy::Srgnav)), (0, 0));
+}
+
+#[test]
 fn every_navigator_episode_says_why_it_ended_and_which_goals_it_set() {
     use srgnav::evaluation::EndReason;
     let (model, test, config) = (

@@ -31,6 +31,7 @@ fn model() -> Model {
         },
         choice: None,
         baselines: Default::default(),
+        verification_fit: None,
     }
 }
 
@@ -123,4 +124,30 @@ fn a_choice_and_a_temperature_that_make_no_sense_are_refused() {
     assert_eq!(Model::load(&path).unwrap(), tuned);
     let (_dir, path) = saved(&model());
     assert!(!std::fs::read_to_string(&path).unwrap().contains("\"choice\""));
+}
+
+#[test]
+fn a_verification_fit_round_trips_and_one_that_makes_no_sense_is_refused() {
+    use srgnav::model::{Verification, VerificationFit};
+    let fit = |params| VerificationFit {
+        params,
+        candidates: 24,
+        scenes: 40,
+        episodes: 800,
+        detector: "typical".into(),
+        spl: 0.6,
+        false_stops: 0.01,
+    };
+    let mut fitted = model();
+    assert_eq!(fitted.verification(), Verification::default(), "without a fit, the defaults");
+    let three = Verification { min_sightings: 3, ..Verification::default() };
+    fitted.verification_fit = Some(fit(three.clone()));
+    let (_dir, path) = saved(&fitted);
+    let loaded = Model::load(&path).unwrap();
+    assert_eq!((&loaded, loaded.verification()), (&fitted, three));
+    fitted.verification_fit = Some(fit(Verification { close_look_decisions: 0, ..Verification::default() }));
+    let problem = fitted.check().unwrap_err().to_string();
+    assert!(problem.contains("verification.close_look_decisions"), "{problem}");
+    let (_dir, path) = saved(&model());
+    assert!(!std::fs::read_to_string(&path).unwrap().contains("\"verification\""), "an unfitted model writes none");
 }

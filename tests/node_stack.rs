@@ -165,6 +165,8 @@ fn a_find_object_goal_runs_an_episode_with_feedback_and_its_result() {
     let r = &end.result;
     assert!(r.found && (r.position.point.x - 1.5).abs() < 1e-9 && r.position.header.frame_id == "map", "{r:?}");
     assert!((r.distance_travelled - 1.0).abs() < 1e-9 && r.steps > 0, "{r:?}");
+    // the stop rests on the two sightings from the one place the robot stood in
+    assert_eq!((r.sightings, r.viewpoints, r.confidence_sum), (2, 1, 2.0), "{r:?}");
     assert!(out.iter().any(|o| matches!(o, Output::CancelNavigation(_))), "the robot stops: {out:?}");
     assert!(!core.finding());
 }

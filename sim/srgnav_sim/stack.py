@@ -188,9 +188,12 @@ class FindObjectGoal:
         r = self.result.result
         status = STATUS_NAMES.get(self.result.status, f"status {self.result.status}")
         detail = {"steps": r.steps, "distance_travelled": r.distance_travelled, "explanation": r.explanation}
+        summary = {"found": r.found, "status": status, "feedback": self.feedback, "last_mode": last_mode}
         if r.found:
             detail["position"] = [r.position.point.x, r.position.point.y, r.position.point.z]
-        return {"found": r.found, "status": status, "feedback": self.feedback, "last_mode": last_mode}, detail
+            # what the stop rests on
+            summary.update(sightings=r.sightings, viewpoints=r.viewpoints, confidence_sum=r.confidence_sum)
+        return summary, detail
 
 
 class Navigate:

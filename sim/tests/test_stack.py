@@ -52,7 +52,9 @@ def test_an_episode_runs_over_the_jazzy_stack_and_agrees_with_in_process(domain,
         declared = find["last_mode"] == "reached"
         assert (find["status"] == "succeeded" and find["found"] is True) == declared, (success, find)
         assert declared or not success, (success, find)
-        if not declared:
+        if declared:  # the stop rests on the node's default verification: two sightings at least
+            assert find["sightings"] >= 2 and find["viewpoints"] >= 1 and find["confidence_sum"] > 0, find
+        else:
             assert find["status"] in ("canceled", "aborted") and find["found"] is False, (success, find)
         assert r["nav2"]["goals"] > 0, f"episode {r['episode']}: no NavigateToPose goal reached the world"
         assert r["nav2"]["lagging"] == 0, f"episode {r['episode']}: frames whose goal never reached Nav2: {r['nav2']}"

@@ -2,7 +2,7 @@
 
 use anyhow::Context;
 use clap::Args;
-use srgnav::evaluation::{DetectorPreset, EvalConfig, Policy, World, make_episodes, tune_baseline, tune_choice};
+use srgnav::evaluation::{DetectorPreset, EvalConfig, Policy, World, make_episodes, tune_baseline, tune_choice, tune_verification};
 use srgnav::model::Model;
 use srgnav::scene::load_scenes;
 use std::path::PathBuf;
@@ -11,7 +11,9 @@ use std::path::PathBuf;
 ///
 /// Runs srgnav on episodes of the given (training) scenes for every candidate sharpness and
 /// standoff (docs/method.md, "Choosing a goal"), prints each one's SPL, and records the best
-/// in the model, which the evaluator and srgnav_node then use. Never give it test scenes.
+/// in the model, which the evaluator and srgnav_node then use; or the same for a baseline's
+/// parameters (`--policy`), or for the stop's verification (`--verification`). Never give it
+/// test scenes.
 #[derive(Args, Debug)]
 pub struct Tune {
     /// Model file from `srgnav train`.
@@ -36,6 +38,11 @@ pub struct Tune {
     /// The detector the candidates are compared under (config/detector.yaml).
     #[arg(long, default_value = "exact")]
     detector: DetectorPreset,
+    /// Fit the stop's verification instead (min_sightings, min_viewpoints and
+    /// close_look_decisions, run by srgnav): every policy's and srgnav_node's, as the stop is
+    /// the navigator's. Fit it before the policies' parameters, under the noisy detector.
+    #[arg(long, conflicts_with = "policy")]
+    verification: bool,
 }
 
 impl Tune {
@@ -50,6 +57,41 @@ impl Tune {
             .flat_map(|s| make_episodes(&World::new(s, config.sim.clone()), self.episodes_per_scene, self.seed, None, known))
             .collect();
         anyhow::ensure!(!episodes.is_empty(), "no episode could be made on the scenes given (no target the model knows?)");
+        if self.verification {
+            let (fit, candidates) = tune_verification(&model, &scenes, &episodes, &config)?;
+            println!(
+                "| min_sightings | min_viewpoints | close_look_decisions | Success | false stops | SPL |\n|---:|---:|---:|---|---|---|"
+            );
+            for c in &candidates {
+                let (p, s) = (&c.params, &c.summary);
+                println!(
+                    "| {} | {} | {} | {:.3} ± {:.3} | {:.3} | {:.3} ± {:.3} |",
+                    p.min_sightings,
+                    p.min_viewpoints,
+                    p.close_look_decisions,
+                    s.success.mean,
+                    s.success.ci95,
+                    s.false_stops.mean,
+                    s.spl.mean,
+                    s.spl.ci95
+                );
+            }
+            let p = &fit.params;
+            println!(
+                "chose min_sightings {}, min_viewpoints {}, close_look_decisions {} of {} candidates under {}: SPL {:.3}, false stops {:.3} on {} episodes of {} training scenes",
+                p.min_sightings,
+                p.min_viewpoints,
+                p.close_look_decisions,
+                fit.candidates,
+                fit.detector,
+                fit.spl,
+                fit.false_stops,
+                fit.episodes,
+                fit.scenes
+            );
+            model.verification_fit = Some(fit);
+            return self.save(&model);
+        }
         if self.policy != Policy::Srgnav {
             let Some((fit, candidates)) = tune_baseline(&model, &scenes, &episodes, &config, self.policy)? else {
                 anyhow::bail!("--policy {}: nothing to tune (srgnav, frontier or nearest-frontier)", self.policy.name());

@@ -160,7 +160,7 @@ pub fn dts(o: &EpisodeOutcome) -> f64 {
 }
 
 /// A mean with its 95% confidence half-width (normal approximation, 1.96 · s / √n).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Estimate {
     pub mean: f64,
     pub ci95: f64,
@@ -192,6 +192,9 @@ pub struct Summary {
     pub spl: Estimate,
     pub soft_spl: Estimate,
     pub dts: Estimate,
+    /// Share of episodes ended by a stop away from every true instance.
+    #[serde(default)]
+    pub false_stops: Estimate,
 }
 
 impl Summary {
@@ -204,6 +207,7 @@ impl Summary {
             spl: metric(spl),
             soft_spl: metric(soft_spl),
             dts: metric(dts),
+            false_stops: metric(|o| f64::from(u8::from(o.ended == Some(EndReason::FalseStop)))),
         }
     }
 }

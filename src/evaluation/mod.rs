@@ -23,7 +23,7 @@ pub use ground_truth::GroundTruthLabeler;
 pub use labelling::{fit_room_params, label_quality};
 pub use metrics::{EndReason, EpisodeOutcome, Estimate, GoalCounts, Summary};
 pub use simulator::{Command, EpisodeRun, EpisodeSim, Frame, SimError, Trace, run_navigator, run_oracle, run_random_actions};
-pub use tune::{Candidate, TUNING_BUDGET, Tuned, baseline_grid, tune_baseline, tune_choice};
+pub use tune::{Candidate, TUNING_BUDGET, Tuned, baseline_grid, tune_baseline, tune_choice, tune_verification, verification_grid};
 pub use world::{DetectorNoise, SimParams, StartProblem, World};
 
 use crate::decision::{EstimatorError, EstimatorParams, Ranker, RcnLabeler, RegionEstimator, RoomEstimator, RoomModel, RoomParams};
@@ -195,6 +195,10 @@ fn navigator(
         Policy::Oracle | Policy::RandomActions => unreachable!("{} needs no navigator", policy.name()),
     };
     let mut params = config.navigator.clone();
+    // the stop's verification, once fitted, is every policy's: the stop is the navigator's
+    if model.verification_fit.is_some() {
+        params.verification = model.verification();
+    }
     // a baseline tuned as srgnav's choice was (`srgnav tune --policy`) runs with its own fit
     if let Some(fit) = model.baselines.get(policy.name()) {
         params.frontier.min_size = fit.params.min_frontier_size;

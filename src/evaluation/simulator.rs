@@ -69,9 +69,13 @@ pub enum SimError {
     UnknownWaypoint { episode: usize, scene: String, waypoint: String },
     #[error("episode {episode}: scene `{scene}` has no `{target}`")]
     TargetAbsent { episode: usize, scene: String, target: String },
-    #[error("episode {episode}: in scene `{scene}` the robot does not fit within {START_SLACK} m of waypoint `{waypoint}` (furniture or walls)")]
+    #[error(
+        "episode {episode}: in scene `{scene}` the robot does not fit within {START_SLACK} m of waypoint `{waypoint}` (furniture or walls)"
+    )]
     StartBlocked { episode: usize, scene: String, waypoint: String },
-    #[error("episode {episode}: in scene `{scene}` no `{target}` can be reached from waypoint `{waypoint}` by a robot of radius {ROBOT_RADIUS} m")]
+    #[error(
+        "episode {episode}: in scene `{scene}` no `{target}` can be reached from waypoint `{waypoint}` by a robot of radius {ROBOT_RADIUS} m"
+    )]
     Unreachable { episode: usize, scene: String, waypoint: String, target: String },
 }
 

@@ -6,7 +6,7 @@
 use super::metrics::Summary;
 use super::{EvalConfig, EvalError, Policy, evaluate};
 use crate::evaluation::Episode;
-use crate::model::{BaselineFit, BaselineParams, ChoiceFit, ChoiceParams, Model};
+use crate::model::{BaselineFit, BaselineParams, ChoiceFit, ChoiceParams, Model, Verification, VerificationFit};
 use crate::scene::Scene;
 
 /// The candidates compared: every pair of these sharpnesses and standoffs.
@@ -24,6 +24,13 @@ const GAIN_SCALE: [f64; 2] = [0.0, 1.0];
 const FRONTIER_SIZE: [f64; 2] = [0.25, 0.75];
 /// nearest-frontier's `min_frontier_size`, from a few cells to a doorway's width and more, metres.
 const NEAREST_FRONTIER_SIZE: [f64; 7] = [0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0];
+
+/// The stop's verification candidates: frames a target must be seen in (one: the first
+/// sighting; up to four), distinct places it must be seen from (one or two), and decisions
+/// within reach before an unconfirmed one is given up (two to five).
+const MIN_SIGHTINGS: [u32; 4] = [1, 2, 3, 4];
+const MIN_VIEWPOINTS: [u32; 2] = [1, 2];
+const CLOSE_LOOK_DECISIONS: [u32; 3] = [2, 3, 5];
 
 /// A fit and every candidate compared for it.
 pub type Tuned<F, P> = (F, Vec<Candidate<P>>);
@@ -108,15 +115,57 @@ pub fn tune_baseline(
     Ok(Some((fit, candidates)))
 }
 
+/// The verification candidates: every combination of the counts above, the other
+/// [`Verification`] fields at their defaults.
+pub fn verification_grid() -> Vec<Verification> {
+    let mut grid = Vec::new();
+    for &min_sightings in &MIN_SIGHTINGS {
+        for &min_viewpoints in &MIN_VIEWPOINTS {
+            for &close_look_decisions in &CLOSE_LOOK_DECISIONS {
+                grid.push(Verification { min_sightings, min_viewpoints, close_look_decisions, ..Verification::default() });
+            }
+        }
+    }
+    grid
+}
+
+/// Every verification candidate run by srgnav on `episodes` of the training `scenes`, and
+/// the best by SPL (a false stop is a failure, so SPL weighs it): the stop is the
+/// navigator's, so the fit is every policy's.
+pub fn tune_verification(
+    model: &Model,
+    scenes: &[Scene],
+    episodes: &[Episode],
+    config: &EvalConfig,
+) -> Result<Tuned<VerificationFit, Verification>, EvalError> {
+    let grid = verification_grid();
+    let mut trial = model.clone();
+    let fit_of = |params: Verification, spl: f64, false_stops: f64| VerificationFit {
+        params,
+        candidates: grid.len(),
+        scenes: scenes.len(),
+        episodes: episodes.len(),
+        detector: config.sim.detector.name().to_owned(),
+        spl,
+        false_stops,
+    };
+    let candidates = compare(&grid, |params| {
+        trial.verification_fit = Some(fit_of(params, f64::NAN, f64::NAN));
+        evaluate(&trial, scenes, episodes, Policy::Srgnav, config)
+    })?;
+    let best = best(&candidates);
+    Ok((fit_of(best.params.clone(), best.summary.spl.mean, best.summary.false_stops.mean), candidates))
+}
+
 /// Each of `grid` run by `run`, with its summary.
-fn compare<P: Copy>(
+fn compare<P: Clone>(
     grid: &[P],
     mut run: impl FnMut(P) -> Result<Vec<super::EpisodeResult>, EvalError>,
 ) -> Result<Vec<Candidate<P>>, EvalError> {
     grid.iter()
-        .map(|&params| {
-            let outcomes: Vec<_> = run(params)?.into_iter().map(|r| r.outcome).collect();
-            Ok(Candidate { params, summary: Summary::of(outcomes.iter()) })
+        .map(|params| {
+            let outcomes: Vec<_> = run(params.clone())?.into_iter().map(|r| r.outcome).collect();
+            Ok(Candidate { params: params.clone(), summary: Summary::of(outcomes.iter()) })
         })
         .collect()
 }
@@ -146,5 +195,14 @@ mod tests {
         assert!(baseline_grid(Policy::Paper).is_none());
         // explore_lite's own parameters are among frontier's candidates
         assert!(baseline_grid(Policy::Frontier).unwrap().contains(&BaselineParams::default()));
+    }
+
+    #[test]
+    fn the_verification_grid_holds_the_defaults_and_no_candidate_twice() {
+        let grid = verification_grid();
+        assert_eq!(grid.len(), MIN_SIGHTINGS.len() * MIN_VIEWPOINTS.len() * CLOSE_LOOK_DECISIONS.len());
+        assert!(grid.contains(&Verification::default()));
+        let distinct: std::collections::BTreeSet<String> = grid.iter().map(|p| format!("{p:?}")).collect();
+        assert_eq!(distinct.len(), grid.len());
     }
 }

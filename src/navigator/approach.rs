@@ -6,57 +6,45 @@
 
 use super::memory::{Remembered, planar};
 use crate::decision::ObjectId;
-use crate::error::ParamError;
+pub use crate::model::Verification;
 use crate::scene::HousePriors;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::collections::BTreeMap;
 use std::sync::OnceLock;
 
-/// When a remembered instance of the target is believed enough to stop at; the navigator
-/// also asks that it be detected again from within reach. The defaults are our choice, not
-/// yet fitted (docs/evaluation.md): two frames tell a one-off false detection from an object,
-/// and the look from close tells a hallucination that recurs from one far viewpoint; one
-/// place suffices, so that a target first seen from close is not given up.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Verification {
-    /// Frames it must have been detected in.
-    pub min_sightings: u32,
-    /// Distinct places it must have been seen from.
-    pub min_viewpoints: u32,
-    /// Its detections' confidences added up (1 each when the detector gives none).
-    pub min_confidence: f64,
-    /// Viewpoints closer together than this are one place, metres.
-    pub viewpoint_spacing: f64,
-    /// Decisions within reach of an instance not yet verified before it is discounted.
-    pub close_look_decisions: u32,
-}
-
-impl Default for Verification {
-    fn default() -> Self {
-        Verification { min_sightings: 2, min_viewpoints: 1, min_confidence: 1.0, viewpoint_spacing: 0.5, close_look_decisions: 3 }
-    }
-}
-
+/// The verification rule's reading of a remembered instance (its parameters live with the
+/// model, which records them fitted).
 impl Verification {
-    pub fn validate(&self) -> Result<(), ParamError> {
-        ParamError::check_non_negative(&[("verification.min_confidence", self.min_confidence)])?;
-        ParamError::check_positive(&[("verification.viewpoint_spacing", self.viewpoint_spacing)])?;
-        if self.close_look_decisions == 0 {
-            return Err(ParamError::new("verification.close_look_decisions", "must be at least 1"));
-        }
-        Ok(())
-    }
-
+    /// Whether `o` is believed enough to stop at.
     pub fn verified(&self, o: &Remembered) -> bool {
         o.sightings >= self.min_sightings
             && o.viewpoints.len() as u32 >= self.min_viewpoints
             && o.confidence_sum >= self.min_confidence - 1e-9
     }
+}
 
-    /// What the evidence for `o` is, for explanations.
-    pub(crate) fn evidence(&self, o: &Remembered) -> String {
-        format!("seen in {} frames from {} places, confidence {:.2}", o.sightings, o.viewpoints.len(), o.confidence_sum)
+/// What a remembered instance's verification rests on: a stop's evidence.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Evidence {
+    /// Where the instance is, map frame.
+    pub position: [f64; 3],
+    /// Frames it was detected in.
+    pub sightings: u32,
+    /// Distinct places it was seen from.
+    pub viewpoints: u32,
+    /// Its detections' confidences added up.
+    pub confidence: f64,
+}
+
+impl Evidence {
+    pub(crate) fn of(o: &Remembered) -> Self {
+        Evidence { position: o.position, sightings: o.sightings, viewpoints: o.viewpoints.len() as u32, confidence: o.confidence_sum }
+    }
+}
+
+impl std::fmt::Display for Evidence {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "seen in {} frames from {} places, confidence {:.2}", self.sightings, self.viewpoints, self.confidence)
     }
 }
 

@@ -1,7 +1,7 @@
 //! How candidate regions get their labels and scores: the pluggable halves of a policy.
 
-use crate::decision::{Detection, LiveAlgorithm1, LiveLabeler, LiveRooms, Ranker, RcnLabeler, RegionClass, RegionEstimator};
 use super::selector::Offer;
+use crate::decision::{Detection, LiveAlgorithm1, LiveLabeler, LiveRooms, Ranker, RcnLabeler, RegionClass, RegionEstimator};
 use crate::model::{ChoiceParams, Model};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -338,9 +338,16 @@ mod tests {
     fn scores(c: &mut impl RegionChooser, regions: &[(f64, Vec<f64>)], frontiers: &[(f64, Option<Vec<f64>>)]) -> Vec<f64> {
         let candidates: Vec<Candidate> = regions
             .iter()
-            .map(|(_, d)| Candidate { region: RegionClass(0), centroid: [0.0; 3], members: vec![0], confidence: 1.0, distribution: d.clone() })
+            .map(|(_, d)| Candidate {
+                region: RegionClass(0),
+                centroid: [0.0; 3],
+                members: vec![0],
+                confidence: 1.0,
+                distribution: d.clone(),
+            })
             .collect();
-        let found: Vec<Frontier> = frontiers.iter().map(|_| Frontier { size: 10, centroid: [0.0; 2], nearest: [0.0; 2], distance: 0.0 }).collect();
+        let found: Vec<Frontier> =
+            frontiers.iter().map(|_| Frontier { size: 10, centroid: [0.0; 2], nearest: [0.0; 2], distance: 0.0 }).collect();
         let costs: Vec<f64> = regions.iter().map(|r| r.0).chain(frontiers.iter().map(|f| f.0)).collect();
         let contexts: Vec<Option<Vec<f64>>> = frontiers.iter().map(|f| f.1.clone()).collect();
         c.score(&Offer::new([0.0; 3], &candidates, &found, move || costs, move || contexts))

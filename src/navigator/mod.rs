@@ -22,12 +22,12 @@ mod progress;
 mod selector;
 mod steps;
 
-pub use approach::{Verification, default_footprint_radii};
+pub use approach::{Evidence, Verification, default_footprint_radii};
 pub use choosing::{
     Candidate, EmbeddingChooser, FrontierOnlyChooser, GoalKind, NearestChooser, RandomChooser, RegionChooser, RegionLabeler, UtilityChooser,
 };
-pub use selector::Offer;
 pub use memory::{ObjectMemory, Remembered};
+pub use selector::Offer;
 pub use steps::StepModel;
 
 use crate::decision::{Detection, LiveLabeler, ObjectId, RegionClass};
@@ -223,6 +223,8 @@ pub struct Decision {
     /// +x: the way it travels there, so that it faces the unknown beyond a frontier and the
     /// object it approaches (`None` without a goal, or at it).
     pub facing: Option<f64>,
+    /// On a stop ([`Mode::Reached`]): the instance stopped at and what its verification rests on.
+    pub evidence: Option<Evidence>,
 }
 
 /// The online method for one episode (one target).
@@ -572,7 +574,7 @@ impl Navigator {
         };
         let o = &self.memory.objects()[i];
         let (id, position, verified) = (o.id, o.position, self.params.verification.verified(o));
-        let evidence = self.params.verification.evidence(o);
+        let evidence = Evidence::of(o);
         let mut approach = match self.approach {
             Some(a) if a.id == id => a,
             _ => Approach::new(id),
@@ -588,7 +590,9 @@ impl Navigator {
             if approach.seen_close && verified {
                 self.approach = None;
                 let why = format!("reached: a {} is {distance:.2} m away, {evidence}", self.target);
-                return Some(self.decision(Mode::Reached, None, region, Vec::new(), why));
+                let mut stop = self.decision(Mode::Reached, None, region, Vec::new(), why);
+                stop.evidence = Some(evidence);
+                return Some(stop);
             }
             approach.close_looks += 1;
             if approach.close_looks >= self.params.verification.close_look_decisions {
@@ -660,11 +664,9 @@ impl Navigator {
     fn selected(&self, offer: &Offer, chosen: Chosen, score: f64, scored: Vec<ScoredCandidate>) -> (Decision, Option<Goal>) {
         let Chosen { option, basis, kept } = chosen;
         let (candidates, frontiers, robot) = (offer.candidates, offer.frontiers, offer.robot);
-        let by = |what: String| {
-            match kept {
-                true => format!("still heading for {what} (score {score:.3} by {})", self.chooser.name()),
-                false => format!("going to {what} (score {score:.3} by {}, best of {})", self.chooser.name(), offer.options.len()),
-            }
+        let by = |what: String| match kept {
+            true => format!("still heading for {what} (score {score:.3} by {})", self.chooser.name()),
+            false => format!("going to {what} (score {score:.3} by {}, best of {})", self.chooser.name(), offer.options.len()),
         };
         match offer.options[option] {
             GoalKind::Region(i) => {
@@ -788,15 +790,22 @@ impl Navigator {
         candidates: Vec<ScoredCandidate>,
         explanation: String,
     ) -> Decision {
-        Decision { mode, goal, region, candidates, frontiers: Vec::new(), look_around: false, explanation, facing: None }
+        Decision { mode, goal, region, candidates, frontiers: Vec::new(), look_around: false, explanation, facing: None, evidence: None }
     }
 }
 
 /// Path lengths over the known map to every option of an offer (the candidates, then the
 /// frontiers); straight lines times [`UNMAPPED_DETOUR`] where no free path is known.
-fn path_costs(map: Option<&OccupancyGrid>, params: &NavigatorParams, robot: [f64; 3], candidates: &[Candidate], frontiers: &[Frontier]) -> Vec<f64> {
+fn path_costs(
+    map: Option<&OccupancyGrid>,
+    params: &NavigatorParams,
+    robot: [f64; 3],
+    candidates: &[Candidate],
+    frontiers: &[Frontier],
+) -> Vec<f64> {
     let paths = map.and_then(|map| PathLengths::from(map, &params.grid, [robot[0], robot[1]], params.frontier.start_search_radius));
-    let cost = |point: [f64; 2], reach: f64, straight: f64| paths.as_ref().and_then(|p| p.to(point, reach)).unwrap_or(UNMAPPED_DETOUR * straight);
+    let cost =
+        |point: [f64; 2], reach: f64, straight: f64| paths.as_ref().and_then(|p| p.to(point, reach)).unwrap_or(UNMAPPED_DETOUR * straight);
     let frontier_reach = FRONTIER_REACH.max(1.5 * map.map_or(0.0, |m| m.resolution()));
     let regions = candidates.iter().map(|c| cost([c.centroid[0], c.centroid[1]], REGION_REACH, planar(&c.centroid, &robot)));
     regions.chain(frontiers.iter().map(|f| cost(f.nearest, frontier_reach, f.distance))).collect()

@@ -135,7 +135,8 @@ pub(super) fn select(chooser: &mut dyn RegionChooser, offer: &Offer, headed_for:
         })
         .collect();
     let kept = current.filter(|&k| order[k].is_finite());
-    let chosen = best_of(offer, &order).map(|best| Chosen { option: kept.unwrap_or(best), basis: Basis::ExploreLite, kept: kept.is_some() });
+    let chosen =
+        best_of(offer, &order).map(|best| Chosen { option: kept.unwrap_or(best), basis: Basis::ExploreLite, kept: kept.is_some() });
     Selection { scores, chosen }
 }
 

@@ -386,6 +386,10 @@ pub struct FindObjectGoal {
 pub struct FindObjectResult {
     pub found: bool,
     pub position: PointStamped,
+    /// The stop's evidence: what the instance's verification rests on (0 when not found).
+    pub sightings: u32,
+    pub viewpoints: u32,
+    pub confidence_sum: f64,
     pub steps: u32,
     pub distance_travelled: f64,
     pub explanation: String,

@@ -176,8 +176,14 @@ pub const SPECS: &[ParamSpec] = &[
     spec(
         "min_sightings",
         EPISODE,
-        Range::Integer(1, u32::MAX as i64),
-        "a target instance is stopped at only once detected in this many frames",
+        Range::Integer(0, u32::MAX as i64),
+        "a target instance is stopped at only once detected in this many frames (0: the model's fit, else 2)",
+    ),
+    spec(
+        "min_viewpoints",
+        EPISODE,
+        Range::Integer(0, u32::MAX as i64),
+        "... and seen from this many places 0.5 m apart (0: the model's fit, else 1)",
     ),
     spec(
         "min_confidence_sum",
@@ -188,8 +194,8 @@ pub const SPECS: &[ParamSpec] = &[
     spec(
         "close_look_decisions",
         EPISODE,
-        Range::Integer(1, u32::MAX as i64),
-        "decisions within reach of a target instance not confirmed from there before it is given up",
+        Range::Integer(0, u32::MAX as i64),
+        "decisions within reach of a target instance not confirmed from there before it is given up (0: the model's fit, else 3)",
     ),
     spec("use_map", START, ANY, "explore the map topic's frontiers when no unexplored region is in view"),
     spec("wait_for_map", NOW, ANY, "a frame waits for a map as new as it (lockstep simulators)"),

@@ -94,11 +94,15 @@ pub struct NodeParams {
     /// explored, a frontier blacklisted, a target instance discounted (explore_lite's
     /// `progress_timeout`).
     pub progress_timeout: f64,
-    /// A target instance is stopped at only once detected in this many frames.
+    /// A target instance is stopped at only once detected in this many frames; 0: as the
+    /// model's verification fit says (`srgnav tune --verification`), or 2 without one.
     pub min_sightings: i64,
+    /// ... and seen from this many distinct places; 0: the model's, or 1.
+    pub min_viewpoints: i64,
     /// ... and its detections' confidences add up to this (1 each when unknown).
     pub min_confidence_sum: f64,
-    /// Decisions within reach of an instance not confirmed from there before it is given up.
+    /// Decisions within reach of an instance not confirmed from there before it is given up;
+    /// 0: the model's, or 3.
     pub close_look_decisions: i64,
     /// Explore frontiers of the `map` topic when no unexplored region is in view. False runs
     /// without a map: the node then answers SEARCHING and leaves exploring to its caller.
@@ -165,9 +169,10 @@ impl Default for NodeParams {
             keepalive_period: 2.0,
             planner_frequency: 1.0,
             progress_timeout: navigator.progress_timeout,
-            min_sightings: navigator.verification.min_sightings.into(),
+            min_sightings: FROM_MODEL,
+            min_viewpoints: FROM_MODEL,
             min_confidence_sum: navigator.verification.min_confidence,
-            close_look_decisions: navigator.verification.close_look_decisions.into(),
+            close_look_decisions: FROM_MODEL,
             use_map: true,
             wait_for_map: false,
             min_frontier_size: frontier.min_size,
@@ -207,8 +212,9 @@ impl NodeParams {
             ("max_steps", self.max_steps, 1),
             ("memory_capacity", self.memory_capacity, 1),
             ("max_detections_per_message", self.max_detections_per_message, 1),
-            ("min_sightings", self.min_sightings, 1),
-            ("close_look_decisions", self.close_look_decisions, 1),
+            ("min_sightings", self.min_sightings, 0),
+            ("min_viewpoints", self.min_viewpoints, 0),
+            ("close_look_decisions", self.close_look_decisions, 0),
             ("free_threshold", self.free_threshold, 0),
             ("occupied_threshold", self.occupied_threshold, 0),
         ] {
@@ -270,7 +276,7 @@ impl NodeParams {
             }
         }
         // what the checks above leave to the navigator's own (they name each parameter first)
-        self.navigator_params().validate()
+        self.navigator_params(&Verification::default()).validate()
     }
 
     /// Algorithm 1's settings (the node smooths by the background m-estimate); valid once
@@ -284,8 +290,9 @@ impl NodeParams {
         }
     }
 
-    /// The navigator's settings; valid once [`NodeParams::validate`] has passed.
-    pub fn navigator_params(&self) -> NavigatorParams {
+    /// The navigator's settings, the verification counts left at 0 taken from `fitted` (the
+    /// model's); valid once [`NodeParams::validate`] has passed.
+    pub fn navigator_params(&self, fitted: &Verification) -> NavigatorParams {
         NavigatorParams {
             success_distance: self.success_distance,
             reach_margin: self.reach_margin,
@@ -295,10 +302,11 @@ impl NodeParams {
             memory_capacity: usize::try_from(self.memory_capacity).unwrap_or(usize::MAX),
             progress_timeout: self.progress_timeout,
             verification: Verification {
-                min_sightings: u32::try_from(self.min_sightings).unwrap_or(u32::MAX),
+                min_sightings: count_or(self.min_sightings, fitted.min_sightings),
+                min_viewpoints: count_or(self.min_viewpoints, fitted.min_viewpoints),
                 min_confidence: self.min_confidence_sum,
-                close_look_decisions: u32::try_from(self.close_look_decisions).unwrap_or(u32::MAX),
-                ..Verification::default()
+                close_look_decisions: count_or(self.close_look_decisions, fitted.close_look_decisions),
+                ..fitted.clone()
             },
             frontier: FrontierParams {
                 min_size: self.min_frontier_size,
@@ -399,6 +407,14 @@ fn parse_ros_args_text(args: &[String]) -> Result<RosArgs, String> {
     Ok(out)
 }
 
+/// A verification count of this value is the model's fit.
+const FROM_MODEL: i64 = 0;
+
+/// A count parameter as the navigator takes it: its own value, or `fitted` at [`FROM_MODEL`].
+fn count_or(value: i64, fitted: u32) -> u32 {
+    if value == FROM_MODEL { fitted } else { u32::try_from(value).unwrap_or(u32::MAX) }
+}
+
 /// Applies parameter files (entries for `node_name`, its full name or `/**`) then `-p` values
 /// over the defaults. Unknown parameters are errors naming them.
 pub fn resolve_params(args: &RosArgs, node_name: &str, full_name: &str) -> Result<NodeParams, SettingsError> {
@@ -478,7 +494,12 @@ mod tests {
     fn the_node_defaults_are_the_core_defaults() {
         let defaults = NodeParams::default();
         assert_eq!(defaults.estimator_params(), EstimatorParams::default());
-        assert_eq!(defaults.navigator_params(), NavigatorParams::default());
+        assert_eq!(defaults.navigator_params(&Verification::default()), NavigatorParams::default());
+        // counts at 0 are the model's fit; one set is the user's
+        let fitted = Verification { min_sightings: 4, min_viewpoints: 2, close_look_decisions: 5, ..Verification::default() };
+        let own = NodeParams { min_viewpoints: 3, ..NodeParams::default() };
+        let v = own.navigator_params(&fitted).verification;
+        assert_eq!((v.min_sightings, v.min_viewpoints, v.close_look_decisions), (4, 3, 5));
     }
 
     /// config/srgnav.yaml promises to list every parameter with its default.

@@ -60,6 +60,7 @@ pub fn fit(srg: &Srg, trajectories: &[Trajectory], options: &FitOptions, on_epoc
         },
         choice: None,
         baselines: Default::default(),
+        verification_fit: None,
     };
     Ok(Fitted { model, history })
 }

@@ -3,7 +3,8 @@
 //! ended. The action's DDS side is in `run`.
 
 use super::{NodeCore, Output};
-use crate::ros::msgs::{FindObjectFeedback, FindObjectGoal, FindObjectResult, Header, PointStamped, RegionSubgoal};
+use crate::navigator::Evidence;
+use crate::ros::msgs::{FindObjectFeedback, FindObjectGoal, FindObjectResult, Header, Point, PointStamped, RegionSubgoal};
 use std::time::Instant;
 
 /// How a FindObject goal ended, as its action status.
@@ -40,7 +41,7 @@ impl NodeCore {
             return Err(format!("max_seconds must be a number >= 0, got {}", goal.max_seconds));
         }
         self.can_seek(target)?;
-        let mut out = self.end_find(FindStatus::Aborted, false, "preempted by a new FindObject goal".into());
+        let mut out = self.end_find(FindStatus::Aborted, None, "preempted by a new FindObject goal".into());
         // a goal for the target of the episode under way starts it anew, with the goal's budgets
         self.navigator = None;
         out.extend(self.start_episode(target, (goal.max_steps > 0).then_some(goal.max_steps), now));
@@ -57,7 +58,7 @@ impl NodeCore {
         if self.find.is_none() {
             return Vec::new();
         }
-        let mut out = self.end_find(FindStatus::Canceled, false, "canceled".into());
+        let mut out = self.end_find(FindStatus::Canceled, None, "canceled".into());
         out.extend(self.start_episode("", None, now));
         out
     }
@@ -65,7 +66,7 @@ impl NodeCore {
     /// The node is deactivated (lifecycle): the episode under way, a FindObject goal's
     /// included (aborted: no client asked), and its Nav2 goal stop.
     pub fn on_deactivate(&mut self, now: Instant) -> Vec<Output> {
-        let mut out = self.end_find(FindStatus::Aborted, false, "the node was deactivated".into());
+        let mut out = self.end_find(FindStatus::Aborted, None, "the node was deactivated".into());
         out.extend(self.start_episode("", None, now));
         out
     }
@@ -75,16 +76,27 @@ impl NodeCore {
         self.find.is_some()
     }
 
-    /// Ends the FindObject goal under way, if any, with this status and result.
-    pub(super) fn end_find(&mut self, status: FindStatus, found: bool, explanation: String) -> Vec<Output> {
+    /// Ends the FindObject goal under way, if any, with this status and result; `found`: the
+    /// instance stopped at, with the evidence the stop rests on.
+    pub(super) fn end_find(&mut self, status: FindStatus, found: Option<Evidence>, explanation: String) -> Vec<Output> {
         if self.find.take().is_none() {
             return Vec::new();
         }
-        let position = match self.found_at.take().filter(|_| found) {
-            Some(point) => PointStamped { header: Header { stamp: (self.clock)(), frame_id: self.params.map_frame.clone() }, point },
-            None => PointStamped::default(),
+        let mut result = FindObjectResult {
+            found: found.is_some(),
+            steps: self.steps as u32,
+            distance_travelled: self.travelled,
+            explanation,
+            ..FindObjectResult::default()
         };
-        let result = FindObjectResult { found, position, steps: self.steps as u32, distance_travelled: self.travelled, explanation };
+        if let Some(e) = found {
+            let [x, y, z] = e.position;
+            result.position = PointStamped {
+                header: Header { stamp: (self.clock)(), frame_id: self.params.map_frame.clone() },
+                point: Point { x, y, z },
+            };
+            (result.sightings, result.viewpoints, result.confidence_sum) = (e.sightings, e.viewpoints, e.confidence);
+        }
         vec![Output::FindEnded(FindEnd { status, result })]
     }
 
@@ -96,7 +108,7 @@ impl NodeCore {
             return None;
         }
         let text = format!("gave up: the goal's time budget of {limit} s is used");
-        let mut out = self.end_find(FindStatus::Aborted, false, text.clone());
+        let mut out = self.end_find(FindStatus::Aborted, None, text.clone());
         out.extend(self.start_episode("", None, now));
         out.push(Output::Status(text));
         Some(out)

@@ -105,8 +105,6 @@ pub struct NodeCore {
     clock: fn() -> Time,
     /// Metres the robot moved in this episode, from the pose track.
     travelled: f64,
-    /// Where the episode's target was found.
-    found_at: Option<Point>,
     /// The vision_msgs and tf inputs.
     stack: stack::StackInputs,
     /// The NavigateToPose goal last sent and what became of it.
@@ -147,7 +145,6 @@ impl NodeCore {
         };
         Ok(NodeCore {
             travelled: 0.0,
-            found_at: None,
             stack: stack::StackInputs::new(LabelResolver::new(labels)),
             nav2: nav2::Nav2Goal::default(),
             find: None,
@@ -288,7 +285,7 @@ impl NodeCore {
         } else {
             "superseded by a target on the target topic"
         };
-        let mut out = self.end_find(FindStatus::Aborted, false, why.into());
+        let mut out = self.end_find(FindStatus::Aborted, None, why.into());
         out.extend(self.start_episode(target, None, now));
         out
     }
@@ -332,7 +329,7 @@ impl NodeCore {
                 }
             },
         };
-        let mut params = self.params.navigator_params();
+        let mut params = self.params.navigator_params(&self.model.verification());
         params.max_steps = max_steps.unwrap_or(params.max_steps);
         match Navigator::new(target, labeler, chooser, params) {
             Ok(navigator) => {
@@ -661,7 +658,6 @@ impl NodeCore {
         if changed || self.params.publish_every_decision {
             out.push(Output::Subgoal(subgoal.clone()));
         }
-        let robot = pose.position;
         // Nav2 gets every goal that moved from the one it has (send_goal judges); goal_pose only
         // a changed one
         let to_nav2 = self.params.goal_interface == "navigate_to_pose";
@@ -681,32 +677,14 @@ impl NodeCore {
         }
         if matches!(decision.mode, Mode::Reached | Mode::GaveUp) {
             out.push(Output::Info(format!("episode over: {}", decision.explanation)));
-            let at = self.target_instance_nearest(robot);
             self.navigator = None;
             self.paused = false;
             out.extend(self.cancel_navigation());
-            let found = decision.mode == Mode::Reached;
-            // where the target was found: the instance reached, else where the robot is
-            let at = at.unwrap_or(robot);
-            self.found_at = found.then(|| Point { x: at[0], y: at[1], z: at[2] });
-            let status = if found { FindStatus::Succeeded } else { FindStatus::Aborted };
-            out.extend(self.end_find(status, found, decision.explanation.clone()));
+            let status = if decision.evidence.is_some() { FindStatus::Succeeded } else { FindStatus::Aborted };
+            out.extend(self.end_find(status, decision.evidence, decision.explanation.clone()));
         }
         self.last = Some(subgoal);
         out
-    }
-}
-
-fn planar(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1])
-}
-
-impl NodeCore {
-    /// The remembered instance of the episode's target nearest `robot`, if any.
-    fn target_instance_nearest(&self, robot: [f64; 3]) -> Option<[f64; 3]> {
-        let navigator = self.navigator.as_ref()?;
-        let instances = navigator.memory().objects().iter().filter(|o| o.label == navigator.target());
-        instances.map(|o| o.position).min_by(|a, b| planar(a, &robot).total_cmp(&planar(b, &robot)))
     }
 }
 
