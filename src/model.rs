@@ -172,6 +172,20 @@ impl Model {
     pub fn verification(&self) -> Verification {
         self.verification_fit.as_ref().map(|v| v.params.clone()).unwrap_or_default()
     }
+
+    /// `own` with the counts the fit chose (frames, places, decisions in reach), where there is
+    /// a fit; the rest (confidence, spacing) stays `own`'s.
+    pub fn fitted_verification(&self, own: &Verification) -> Verification {
+        match &self.verification_fit {
+            Some(fit) => Verification {
+                min_sightings: fit.params.min_sightings,
+                min_viewpoints: fit.params.min_viewpoints,
+                close_look_decisions: fit.params.close_look_decisions,
+                ..own.clone()
+            },
+            None => own.clone(),
+        }
+    }
 }
 
 /// Where a model came from, enough to reproduce it.

@@ -248,28 +248,34 @@ fn bad_inputs_are_refused_with_what_is_wrong() {
     assert!(error.to_string().contains("empty navigation graph"), "{error}");
 }
 
-/// The room with w0 shut in a square of walls from `low` to `high` (no door).
-fn room_with_w0_shut_in(low: [f64; 2], high: [f64; 2]) -> Scene {
+/// The room with w0 shut in a square of walls from `low` to `high`, with a door in its right
+/// wall from y `door[0]` to `door[1]` (none when they are equal).
+fn room_with_w0_shut_in(low: [f64; 2], high: [f64; 2], door: [f64; 2]) -> Scene {
     let mut scene = room();
-    let corners = [low, [high[0], low[1]], high, [low[0], high[1]]];
-    scene.walls.extend((0..4).map(|i| srgnav::scene::Wall { from: corners[i], to: corners[(i + 1) % 4] }));
+    let wall = |from: [f64; 2], to: [f64; 2]| srgnav::scene::Wall { from, to };
+    scene.walls.extend([wall(low, [high[0], low[1]]), wall(high, [low[0], high[1]]), wall([low[0], high[1]], low)]);
+    scene.walls.extend([wall([high[0], low[1]], [high[0], door[0]]), wall([high[0], door[1]], high)]);
     scene
 }
 
 #[test]
 fn an_episode_starts_at_the_nearest_place_from_which_the_target_can_be_reached() {
-    // a 0.9 m closet around w0: the robot fits inside, but nothing leaves it; the nearest cell
-    // outside, right of its wall at x = 1.5 (0.25 m past it, where the body fits), is within
-    // the 1 m a start may move
-    let scene = room_with_w0_shut_in([0.6, 1.1], [1.5, 2.0]);
+    // a 0.9 m closet around w0 with a door 0.25 m wide, narrower than the robot (0.36 m): it
+    // fits inside, but nothing leaves; the nearest cell outside in sight, through the door
+    // (0.25 m past the wall at x = 1.5, where the body fits), is within the 1 m a start may move
+    let scene = room_with_w0_shut_in([0.6, 1.1], [1.5, 2.0], [1.4, 1.65]);
     let world = World::new(&scene, SimParams::default());
     assert!(world.body.open(world.body.cell_at([1.05, 1.55]).unwrap()), "the robot fits in the closet");
     let waypoint = &scene.nav.waypoints[0];
     let start = world.start_at(waypoint, "sink").expect("a start outside the closet");
     assert!(start[0] > 1.5 && (start[0] - 1.02).hypot(start[1] - 1.52) <= 1.0, "{start:?}");
     assert!(world.distance_to_success(start, "sink").is_finite());
+    // without the door, the places outside are out of sight: none may be the start
+    let scene = room_with_w0_shut_in([0.6, 1.1], [1.5, 2.0], [1.6, 1.6]);
+    let world = World::new(&scene, SimParams::default());
+    assert_eq!(world.start_at(&scene.nav.waypoints[0], "sink"), Err(srgnav::evaluation::StartProblem::Unreachable));
     // a 2.4 m closet leaves no reachable place within 1 m: the episode cannot be, and says why
-    let scene = room_with_w0_shut_in([0.1, 0.3], [2.5, 2.7]);
+    let scene = room_with_w0_shut_in([0.1, 0.3], [2.5, 2.7], [1.6, 1.6]);
     let world = World::new(&scene, SimParams::default());
     assert_eq!(world.start_at(&scene.nav.waypoints[0], "sink"), Err(srgnav::evaluation::StartProblem::Unreachable));
     let error = srgnav::evaluation::EpisodeSim::start(&world, &episode(&scene, "sink", 0.0, 5.0), false).err().expect("no episode");

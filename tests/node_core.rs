@@ -310,6 +310,13 @@ fn with_wait_for_map_a_map_from_before_the_clock_jumped_back_is_not_taken_for_th
     core.on_pose(later.header.stamp, &pose(0.5, 1.5, 0.0), now);
     core.on_map(corridor_map(Time { sec: 12, nanosec: 500_000_000 }), now);
     assert!(subgoal(&core.on_detections(&later, now)).is_some(), "a map 0.5 s newer is the frame's");
+    // an unstamped map gets the node's clock on arrival, far after the frames' simulated time:
+    // that says nothing of a clock that jumped, and the frame is decided on it
+    let mut unstamped = frame("map", &[]);
+    unstamped.header.stamp = Time { sec: 13, nanosec: 0 };
+    core.on_pose(unstamped.header.stamp, &pose(0.5, 1.5, 0.0), now);
+    core.on_map(corridor_map(Time::default()), now);
+    assert!(subgoal(&core.on_detections(&unstamped, now)).is_some(), "decided on the unstamped map");
 }
 
 #[test]

@@ -43,6 +43,9 @@ def test_an_episode_runs_over_the_jazzy_stack_and_agrees_with_in_process(domain,
     over_ros = read_results(results)
     assert len(over_ros) == 3 and "episode 3/3" in err
     assert_identical(over_ros, read_results(house.in_process))
+    # the model's fitted verification, or the navigator's defaults without one
+    fit = json.loads(MODEL.read_text())["model"].get("verification")
+    rule = fit["params"] if fit else {"min_sightings": 2, "min_viewpoints": 1}
     for r in over_ros:
         find, success = r["find_object"], r["outcome"]["success"]
         # The goal answered "found" exactly when the node declared REACHED (its stop); a
@@ -52,8 +55,9 @@ def test_an_episode_runs_over_the_jazzy_stack_and_agrees_with_in_process(domain,
         declared = find["last_mode"] == "reached"
         assert (find["status"] == "succeeded" and find["found"] is True) == declared, (success, find)
         assert declared or not success, (success, find)
-        if declared:  # the stop rests on the node's default verification: two sightings at least
-            assert find["sightings"] >= 2 and find["viewpoints"] >= 1 and find["confidence_sum"] > 0, find
+        if declared:  # the stop rests on the model's verification (the node's counts are at 0)
+            assert find["sightings"] >= rule["min_sightings"] and find["viewpoints"] >= rule["min_viewpoints"], (rule, find)
+            assert find["confidence_sum"] > 0, find
         else:
             assert find["status"] in ("canceled", "aborted") and find["found"] is False, (success, find)
         assert r["nav2"]["goals"] > 0, f"episode {r['episode']}: no NavigateToPose goal reached the world"

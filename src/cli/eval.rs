@@ -568,6 +568,13 @@ fn tuning_summary(plan: &Plan, models: &BTreeMap<String, Model>) -> String {
         if model.baselines.is_empty() {
             tuned.push("baselines untuned (explore_lite's parameters)".into());
         }
+        match &model.verification_fit {
+            Some(v) => tuned.push(format!(
+                "every policy's stop verified by min_sightings {}, min_viewpoints {}, close_look_decisions {} (srgnav's SPL {:.3}, false stops {:.3} under {}, {} candidates)",
+                v.params.min_sightings, v.params.min_viewpoints, v.params.close_look_decisions, v.spl, v.false_stops, v.detector, v.candidates
+            )),
+            None => tuned.push("the stop's verification unfitted (its defaults)".into()),
+        }
         out += &format!("- model `{name}`: {}\n", tuned.join("; "));
     }
     out

@@ -58,6 +58,11 @@ impl Tune {
             .collect();
         anyhow::ensure!(!episodes.is_empty(), "no episode could be made on the scenes given (no target the model knows?)");
         if self.verification {
+            // an exact detector never errs: every candidate would tie, and the laxest would win
+            anyhow::ensure!(
+                self.detector != DetectorPreset::Exact,
+                "--verification compares candidates under a detector that errs: pass --detector typical (or harsh)"
+            );
             let (fit, candidates) = tune_verification(&model, &scenes, &episodes, &config)?;
             println!(
                 "| min_sightings | min_viewpoints | close_look_decisions | Success | false stops | SPL |\n|---:|---:|---:|---|---|---|"

@@ -196,9 +196,7 @@ fn navigator(
     };
     let mut params = config.navigator.clone();
     // the stop's verification, once fitted, is every policy's: the stop is the navigator's
-    if model.verification_fit.is_some() {
-        params.verification = model.verification();
-    }
+    params.verification = model.fitted_verification(&params.verification);
     // a baseline tuned as srgnav's choice was (`srgnav tune --policy`) runs with its own fit
     if let Some(fit) = model.baselines.get(policy.name()) {
         params.frontier.min_size = fit.params.min_frontier_size;

@@ -200,14 +200,15 @@ impl<'a> World<'a> {
     }
 
     /// Where the robot stands at the start of an episode for `target` from `waypoint`: the
-    /// centre of the nearest cell within [`START_SLACK`] that its body fits in and from which
-    /// success can be reached. The nearest cell the body fits in may be a pocket, open only
-    /// diagonally, that no move leaves; a start there could never be an episode.
+    /// centre of the nearest cell within [`START_SLACK`], in sight of it (not past a wall),
+    /// that its body fits in and from which success can be reached. The nearest cell the body
+    /// fits in may be a pocket, open only diagonally, that no move leaves; a start there could
+    /// never be an episode.
     pub fn start_at(&self, waypoint: &crate::scene::Waypoint, target: &str) -> Result<[f64; 2], StartProblem> {
         let p = [waypoint.position.x, waypoint.position.y];
         self.body.nearest_open(p, START_SLACK).ok_or(StartProblem::Blocked)?;
         let field = self.success_field(target).ok_or(StartProblem::Unreachable)?;
-        let reaches = |c: Cell| field[self.body.index(c)].is_finite();
+        let reaches = |c: Cell| field[self.body.index(c)].is_finite() && self.walls.clear(p, self.body.center(c));
         self.body.nearest_where(p, START_SLACK, reaches).map(|c| self.body.center(c)).ok_or(StartProblem::Unreachable)
     }
 

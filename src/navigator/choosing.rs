@@ -278,7 +278,9 @@ impl UtilityChooser {
 impl RegionChooser for UtilityChooser {
     fn score(&mut self, offer: &Offer) -> Vec<f64> {
         let selectable = |kind: &GoalKind| self.regions || matches!(kind, GoalKind::Frontier(_));
-        let gains: Vec<f64> = (0..offer.options.len()).map(|i| self.gain(offer.context(i))).collect();
+        // blind, every gain is the same: no context is asked for
+        let gains: Vec<f64> =
+            (0..offer.options.len()).map(|i| if self.blind { self.prior_gain } else { self.gain(offer.context(i)) }).collect();
         // only goals that can be chosen tell anything apart
         let (lo, hi) = offer
             .options

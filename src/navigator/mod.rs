@@ -372,7 +372,7 @@ impl Navigator {
         }
         match self.goal.take() {
             Some(Goal::Region(point, _)) => self.explored.push(point),
-            Some(Goal::Frontier(centre)) => self.blacklist.push([centre[0], centre[1]]),
+            Some(Goal::Frontier { centre, .. }) => self.blacklist.push([centre[0], centre[1]]),
             None => {}
         }
     }
@@ -383,7 +383,7 @@ impl Navigator {
     pub fn goal_reached(&mut self) {
         match self.goal {
             Some(Goal::Region(..)) => self.arrived = true,
-            Some(Goal::Frontier(_)) => self.goal_unreachable(),
+            Some(Goal::Frontier { .. }) => self.goal_unreachable(),
             None => {}
         }
     }
@@ -479,7 +479,7 @@ impl Navigator {
             return false;
         };
         let distance = self.path_to(goal).unwrap_or_else(|| planar(&goal, &robot));
-        // the goal's identity is the point it is known by (a frontier headed for is sent as
+        // the goal's identity is the point it was chosen by (a frontier headed for is sent as
         // its nearest cell, which moves as the map grows)
         let anchor = self.goal.map_or(goal, |g| g.anchor());
         self.progress.stalled(GoalKey::Place(anchor), distance, now, self.params.progress_timeout)
@@ -695,7 +695,12 @@ impl Navigator {
                 listed.truncate(FRONTIERS_LISTED);
                 let mut decision = self.decision(Mode::Frontier, Some([point[0], point[1], robot[2]]), None, scored, why);
                 decision.frontiers = listed;
-                (decision, Some(Goal::Frontier([f.centroid[0], f.centroid[1], robot[2]])))
+                let centre = [f.centroid[0], f.centroid[1], robot[2]];
+                let anchor = match (kept, self.goal) {
+                    (true, Some(Goal::Frontier { anchor, .. })) => anchor,
+                    _ => centre,
+                };
+                (decision, Some(Goal::Frontier { anchor, centre }))
             }
         }
     }

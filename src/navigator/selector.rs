@@ -11,8 +11,8 @@ use crate::decision::RegionClass;
 use crate::exploration::Frontier;
 use std::cell::LazyCell;
 
-/// A frontier goal is kept while a frontier's centroid stays within this of the one headed
-/// for, metres (it moves as the unknown beyond it is uncovered).
+/// A frontier goal is kept while a frontier's centroid stays within this of the centroid it
+/// was chosen by, metres (it moves as the unknown beyond it is uncovered).
 const FRONTIER_KEEP: f64 = 1.0;
 
 /// Computed on first use, as a chooser that does not ask never pays for it.
@@ -75,15 +75,16 @@ impl<'a> Offer<'a> {
 pub(super) enum Goal {
     /// A candidate region: its centre and class.
     Region([f64; 3], RegionClass),
-    /// A frontier: its centroid as last seen (what is given up on if it is).
-    Frontier([f64; 3]),
+    /// A frontier: the centroid it was chosen by, its identity while kept (a frontier drifts as
+    /// the unknown beyond it is uncovered), and its centroid now (what is given up on if it is).
+    Frontier { anchor: [f64; 3], centre: [f64; 3] },
 }
 
 impl Goal {
-    /// The point the goal is known by, for the progress rule.
+    /// The point the goal is known by, for keeping it and for the progress rule.
     pub(super) fn anchor(&self) -> [f64; 3] {
         match *self {
-            Goal::Region(point, _) | Goal::Frontier(point) => point,
+            Goal::Region(point, _) | Goal::Frontier { anchor: point, .. } => point,
         }
     }
 }
@@ -153,14 +154,14 @@ fn best_of(offer: &Offer, scores: &[f64]) -> Option<usize> {
 
 /// The option that is the goal headed for, if it is still offered: the nearest candidate of
 /// its class within `explored_radius` of it (a region's centre drifts as more of it is seen),
-/// or the frontier whose centroid is nearest it within [`FRONTIER_KEEP`].
+/// or the frontier whose centroid is nearest the one it was chosen by, within [`FRONTIER_KEEP`].
 fn still_offered(goal: Goal, offer: &Offer, explored_radius: f64) -> Option<usize> {
     let apart = |i: usize| -> Option<f64> {
         match (offer.options[i], goal) {
             (GoalKind::Region(c), Goal::Region(point, class)) if offer.candidates[c].region == class => {
                 Some(planar(&offer.candidates[c].centroid, &point)).filter(|d| *d <= explored_radius)
             }
-            (GoalKind::Frontier(f), Goal::Frontier(point)) => {
+            (GoalKind::Frontier(f), Goal::Frontier { anchor: point, .. }) => {
                 let centroid = offer.frontiers[f].centroid;
                 Some((centroid[0] - point[0]).hypot(centroid[1] - point[1])).filter(|d| *d <= FRONTIER_KEEP)
             }
@@ -177,6 +178,11 @@ mod tests {
 
     fn frontier(centroid: [f64; 2], nearest: [f64; 2]) -> Frontier {
         Frontier { size: 10, centroid, nearest, distance: nearest[0].hypot(nearest[1]) }
+    }
+
+    /// A frontier goal chosen by the centroid `at` (and still there).
+    fn frontier_goal(at: [f64; 2]) -> Goal {
+        Goal::Frontier { anchor: [at[0], at[1], 0.0], centre: [at[0], at[1], 0.0] }
     }
 
     fn region(class: usize, x: f64) -> Candidate {
@@ -196,11 +202,24 @@ mod tests {
         let s = select(&mut FrontierOnlyChooser, &offered, None, 2.0).chosen.unwrap();
         assert_eq!((s.option, s.basis, s.kept), (1, Basis::ExploreLite, false));
         // the second frontier, headed for since, is kept while its centroid stays within 1 m
-        let s = select(&mut FrontierOnlyChooser, &offered, Some(Goal::Frontier([1.5, 1.5, 0.0])), 2.0).chosen.unwrap();
+        let s = select(&mut FrontierOnlyChooser, &offered, Some(frontier_goal([1.5, 1.5])), 2.0).chosen.unwrap();
         assert_eq!((s.option, s.kept), (2, true));
-        let s = select(&mut FrontierOnlyChooser, &offered, Some(Goal::Frontier([2.5, 1.0, 0.0])), 2.0).chosen.unwrap();
+        let s = select(&mut FrontierOnlyChooser, &offered, Some(frontier_goal([2.5, 1.0])), 2.0).chosen.unwrap();
         assert_eq!((s.option, s.kept), (1, false), "1.5 m from where it was: another frontier");
         assert_eq!(select(&mut FrontierOnlyChooser, &offer(&candidates, &[], vec![2.0]), None, 2.0).chosen, None, "no region for it");
+    }
+
+    #[test]
+    fn a_frontier_headed_for_is_known_by_the_centroid_it_was_chosen_by_not_the_one_last_seen() {
+        // its centroid has drifted step by step to 1.2 m from where it was chosen: another
+        // frontier now, though each step was short, so the progress rule cannot be outrun
+        let frontiers = [frontier([5.0, 0.0], [4.0, 0.0]), frontier([2.2, 1.0], [2.0, 0.5])];
+        let offered = offer(&[], &frontiers, vec![4.0, 2.0]);
+        let drifted = Goal::Frontier { anchor: [1.0, 1.0, 0.0], centre: [2.0, 1.0, 0.0] };
+        let s = select(&mut FrontierOnlyChooser, &offered, Some(drifted), 2.0).chosen.unwrap();
+        assert_eq!((s.option, s.kept), (0, false));
+        let near = Goal::Frontier { anchor: [1.5, 1.0, 0.0], centre: [2.0, 1.0, 0.0] };
+        assert!(select(&mut FrontierOnlyChooser, &offered, Some(near), 2.0).chosen.unwrap().kept, "0.7 m from its anchor");
     }
 
     #[test]
@@ -221,7 +240,7 @@ mod tests {
     fn srgnavs_goal_headed_for_gives_way_only_to_one_it_scores_below_eight_tenths_of() {
         // the blind utility: gain 1 over path length plus a 1 m standoff
         let frontiers = [frontier([1.0, 0.0], [1.0, 0.0]), frontier([5.0, 0.0], [5.0, 0.0])];
-        let headed_for = Some(Goal::Frontier([5.0, 0.0, 0.0]));
+        let headed_for = Some(frontier_goal([5.0, 0.0]));
         // 1/(3.9+1) = 0.204 against 1/(3+1) = 0.25: over 0.8 of the best, kept
         let s = select(&mut UtilityChooser::blind(1.0), &offer(&[], &frontiers, vec![3.0, 3.9]), headed_for, 2.0);
         assert_eq!(s.chosen.map(|c| (c.option, c.kept)), Some((1, true)), "{:?}", s.scores);

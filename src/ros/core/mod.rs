@@ -85,6 +85,8 @@ pub struct NodeCore {
     held: Option<(DetectedObjectArray, Instant)>,
     /// The latest map, with its stamp.
     map: Option<(Time, OccupancyGrid)>,
+    /// The map's publisher stamped it (an unstamped one gets this node's clock on arrival).
+    map_stamped: bool,
     /// The sender's stamp of the last frame decided on (unset when it had none).
     decided_stamp: Time,
     /// The ROS time of the episode's first decision: progress is measured from it.
@@ -164,6 +166,7 @@ impl NodeCore {
             last_decided: None,
             held: None,
             map: None,
+            map_stamped: false,
             decided_stamp: Time::default(),
             episode_time_origin: None,
             episode_started: None,
@@ -206,7 +209,8 @@ impl NodeCore {
         // is stamped in the old time's future and would pass for the new frame's
         let map = self.map.as_ref().map(|(t, _)| *t).unwrap_or_default();
         let pose_ok = if stamp == Time::default() { true } else { pose == stamp };
-        let from_old_time = is_after(map, stamp) && map.as_secs_f64() - stamp.as_secs_f64() >= TIME_JUMP_BACK;
+        // (an unstamped map, stamped on arrival with this node's clock, says nothing of the time)
+        let from_old_time = self.map_stamped && is_after(map, stamp) && map.as_secs_f64() - stamp.as_secs_f64() >= TIME_JUMP_BACK;
         pose_ok && !(self.params.use_map && (map == Time::default() || is_after(stamp, map) || from_old_time))
     }
 
@@ -243,7 +247,8 @@ impl NodeCore {
         if let Err(e) = grid.validate() {
             return self.warn("map", format!("dropped a map: {e}"), now);
         }
-        let stamp = if msg.header.stamp == Time::default() { (self.clock)() } else { msg.header.stamp };
+        self.map_stamped = msg.header.stamp != Time::default();
+        let stamp = if self.map_stamped { msg.header.stamp } else { (self.clock)() };
         self.heard.maps.tick(now);
         self.map = Some((stamp, grid));
         self.release_held(now)
@@ -331,13 +336,21 @@ impl NodeCore {
         };
         let mut params = self.params.navigator_params(&self.model.verification());
         params.max_steps = max_steps.unwrap_or(params.max_steps);
+        let v = &params.verification;
+        let stop_rule = format!(
+            "a stop needs {} sightings from {} places, {} decisions in reach to confirm",
+            v.min_sightings, v.min_viewpoints, v.close_look_decisions
+        );
         match Navigator::new(target, labeler, chooser, params) {
             Ok(navigator) => {
                 self.navigator = Some(navigator);
                 self.target = Some(target.to_string());
                 self.episode_started = Some(now);
                 // the first decision waits for the episode's first pose and frame
-                out.extend([Output::Info(format!("new episode: find a {target}")), Output::Status(format!("searching for a {target}"))]);
+                out.extend([
+                    Output::Info(format!("new episode: find a {target} ({stop_rule})")),
+                    Output::Status(format!("searching for a {target}")),
+                ]);
                 if !self.model.object_labels.iter().any(|l| l == target) {
                     out.push(Output::Info(format!("the model does not know `{target}`: exploring for it by frontiers")));
                 }
