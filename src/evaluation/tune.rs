@@ -27,8 +27,9 @@ const NEAREST_FRONTIER_SIZE: [f64; 7] = [0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0];
 
 /// The stop's verification candidates: frames a target must be seen in (one: the first
 /// sighting; up to four), distinct places it must be seen from (one or two), and decisions
-/// within reach before an unconfirmed one is given up (two to five).
-const MIN_SIGHTINGS: [u32; 4] = [1, 2, 3, 4];
+/// within reach before an unconfirmed one is given up (two to five). The sightings go from
+/// the most, so that of equal candidates (the first of equals wins) the stricter is chosen.
+const MIN_SIGHTINGS: [u32; 4] = [4, 3, 2, 1];
 const MIN_VIEWPOINTS: [u32; 2] = [1, 2];
 const CLOSE_LOOK_DECISIONS: [u32; 3] = [2, 3, 5];
 
