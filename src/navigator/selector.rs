@@ -190,7 +190,7 @@ mod tests {
     }
 
     fn offer<'a>(candidates: &'a [Candidate], frontiers: &'a [Frontier], costs: Vec<f64>) -> Offer<'a> {
-        Offer::new([0.0; 3], candidates, frontiers, move || costs, || Vec::new())
+        Offer::new([0.0; 3], candidates, frontiers, move || costs, Vec::new)
     }
 
     #[test]
