@@ -643,7 +643,8 @@ impl Navigator {
         let candidates = self.unexplored_candidates();
         // `None`: no grid, or the robot is off its known free space; regions alone are offered
         let reachable = map.and_then(|m| self.reachable_frontiers(robot, m));
-        let frontiers = reachable.clone().unwrap_or_default();
+        let on_free_space = reachable.is_some();
+        let frontiers = reachable.unwrap_or_default();
         let (params, memory) = (&self.params, &self.memory);
         let costs = || path_costs(map, params, robot, &candidates, &frontiers);
         let contexts = || frontiers.iter().map(|f| context_near(memory, f.centroid)).collect();
@@ -653,7 +654,7 @@ impl Navigator {
         let scored = self.scored(&candidates, &best_first(&candidates, region_scores, robot), region_scores);
         let (mut decision, goal) = match selection.chosen {
             Some(chosen) => self.selected(&offer, chosen, selection.scores[chosen.option], scored),
-            None => (self.nothing_selected(map.is_some(), reachable.is_some(), scored), None),
+            None => (self.nothing_selected(map.is_some(), on_free_space, scored), None),
         };
         self.goal = goal;
         decision.look_around = arrived;
