@@ -17,6 +17,11 @@ impl Time {
         Time { sec: since.as_secs() as i32, nanosec: since.subsec_nanos() }
     }
 
+    /// Nanoseconds since the epoch of its clock.
+    pub fn nanos(self) -> i64 {
+        i64::from(self.sec) * 1_000_000_000 + i64::from(self.nanosec)
+    }
+
     /// Seconds since the epoch of its clock (negative `sec` included).
     pub fn as_secs_f64(self) -> f64 {
         f64::from(self.sec) + f64::from(self.nanosec) * 1e-9
@@ -26,8 +31,7 @@ impl Time {
     /// seconds however large the stamps (a difference of two `as_secs_f64` is not), as the
     /// simulator's seconds are.
     pub fn seconds_since(self, earlier: Time) -> f64 {
-        let nanos = |t: Time| i64::from(t.sec) * 1_000_000_000 + i64::from(t.nanosec);
-        let apart = nanos(self) - nanos(earlier);
+        let apart = self.nanos() - earlier.nanos();
         // whole seconds, then the rest: a product with 1e-9 is not exact even for whole seconds
         (apart.div_euclid(1_000_000_000) as f64) + (apart.rem_euclid(1_000_000_000) as f64) * 1e-9
     }
@@ -378,7 +382,7 @@ pub struct NavigateToPoseFeedback {
 pub struct FindObjectGoal {
     pub target: String,
     pub max_steps: u32,
-    pub max_seconds: f32,
+    pub time_allowance: DurationMsg,
 }
 
 /// `srgnav_msgs/action/FindObject` result
@@ -392,16 +396,31 @@ pub struct FindObjectResult {
     pub confidence_sum: f64,
     pub steps: u32,
     pub distance_travelled: f64,
+    pub error_code: u16,
+    pub error_msg: String,
     pub explanation: String,
+}
+
+impl FindObjectResult {
+    pub const NONE: u16 = 0;
+    pub const UNKNOWN: u16 = 800;
+    pub const STEP_BUDGET_USED: u16 = 801;
+    pub const TIME_BUDGET_USED: u16 = 802;
+    pub const PREEMPTED: u16 = 803;
+    pub const DEACTIVATED: u16 = 804;
 }
 
 /// `srgnav_msgs/action/FindObject` feedback
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct FindObjectFeedback {
+    pub current_pose: PoseStamped,
+    pub navigation_time: DurationMsg,
+    pub distance_travelled: f64,
+    pub steps: u32,
+    pub objects_seen: u32,
     pub mode: u8,
     pub goal: PoseStamped,
     pub candidates: Vec<RegionEstimate>,
-    pub steps: u32,
     pub explanation: String,
 }
 
@@ -441,6 +460,26 @@ pub struct GetStateRequest {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct GetStateResponse {
     pub current_state: LifecycleState,
+}
+
+/// `lifecycle_msgs/TransitionDescription`: one edge of the state machine
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TransitionDescription {
+    pub transition: LifecycleTransition,
+    pub start_state: LifecycleState,
+    pub goal_state: LifecycleState,
+}
+
+/// `lifecycle_msgs/srv/GetAvailableStates` response (its request is empty, as GetState's)
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct GetAvailableStatesResponse {
+    pub available_states: Vec<LifecycleState>,
+}
+
+/// `lifecycle_msgs/srv/GetAvailableTransitions` response, also `get_transition_graph`'s
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct GetAvailableTransitionsResponse {
+    pub available_transitions: Vec<TransitionDescription>,
 }
 
 /// `lifecycle_msgs/msg/TransitionEvent`, on `~/transition_event`
@@ -498,10 +537,18 @@ ros_messages!(
     ChangeStateResponse,
     GetStateRequest,
     GetStateResponse,
+    GetAvailableStatesResponse,
+    GetAvailableTransitionsResponse,
 );
 
-/// `bond_msgs/Status` (msg/bond_msgs): a heartbeat of one side of a bond, as Nav2's lifecycle
-/// manager forms one with each node it manages.
+/// `rosgraph_msgs/Clock`: simulated time, on `/clock`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ClockMsg {
+    pub clock: Time,
+}
+
+/// `bond/Status` (bond_core's `bond` package): a heartbeat of one side of a bond, as Nav2's
+/// lifecycle manager forms one with each node it manages.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct BondStatus {
     pub header: Header,

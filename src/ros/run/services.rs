@@ -1,13 +1,15 @@
 //! The node's services: the six `rcl_interfaces` parameter services (`ros2 param`), over
-//! [`param_service`]'s declarations, and the `lifecycle_msgs` services Nav2's lifecycle manager
-//! calls (`change_state`, `get_state`), over [`lifecycle`]'s state machine.
+//! [`param_service`]'s declarations, and, on a managed node only, the five `lifecycle_msgs`
+//! services of rclcpp's LifecycleNode (`ros2 lifecycle`, Nav2's lifecycle manager), over
+//! [`lifecycle`]'s state machine.
 
 use super::io::Io;
 use super::{SERVICE_QOS, configure, dds};
 use crate::ros::core::Output;
-use crate::ros::lifecycle::{self, State, Transition};
+use crate::ros::lifecycle::{self, Edge, Outcome, State, Transition};
 use crate::ros::msgs::{
-    ChangeStateRequest, ChangeStateResponse, GetStateRequest, GetStateResponse, LifecycleState, LifecycleTransition, TransitionEvent,
+    ChangeStateRequest, ChangeStateResponse, GetAvailableStatesResponse, GetAvailableTransitionsResponse, GetStateRequest,
+    GetStateResponse, LifecycleState, LifecycleTransition, TransitionDescription, TransitionEvent,
 };
 use crate::ros::param_service::{self, ParamValue, Range, Takes};
 use futures::stream::{LocalBoxStream, StreamExt};
@@ -30,6 +32,9 @@ pub(super) enum Request {
     Describe(RmwRequestId, DescribeParametersRequest),
     ChangeState(RmwRequestId, ChangeStateRequest),
     GetState(RmwRequestId),
+    AvailableStates(RmwRequestId),
+    AvailableTransitions(RmwRequestId),
+    TransitionGraph(RmwRequestId),
     Unreadable(String),
 }
 
@@ -40,8 +45,16 @@ pub(super) struct Servers {
     set_atomically: Server<SetParametersRequest, SetParametersAtomicallyResponse>,
     list: Server<ListParametersRequest, ListParametersResponse>,
     describe: Server<DescribeParametersRequest, DescribeParametersResponse>,
+    /// Only on a managed node (`lifecycle: true`), as only rclcpp's LifecycleNode has them.
+    lifecycle: Option<LifecycleServers>,
+}
+
+struct LifecycleServers {
     change_state: Server<ChangeStateRequest, ChangeStateResponse>,
     get_state: Server<GetStateRequest, GetStateResponse>,
+    available_states: Server<GetStateRequest, GetAvailableStatesResponse>,
+    available_transitions: Server<GetStateRequest, GetAvailableTransitionsResponse>,
+    transition_graph: Server<GetStateRequest, GetAvailableTransitionsResponse>,
     transition_event: Publisher<TransitionEvent>,
 }
 
@@ -56,16 +69,9 @@ where
 }
 
 impl Servers {
-    /// The services under the node's name `base` (`/ns/node/get_parameters`, ...).
-    pub(super) fn create(node: &mut Node, base: &str) -> Result<Self, String> {
-        let events = format!("{base}/transition_event");
-        let topic = node
-            .create_topic(
-                &Name::parse(&events).map_err(dds(&events))?,
-                MessageTypeName::new("lifecycle_msgs", "TransitionEvent"),
-                &SERVICE_QOS,
-            )
-            .map_err(dds(&events))?;
+    /// The services under the node's name `base` (`/ns/node/get_parameters`, ...); the
+    /// lifecycle's too when `managed`.
+    pub(super) fn create(node: &mut Node, base: &str, managed: bool) -> Result<Self, String> {
         Ok(Servers {
             get: server(node, base, "get_parameters", "rcl_interfaces", "GetParameters")?,
             types: server(node, base, "get_parameter_types", "rcl_interfaces", "GetParameterTypes")?,
@@ -73,9 +79,7 @@ impl Servers {
             set_atomically: server(node, base, "set_parameters_atomically", "rcl_interfaces", "SetParametersAtomically")?,
             list: server(node, base, "list_parameters", "rcl_interfaces", "ListParameters")?,
             describe: server(node, base, "describe_parameters", "rcl_interfaces", "DescribeParameters")?,
-            change_state: server(node, base, "change_state", "lifecycle_msgs", "ChangeState")?,
-            get_state: server(node, base, "get_state", "lifecycle_msgs", "GetState")?,
-            transition_event: node.create_publisher(&topic, Some(SERVICE_QOS)).map_err(dds(&events))?,
+            lifecycle: if managed { Some(LifecycleServers::create(node, base)?) } else { None },
         })
     }
 
@@ -94,17 +98,24 @@ impl Servers {
                 })
                 .boxed_local()
         }
-        futures::stream::select_all([
+        let mut streams = vec![
             of(&self.get, Request::Get),
             of(&self.types, Request::Types),
             of(&self.set, Request::Set),
             of(&self.set_atomically, Request::SetAtomically),
             of(&self.list, Request::List),
             of(&self.describe, Request::Describe),
-            of(&self.change_state, Request::ChangeState),
-            of(&self.get_state, |id, _| Request::GetState(id)),
-        ])
-        .boxed_local()
+        ];
+        if let Some(l) = &self.lifecycle {
+            streams.extend([
+                of(&l.change_state, Request::ChangeState),
+                of(&l.get_state, |id, _| Request::GetState(id)),
+                of(&l.available_states, |id, _| Request::AvailableStates(id)),
+                of(&l.available_transitions, |id, _| Request::AvailableTransitions(id)),
+                of(&l.transition_graph, |id, _| Request::TransitionGraph(id)),
+            ]);
+        }
+        futures::stream::select_all(streams).boxed_local()
     }
 
     pub(super) fn answer(&self, io: &mut Io, request: Request, now: Instant) {
@@ -138,14 +149,14 @@ impl Servers {
                 let values = req.names.iter().map(|n| descriptor(io, n)).collect();
                 self.describe.send_response(id, DescribeParametersResponse { values })
             }
-            Request::ChangeState(id, req) => {
-                let success = self.change_state(io, &req.transition, now);
-                self.change_state.send_response(id, ChangeStateResponse { success })
-            }
-            Request::GetState(id) => {
-                let current_state = LifecycleState { id: io.state.id(), label: io.state.label().into() };
-                self.get_state.send_response(id, GetStateResponse { current_state })
-            }
+            Request::ChangeState(..)
+            | Request::GetState(_)
+            | Request::AvailableStates(_)
+            | Request::AvailableTransitions(_)
+            | Request::TransitionGraph(_) => match &self.lifecycle {
+                Some(l) => l.answer(io, request, now),
+                None => Ok(()), // no lifecycle server exists to ask
+            },
             Request::Unreadable(e) => {
                 io.send(Output::Warn(format!("a service request could not be read: {e}")));
                 Ok(())
@@ -155,8 +166,54 @@ impl Servers {
             io.send(Output::Warn(format!("a service response could not be sent: {e:?}")));
         }
     }
+}
 
-    /// Makes a lifecycle transition; false (with the reason logged) when it cannot be made.
+impl LifecycleServers {
+    fn create(node: &mut Node, base: &str) -> Result<Self, String> {
+        let events = format!("{base}/transition_event");
+        let topic = node
+            .create_topic(
+                &Name::parse(&events).map_err(dds(&events))?,
+                MessageTypeName::new("lifecycle_msgs", "TransitionEvent"),
+                &SERVICE_QOS,
+            )
+            .map_err(dds(&events))?;
+        Ok(LifecycleServers {
+            change_state: server(node, base, "change_state", "lifecycle_msgs", "ChangeState")?,
+            get_state: server(node, base, "get_state", "lifecycle_msgs", "GetState")?,
+            available_states: server(node, base, "get_available_states", "lifecycle_msgs", "GetAvailableStates")?,
+            available_transitions: server(node, base, "get_available_transitions", "lifecycle_msgs", "GetAvailableTransitions")?,
+            transition_graph: server(node, base, "get_transition_graph", "lifecycle_msgs", "GetAvailableTransitions")?,
+            transition_event: node.create_publisher(&topic, Some(SERVICE_QOS)).map_err(dds(&events))?,
+        })
+    }
+
+    fn answer(&self, io: &mut Io, request: Request, now: Instant) -> Result<(), ros2_client::WriteError<()>> {
+        match request {
+            Request::ChangeState(id, req) => {
+                let success = self.change_state(io, &req.transition, now);
+                self.change_state.send_response(id, ChangeStateResponse { success })
+            }
+            Request::GetState(id) => self.get_state.send_response(id, GetStateResponse { current_state: state_msg(io.state) }),
+            Request::AvailableStates(id) => {
+                let available_states = State::ALL.into_iter().map(state_msg).collect();
+                self.available_states.send_response(id, GetAvailableStatesResponse { available_states })
+            }
+            Request::AvailableTransitions(id) => {
+                let available_transitions = lifecycle::available(io.state).into_iter().map(description).collect();
+                self.available_transitions.send_response(id, GetAvailableTransitionsResponse { available_transitions })
+            }
+            Request::TransitionGraph(id) => {
+                let available_transitions = lifecycle::graph().into_iter().map(description).collect();
+                self.transition_graph.send_response(id, GetAvailableTransitionsResponse { available_transitions })
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// Makes a lifecycle transition, with rcl_lifecycle's two events (into the transition
+    /// state, then out of it by how the node's part went); false (with the reason logged)
+    /// when it is refused or its callback fails.
     fn change_state(&self, io: &mut Io, asked: &LifecycleTransition, now: Instant) -> bool {
         let transition = match lifecycle::requested(io.state, asked.id, &asked.label) {
             Ok(t) => t,
@@ -165,25 +222,41 @@ impl Servers {
                 return false;
             }
         };
-        let (from, to) = transition.between();
-        if let Err(why) = enter(io, transition, now) {
-            io.send(Output::Warn(format!("lifecycle: {} failed: {why}; staying {}", transition.label(), from.label())));
-            return false;
-        }
+        self.publish(io, transition.edge());
+        let outcome = match enter(io, transition, now) {
+            Ok(()) => Outcome::Success,
+            Err(why) => {
+                io.send(Output::Warn(format!("lifecycle: {} failed: {why}", transition.label())));
+                Outcome::Failure
+            }
+        };
+        let ending = transition.ending(outcome);
+        self.publish(io, ending);
+        let (from, to) = (transition.start(), ending.goal);
         io.state = to;
         io.log(LogLevel::Info, &format!("lifecycle: {} -> {}", from.label(), to.label()));
         io.send(Output::Status(if to == State::Active { "idle".into() } else { format!("lifecycle: {}", to.label()) }));
-        let state = |s: State| LifecycleState { id: s.id(), label: s.label().into() };
-        let event = TransitionEvent {
-            timestamp: std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64),
-            transition: LifecycleTransition { id: transition.id(), label: transition.label().into() },
-            start_state: state(from),
-            goal_state: state(to),
-        };
+        outcome == Outcome::Success
+    }
+
+    fn publish(&self, io: &Io, edge: Edge) {
+        let TransitionDescription { transition, start_state, goal_state } = description(edge);
+        let event = TransitionEvent { timestamp: io.clock.now().nanos().max(0) as u64, transition, start_state, goal_state };
         if let Err(e) = self.transition_event.publish(event) {
             eprintln!("[srgnav] warn: publishing a transition event failed: {e:?}");
         }
-        true
+    }
+}
+
+fn state_msg(state: State) -> LifecycleState {
+    LifecycleState { id: state.id(), label: state.label().into() }
+}
+
+fn description(edge: Edge) -> TransitionDescription {
+    TransitionDescription {
+        transition: LifecycleTransition { id: edge.id, label: edge.label.into() },
+        start_state: state_msg(edge.start),
+        goal_state: state_msg(edge.goal),
     }
 }
 
@@ -195,7 +268,7 @@ fn enter(io: &mut Io, transition: Transition, now: Instant) -> Result<(), String
     }
     match transition {
         Transition::Configure => {
-            io.core = Some(configure(&io.params).map_err(|(_, why)| why)?);
+            io.core = Some(configure(&io.params, &io.clock).map_err(|(_, why)| why)?);
             // the new core numbers its Nav2 goals afresh
             if let Some(nav2) = io.nav2.as_mut() {
                 nav2.forget_all();
@@ -227,6 +300,15 @@ fn set_all(io: &mut Io, parameters: &[raw::Parameter]) -> Result<(), String> {
     }
     let names: Vec<&str> = parameters.iter().map(|p| p.name.as_str()).collect();
     io.log(LogLevel::Info, &format!("parameters set: {}", names.join(", ")));
+    // ros2-client's store mirrors ours so that it announces each change on /parameter_events,
+    // as rclcpp does
+    for name in names {
+        if let Some(value) = param_service::get(&params, name)
+            && let Err(e) = io.node.set_parameter(name, client_value(value))
+        {
+            io.send(Output::Warn(format!("/parameter_events: `{name}` could not be announced: {e}")));
+        }
+    }
     io.params = params;
     Ok(())
 }
@@ -249,14 +331,17 @@ fn from_raw(value: &raw::ParameterValue) -> Option<ParamValue> {
 }
 
 fn raw_value(value: Option<ParamValue>) -> raw::ParameterValue {
-    let value = match value {
-        None => ros2_client::ParameterValue::NotSet,
-        Some(ParamValue::Bool(b)) => ros2_client::ParameterValue::Boolean(b),
-        Some(ParamValue::Integer(i)) => ros2_client::ParameterValue::Integer(i),
-        Some(ParamValue::Double(d)) => ros2_client::ParameterValue::Double(d),
-        Some(ParamValue::Text(s)) => ros2_client::ParameterValue::String(s),
-    };
-    value.into()
+    value.map_or(ros2_client::ParameterValue::NotSet, client_value).into()
+}
+
+/// A value as ros2-client's own parameter store holds it.
+pub(super) fn client_value(value: ParamValue) -> ros2_client::ParameterValue {
+    match value {
+        ParamValue::Bool(b) => ros2_client::ParameterValue::Boolean(b),
+        ParamValue::Integer(i) => ros2_client::ParameterValue::Integer(i),
+        ParamValue::Double(d) => ros2_client::ParameterValue::Double(d),
+        ParamValue::Text(s) => ros2_client::ParameterValue::String(s),
+    }
 }
 
 fn descriptor(io: &Io, name: &str) -> raw::ParameterDescriptor {
