@@ -1,7 +1,9 @@
 # Parameters of srgnav_node, in the ROS 2 parameter-file shape:
 #   srgnav_node --ros-args --params-file config/srgnav.yaml
+# `/**` matches the node under any name and namespace (rcl's wildcard; `srgnav:` would match
+# only /srgnav, and `robot1: srgnav:` only /robot1/srgnav).
 # Every parameter is listed with its default (src/ros/params.rs says what each does).
-srgnav:
+/**:
   ros__parameters:
     model_path: models/default_model.json   # from `srgnav train` and `srgnav tune`
     policy: srgnav                           # or paper: the visible region most like the target
@@ -36,6 +38,7 @@ srgnav:
     find_object_action: find_object          # the srgnav_msgs/FindObject action served
     # operation
     lifecycle: false                         # true: start unconfigured, as a managed node (Nav2's lifecycle manager)
+    use_sim_time: false                      # true: ROS time from /clock (stamps and timeouts), as every ROS 2 node
     diagnostics_period: 1.0                  # /diagnostics every this many seconds
     pose_timeout: 1.0
     keepalive_period: 2.0

@@ -3,6 +3,7 @@
 
 mod common;
 use common::frames::{frame, kitchen_and_bedroom, pose};
+use srgnav::ros::clock::Clock;
 use srgnav::ros::core::{NodeCore, Output};
 use srgnav::ros::msgs::{DetectedObject, DetectedObjectArray, Header, Point, Pose, RegionSubgoal, Time};
 use srgnav::ros::params::NodeParams;
@@ -407,7 +408,7 @@ fn outputs_are_stamped_by_the_injected_clock() {
     fn at_noon() -> Time {
         Time { sec: 43_200, nanosec: 5 }
     }
-    let mut core = core().with_clock(at_noon);
+    let mut core = core().with_clock(Clock::from_fn(at_noon));
     let now = Instant::now();
     core.on_target("sink", now);
     let six = Time { sec: 6, nanosec: 0 };
@@ -418,11 +419,12 @@ fn outputs_are_stamped_by_the_injected_clock() {
     // an unstamped frame is decided at the clock's time
     let out = core.on_detections(&frame("map", &[("bed", -8.0, 0.0), ("chair", -8.5, 0.5)]), now);
     assert!(subgoal(&out).is_none_or(|s| s.header.stamp == at_noon()));
-    // the keep-alive re-sends the subgoal and its goal stamped now
+    // the keep-alive re-sends the subgoal stamped now; not its goal_pose, which bt_navigator
+    // would take for a new goal and restart (it has it: the topic is latched)
     core.on_pose(six, &pose(0.0, 0.0, 0.0), now + Duration::from_millis(2900));
     let out = core.on_tick(now + Duration::from_secs(3));
     assert_eq!(subgoal(&out).expect("kept alive").header.stamp, at_noon());
-    assert!(out.iter().any(|o| matches!(o, Output::Goal(g) if g.header.stamp == at_noon())));
+    assert!(goal(&out).is_none(), "{out:?}");
 }
 
 fn status(outputs: &[Output]) -> Option<&str> {

@@ -7,8 +7,8 @@ mod common;
 use common::frames::{frame, kitchen_and_bedroom, pose};
 use srgnav::ros::core::{FindStatus, NavOutcome, NodeCore, Output};
 use srgnav::ros::msgs::{
-    BoundingBox3D, Detection3D, Detection3DArray, DiagnosticStatus, FindObjectGoal, Header, LabelInfo, ObjectHypothesis,
-    ObjectHypothesisWithPose, Point, RegionSubgoal, TfMessage, Time, TransformStamped, VisionClass,
+    BoundingBox3D, Detection3D, Detection3DArray, DiagnosticStatus, DurationMsg, FindObjectFeedback, FindObjectGoal, FindObjectResult,
+    Header, LabelInfo, ObjectHypothesis, ObjectHypothesisWithPose, Point, RegionSubgoal, TfMessage, Time, TransformStamped, VisionClass,
 };
 use srgnav::ros::params::NodeParams;
 use srgnav::ros::tf::transform;
@@ -135,7 +135,15 @@ fn nav2_reaching_a_region_goal_counts_as_arriving_and_its_path_length_measures_p
 }
 
 fn find(target: &str) -> FindObjectGoal {
-    FindObjectGoal { target: target.into(), max_steps: 0, max_seconds: 0.0 }
+    FindObjectGoal { target: target.into(), max_steps: 0, time_allowance: DurationMsg::default() }
+}
+
+fn allowance(seconds: f64) -> DurationMsg {
+    DurationMsg { sec: seconds.trunc() as i32, nanosec: (seconds.fract() * 1e9) as u32 }
+}
+
+fn feedback(out: &[Output]) -> Option<&FindObjectFeedback> {
+    out.iter().find_map(|o| if let Output::FindFeedback(f) = o { Some(f) } else { None })
 }
 
 fn ended(out: &[Output]) -> Option<&srgnav::ros::core::FindEnd> {
@@ -152,18 +160,26 @@ fn a_find_object_goal_runs_an_episode_with_feedback_and_its_result() {
     assert!(core.finding());
     core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), now);
     let out = core.on_detections(&kitchen_and_bedroom(), now);
-    let feedback = out.iter().find_map(|o| if let Output::FindFeedback(f) = o { Some(f) } else { None }).expect("feedback");
-    assert_eq!(feedback.mode, RegionSubgoal::EXPLORING);
-    assert!(!feedback.candidates.is_empty() && feedback.candidates.iter().all(|c| !c.evidence.is_empty()));
-    core.on_pose(Time::default(), &pose(1.0, 0.0, 0.0), ms(now, 100));
+    let first = feedback(&out).expect("feedback").clone();
+    assert_eq!(first.mode, RegionSubgoal::EXPLORING);
+    assert!(!first.candidates.is_empty() && first.candidates.iter().all(|c| !c.evidence.is_empty()));
+    assert!(first.objects_seen > 0 && first.current_pose.header.frame_id == "map", "{first:?}");
+    // between decisions, feedback at a steady rate, with where the robot is and how long it took
+    core.on_pose(Time::default(), &pose(0.5, 0.0, 0.0), ms(now, 900));
+    assert!(feedback(&core.on_tick(ms(now, 950))).is_none(), "within a feedback period of the last");
+    core.on_pose(Time::default(), &pose(1.0, 0.0, 0.0), ms(now, 1000));
+    let steady = feedback(&core.on_tick(ms(now, 1000))).expect("a second's feedback").clone();
+    assert_eq!((steady.navigation_time.sec, steady.current_pose.pose.position.x), (1, 1.0));
+    assert!((steady.distance_travelled - 1.0).abs() < 1e-9 && steady.mode == first.mode, "{steady:?}");
     let mut sink = frame("map", &[("sink", 1.5, 0.2)]);
-    assert!(ended(&core.on_detections(&sink, ms(now, 100))).is_none(), "one sighting is not enough to stop");
+    assert!(ended(&core.on_detections(&sink, ms(now, 1100))).is_none(), "one sighting is not enough to stop");
     sink.header.stamp.nanosec = 1_000_000;
-    let out = core.on_detections(&sink, ms(now, 130));
+    let out = core.on_detections(&sink, ms(now, 1130));
     let end = ended(&out).expect("the result");
     assert_eq!(end.status, FindStatus::Succeeded);
     let r = &end.result;
     assert!(r.found && (r.position.point.x - 1.5).abs() < 1e-9 && r.position.header.frame_id == "map", "{r:?}");
+    assert_eq!((r.error_code, r.error_msg.as_str()), (FindObjectResult::NONE, ""), "{r:?}");
     assert!((r.distance_travelled - 1.0).abs() < 1e-9 && r.steps > 0, "{r:?}");
     // the stop rests on the two sightings from the one place the robot stood in
     assert_eq!((r.sightings, r.viewpoints, r.confidence_sum), (2, 1, 2.0), "{r:?}");
@@ -180,23 +196,30 @@ fn a_find_object_goal_ends_when_cancelled_preempted_or_out_of_time() {
     let [(n, ..)] = nav_goals(&core.on_detections(&kitchen_and_bedroom(), now))[..] else { panic!() };
     core.on_nav2_accepted(n);
     let out = core.on_find_object_cancel(now);
-    assert_eq!(ended(&out).map(|e| e.status), Some(FindStatus::Canceled));
+    assert_eq!(ended(&out).map(|e| (e.status, e.result.error_code)), Some((FindStatus::Canceled, FindObjectResult::NONE)));
     assert!(out.contains(&Output::CancelNavigation(n)), "its Nav2 goal is cancelled: {out:?}");
     assert!(core.on_detections(&kitchen_and_bedroom(), now).is_empty(), "idle");
     // a new goal preempts the one under way, which ends aborted
     core.on_find_object(&find("sink"), now).unwrap();
-    let out = core.on_find_object(&FindObjectGoal { max_seconds: 1.5, ..find("bed") }, now).unwrap();
-    assert!(ended(&out).is_some_and(|e| e.status == FindStatus::Aborted && e.result.explanation.contains("preempted")), "{out:?}");
+    let out = core.on_find_object(&FindObjectGoal { time_allowance: allowance(1.5), ..find("bed") }, now).unwrap();
+    let preempted = |e: &srgnav::ros::core::FindEnd| {
+        e.status == FindStatus::Aborted && e.result.error_code == FindObjectResult::PREEMPTED && e.result.error_msg.contains("preempted")
+    };
+    assert!(ended(&out).is_some_and(preempted), "{out:?}");
     // and so does a target on the topic
     let out = core.on_target("toilet", now);
-    assert!(ended(&out).is_some_and(|e| e.status == FindStatus::Aborted));
-    // the time budget
-    core.on_find_object(&FindObjectGoal { max_seconds: 1.5, ..find("bed") }, now).unwrap();
+    assert!(ended(&out).is_some_and(|e| e.status == FindStatus::Aborted && e.result.error_code == FindObjectResult::PREEMPTED));
+    // the time allowance
+    let bad = FindObjectGoal { time_allowance: DurationMsg { sec: -1, nanosec: 0 }, ..find("bed") };
+    assert!(core.on_find_object(&bad, now).unwrap_err().contains("time_allowance"));
+    core.on_find_object(&FindObjectGoal { time_allowance: allowance(1.5), ..find("bed") }, now).unwrap();
     core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), ms(now, 1400));
     assert!(ended(&core.on_tick(ms(now, 1450))).is_none());
     core.on_pose(Time::default(), &pose(0.0, 0.0, 0.0), ms(now, 1550));
     let out = core.on_tick(ms(now, 1600));
-    assert!(ended(&out).is_some_and(|e| e.status == FindStatus::Aborted && e.result.explanation.contains("time")), "{out:?}");
+    let out_of_time =
+        |e: &srgnav::ros::core::FindEnd| e.status == FindStatus::Aborted && e.result.error_code == FindObjectResult::TIME_BUDGET_USED;
+    assert!(ended(&out).is_some_and(out_of_time), "{out:?}");
     // the step budget of the goal
     core.on_find_object(&FindObjectGoal { max_steps: 2, ..find("bed") }, now).unwrap();
     for (i, x) in [0.0, 0.3, 0.6, 0.9].into_iter().enumerate() {
@@ -204,6 +227,7 @@ fn a_find_object_goal_ends_when_cancelled_preempted_or_out_of_time() {
         let out = core.on_detections(&frame("map", &[]), ms(now, 2000 + i as u64));
         if let Some(end) = ended(&out) {
             assert!(end.status == FindStatus::Aborted && end.result.steps >= 2, "{end:?}");
+            assert_eq!(end.result.error_code, FindObjectResult::STEP_BUDGET_USED, "{end:?}");
             return;
         }
     }

@@ -2,6 +2,7 @@
 //! and the DDS wiring. The navigation itself is [`crate::navigator`], unchanged.
 
 pub mod budget;
+pub mod clock;
 pub mod core;
 pub mod lifecycle;
 pub mod msgs;

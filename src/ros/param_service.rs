@@ -153,6 +153,7 @@ pub const SPECS: &[ParamSpec] = &[
     spec("behavior_tree", NOW, ANY, "behavior tree Nav2 is asked to use for our goals (empty: its default)"),
     spec("find_object_action", START, ANY, "the srgnav_msgs/FindObject action this node serves"),
     spec("lifecycle", START, ANY, "start unconfigured, as a managed node for Nav2's lifecycle manager"),
+    spec("use_sim_time", START, ANY, "ROS time from /clock: output stamps and timeouts follow the simulation"),
     spec("diagnostics_period", START, POSITIVE, "/diagnostics is published at this period (s)"),
     spec(
         "pose_timeout",

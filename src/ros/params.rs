@@ -80,6 +80,9 @@ pub struct NodeParams {
     /// Start unconfigured, as a managed (lifecycle) node for Nav2's lifecycle manager;
     /// false starts active.
     pub lifecycle: bool,
+    /// ROS time from `/clock` (rosgraph_msgs/Clock), the standard parameter every ROS 2 node
+    /// has: outputs are stamped with it and timeouts count in it.
+    pub use_sim_time: bool,
     /// `/diagnostics` is published at this period (s).
     pub diagnostics_period: f64,
     /// A pose older than this (s) is stale: robot-frame detections wait for a fresh one.
@@ -164,6 +167,7 @@ impl Default for NodeParams {
             behavior_tree: String::new(),
             find_object_action: "find_object".into(),
             lifecycle: false,
+            use_sim_time: false,
             diagnostics_period: 1.0,
             pose_timeout: 1.0,
             keepalive_period: 2.0,
@@ -329,12 +333,97 @@ pub struct RosArgs {
     pub params_files: Vec<PathBuf>,
     /// `-p name:=value`, in order (later wins).
     pub params: Vec<(String, String)>,
-    /// `-r from:=to` topic remappings.
-    pub remaps: Vec<(String, String)>,
-    pub namespace: Option<String>,
-    pub node_name: Option<String>,
+    /// `-r [node:]from:=to` remappings, in order (the first that matches wins), `__ns` and
+    /// `__node` included.
+    pub remaps: Vec<Remap>,
     /// `--enclave NAME` (or `-e`): the SROS2 enclave, when security is on.
     pub enclave: Option<String>,
+    pub logging: Logging,
+}
+
+/// One `-r` rule; with `node`, it applies only to the node of that name (`-r srgnav:a:=b`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Remap {
+    pub node: Option<String>,
+    pub from: String,
+    pub to: String,
+}
+
+/// What rcl's logging arguments asked for.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Logging {
+    /// `--log-level [name:=]level`: the least severe level logged, in rcutils' order (debug,
+    /// info, warn, error, fatal), for every logger or for the one named.
+    pub levels: Vec<(Option<String>, LogSeverity)>,
+    /// `--enable-rosout-logs` / `--disable-rosout-logs`.
+    pub rosout: bool,
+    /// `--enable-stdout-logs` / `--disable-stdout-logs`.
+    pub stdout: bool,
+}
+
+impl Default for Logging {
+    fn default() -> Self {
+        Logging { levels: Vec::new(), rosout: true, stdout: true }
+    }
+}
+
+impl Logging {
+    /// The least severe level logged by the logger `name` (`ns.node`): its own `--log-level`,
+    /// else the one for every logger, else info (rcutils' default).
+    pub fn threshold(&self, name: &str) -> LogSeverity {
+        let own = self.levels.iter().rev().find(|(n, _)| n.as_deref() == Some(name));
+        let all = self.levels.iter().rev().find(|(n, _)| n.is_none());
+        own.or(all).map_or(LogSeverity::Info, |(_, level)| *level)
+    }
+}
+
+/// A log severity, as rcutils orders them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum LogSeverity {
+    Debug,
+    Info,
+    Warn,
+    Error,
+    Fatal,
+}
+
+impl LogSeverity {
+    fn parse(text: &str) -> Option<Self> {
+        match text.to_ascii_lowercase().as_str() {
+            "debug" => Some(LogSeverity::Debug),
+            "info" => Some(LogSeverity::Info),
+            "warn" | "warning" => Some(LogSeverity::Warn),
+            "error" => Some(LogSeverity::Error),
+            "fatal" => Some(LogSeverity::Fatal),
+            _ => None,
+        }
+    }
+}
+
+impl RosArgs {
+    /// The node's name: `-r __node:=` (or `__name`) for it, else `default`.
+    pub fn node_name(&self, default: &str) -> String {
+        self.special("__node", default).or_else(|| self.special("__name", default)).unwrap_or_else(|| default.to_string())
+    }
+
+    /// The node's namespace: `-r __ns:=` for it, else `/`.
+    pub fn namespace(&self, default: &str) -> String {
+        self.special("__ns", default).unwrap_or_else(|| "/".to_string())
+    }
+
+    /// A `__ns`/`__node` rule for the node named `node` in code (rcl matches those by it).
+    fn special(&self, key: &str, node: &str) -> Option<String> {
+        self.remaps.iter().find(|r| r.from == key && r.node.as_deref().is_none_or(|n| n == node)).map(|r| r.to.clone())
+    }
+
+    /// The topic remappings that apply to the node named `node`, in order.
+    pub fn topic_remaps(&self, node: &str) -> Vec<(String, String)> {
+        self.remaps
+            .iter()
+            .filter(|r| !r.from.starts_with("__") && r.node.as_deref().is_none_or(|n| n == node))
+            .map(|r| (r.from.clone(), r.to.clone()))
+            .collect()
+    }
 }
 
 /// Why the node's settings cannot be used: each names the argument, file or parameter at fault.
@@ -351,11 +440,22 @@ pub enum SettingsError {
     Parameter { name: String, problem: String },
 }
 
-/// Parses the arguments after the program name. Arguments outside `--ros-args ... [--]` are
-/// refused, so a typo is not silently ignored.
+/// Parses the arguments after the program name, as rcl parses them: everything inside
+/// `--ros-args ... [--]`. Arguments outside are refused, so a typo is not silently ignored;
+/// a ROS argument rcl does not know is refused, as rclcpp refuses it.
 pub fn parse_ros_args(args: &[String]) -> Result<RosArgs, SettingsError> {
     parse_ros_args_text(args).map_err(SettingsError::Argument)
 }
+
+/// rcl's flags that take no value, with what each does here.
+const LOG_FLAGS: [&str; 6] = [
+    "--enable-rosout-logs",
+    "--disable-rosout-logs",
+    "--enable-stdout-logs",
+    "--disable-stdout-logs",
+    "--enable-external-lib-logs",
+    "--disable-external-lib-logs",
+];
 
 fn parse_ros_args_text(args: &[String]) -> Result<RosArgs, String> {
     let mut out = RosArgs::default();
@@ -371,17 +471,16 @@ fn parse_ros_args_text(args: &[String]) -> Result<RosArgs, String> {
     };
     while i < args.len() {
         let arg = args[i].as_str();
+        let value = |what: &str| args.get(i + 1).ok_or_else(|| format!("`{arg}` needs {what}"));
         match (in_ros, arg) {
             (_, "--ros-args") => in_ros = true,
             (true, "--") => in_ros = false,
             (true, "--params-file") => {
-                let file = args.get(i + 1).ok_or("`--params-file` needs a file")?;
-                out.params_files.push(PathBuf::from(file));
+                out.params_files.push(PathBuf::from(value("a file")?));
                 i += 1;
             }
             (true, "-e" | "--enclave") => {
-                let name = args.get(i + 1).ok_or_else(|| format!("`{arg}` needs an enclave name"))?;
-                out.enclave = Some(name.clone());
+                out.enclave = Some(value("an enclave name")?.clone());
                 i += 1;
             }
             (true, "-p" | "--param") => {
@@ -390,14 +489,45 @@ fn parse_ros_args_text(args: &[String]) -> Result<RosArgs, String> {
             }
             (true, "-r" | "--remap") => {
                 let (from, to) = pair(arg, args.get(i + 1))?;
-                match from.as_str() {
-                    "__ns" => out.namespace = Some(to),
-                    "__node" | "__name" => out.node_name = Some(to),
-                    _ => out.remaps.push((from, to)),
-                }
+                // a node's name cannot hold `:`, nor can a topic's: one before the rule names the node
+                let (node, from) = match from.split_once(':') {
+                    Some((node, rest)) if !node.is_empty() && !rest.is_empty() => (Some(node.to_string()), rest.to_string()),
+                    _ => (None, from),
+                };
+                out.remaps.push(Remap { node, from, to });
                 i += 1;
             }
-            (true, other) => return Err(format!("unsupported ROS argument `{other}` (supported: --params-file, -p, -r, --enclave)")),
+            (true, "--log-level") => {
+                let text = value("a level (`info`, or `name:=info`)")?;
+                let (name, level) = match text.split_once(":=") {
+                    Some((name, level)) => (Some(name.to_string()), level),
+                    None => (None, text.as_str()),
+                };
+                let level = LogSeverity::parse(level)
+                    .ok_or_else(|| format!("`--log-level {text}`: `{level}` is not a level (debug, info, warn, error or fatal)"))?;
+                out.logging.levels.push((name, level));
+                i += 1;
+            }
+            // logging to files and its configuration are rcl's spdlog's; this node logs to
+            // stderr and rosout only
+            (true, "--log-config-file" | "--log-file-name") => {
+                value("a file")?;
+                i += 1;
+            }
+            (true, flag) if LOG_FLAGS.contains(&flag) => match flag {
+                "--enable-rosout-logs" => out.logging.rosout = true,
+                "--disable-rosout-logs" => out.logging.rosout = false,
+                "--enable-stdout-logs" => out.logging.stdout = true,
+                "--disable-stdout-logs" => out.logging.stdout = false,
+                _ => {} // external libraries: there are none to log
+            },
+            (true, other) => {
+                return Err(format!(
+                    "unknown ROS argument `{other}` (rcl's are: --params-file, -p, -r, -e/--enclave, --log-level, \
+                     --log-config-file, --log-file-name, {})",
+                    LOG_FLAGS.join(", ")
+                ));
+            }
             (false, other) => {
                 return Err(format!("unexpected argument `{other}`: give settings as `--ros-args -p name:=value` or `--params-file FILE`"));
             }
@@ -415,29 +545,41 @@ fn count_or(value: i64, fitted: u32) -> u32 {
     if value == FROM_MODEL { fitted } else { u32::try_from(value).unwrap_or(u32::MAX) }
 }
 
-/// Applies parameter files (entries for `node_name`, its full name or `/**`) then `-p` values
-/// over the defaults. Unknown parameters are errors naming them.
-pub fn resolve_params(args: &RosArgs, node_name: &str, full_name: &str) -> Result<NodeParams, SettingsError> {
+/// The node's parameters, and what was said about the ones not taken.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Resolved {
+    pub params: NodeParams,
+    /// One line for each parameter given that the node does not have, as rclcpp would leave
+    /// it undeclared: never fatal.
+    pub warnings: Vec<String>,
+}
+
+/// Parameters of rclcpp's own that a file or launch_ros may give every node: taken, and
+/// not acted on (the node's QoS is fixed, it serves no type descriptions).
+fn is_rclcpp_own(name: &str) -> bool {
+    name.starts_with("qos_overrides.") || name == "start_type_description_service"
+}
+
+/// Applies parameter files, then `-p` values, over the defaults. A file's sections are those
+/// whose node name matches `full_name` as rcl_yaml_param_parser matches them: nested keys
+/// join into a name (`robot1: srgnav:` is `/robot1/srgnav`), `*` stands for one name part and
+/// `**` for any number; matching sections apply in file order. Parameters the node does not
+/// have are left out with a warning naming the nearest one it has; a bad value of one it
+/// has is an error naming it.
+pub fn resolve_params(args: &RosArgs, full_name: &str) -> Result<Resolved, SettingsError> {
     let mut values: BTreeMap<String, serde_yaml_ng::Value> = BTreeMap::new();
     for file in &args.params_files {
         let fail = |problem: String| SettingsError::File { path: file.clone(), problem };
         let text = std::fs::read_to_string(file).map_err(|e| fail(e.to_string()))?;
         let doc: serde_yaml_ng::Value = serde_yaml_ng::from_str(&text).map_err(|e| fail(e.to_string()))?;
-        let Some(map) = doc.as_mapping() else {
+        if !doc.is_mapping() {
             return Err(fail("expected `<node>: ros__parameters: ...` at the top".into()));
-        };
-        for (key, section) in map {
-            let key = key.as_str().unwrap_or_default();
-            let key = key.trim_start_matches('/');
-            if key != "**" && key != node_name && key != full_name.trim_start_matches('/') {
-                continue;
-            }
-            let Some(params) = section.get("ros__parameters").and_then(|p| p.as_mapping()) else {
-                return Err(fail(format!("`{key}` has no `ros__parameters` mapping")));
-            };
-            for (name, value) in params {
-                let name = name.as_str().ok_or_else(|| fail("a parameter name is not a string".into()))?;
-                values.insert(name.to_string(), value.clone());
+        }
+        let mut sections = Vec::new();
+        node_sections(&doc, "", &mut sections).map_err(fail)?;
+        for (pattern, params) in sections {
+            if node_matches(&pattern, full_name) {
+                flatten(params, "", &mut values).map_err(fail)?;
             }
         }
     }
@@ -445,6 +587,22 @@ pub fn resolve_params(args: &RosArgs, node_name: &str, full_name: &str) -> Resul
         // `-p` values are YAML scalars, as in ROS: `k:=5` is an integer, `frame:=map` a string
         let parsed = serde_yaml_ng::from_str(value).unwrap_or_else(|_| serde_yaml_ng::Value::String(value.clone()));
         values.insert(name.clone(), parsed);
+    }
+    let known: Vec<String> = match serde_yaml_ng::to_value(NodeParams::default()) {
+        Ok(serde_yaml_ng::Value::Mapping(m)) => m.keys().filter_map(|k| k.as_str().map(str::to_owned)).collect(),
+        _ => Vec::new(),
+    };
+    let mut warnings = Vec::new();
+    let (ignored, unknown): (Vec<String>, Vec<String>) =
+        values.keys().filter(|n| !known.contains(n)).cloned().partition(|n| is_rclcpp_own(n));
+    for name in unknown {
+        let hint = nearest(&name, &known).map(|n| format!(" (did you mean `{n}`?)")).unwrap_or_default();
+        warnings.push(format!("parameter `{name}` is not one of this node's and is ignored{hint}"));
+        values.remove(&name);
+    }
+    if !ignored.is_empty() {
+        warnings.push(format!("rclcpp's parameters {} are taken but not acted on: this node's QoS is fixed", ignored.join(", ")));
+        values.retain(|n, _| !ignored.contains(n));
     }
     let as_params = |entries: Vec<(String, serde_yaml_ng::Value)>| -> Result<NodeParams, serde_yaml_ng::Error> {
         let mapping: serde_yaml_ng::Mapping = entries.into_iter().map(|(k, v)| (serde_yaml_ng::Value::String(k), v)).collect();
@@ -457,7 +615,89 @@ pub fn resolve_params(args: &RosArgs, node_name: &str, full_name: &str) -> Resul
     }
     let params = as_params(values.into_iter().collect()).map_err(|e| SettingsError::Argument(format!("parameters: {e}")))?;
     params.validate().map_err(|e| SettingsError::Parameter { name: e.name, problem: e.problem })?;
-    Ok(params)
+    Ok(Resolved { params, warnings })
+}
+
+/// Every `ros__parameters` section under `node`, with the node name its keys make
+/// (`/robot1/srgnav`), as rcl_yaml_param_parser reads them.
+fn node_sections<'a>(
+    node: &'a serde_yaml_ng::Value,
+    prefix: &str,
+    out: &mut Vec<(String, &'a serde_yaml_ng::Value)>,
+) -> Result<(), String> {
+    let Some(map) = node.as_mapping() else {
+        return Err(format!("`{prefix}` is not a mapping: expected `ros__parameters:` under it"));
+    };
+    for (key, value) in map {
+        let key = key.as_str().ok_or_else(|| format!("a key under `{prefix}` is not a string"))?;
+        if key == "ros__parameters" {
+            if prefix.is_empty() {
+                return Err("`ros__parameters` has no node name above it".into());
+            }
+            if !value.is_mapping() {
+                return Err(format!("`{prefix}`: `ros__parameters` is not a mapping"));
+            }
+            out.push((prefix.to_string(), value));
+        } else {
+            let name = format!("{}/{}", prefix.trim_end_matches('/'), key.trim_matches('/'));
+            node_sections(value, &name, out)?;
+        }
+    }
+    Ok(())
+}
+
+/// Whether a section's node name (`/robot1/srgnav`, `/**`, `/*/srgnav`, ...) matches the
+/// node's full name: `*` is one name part, `**` any number of them (none included).
+pub fn node_matches(pattern: &str, full_name: &str) -> bool {
+    fn parts(name: &str) -> Vec<&str> {
+        name.split('/').filter(|p| !p.is_empty()).collect()
+    }
+    fn matches(pattern: &[&str], name: &[&str]) -> bool {
+        match pattern.split_first() {
+            None => name.is_empty(),
+            Some((&"**", rest)) => (0..=name.len()).any(|skip| matches(rest, &name[skip..])),
+            Some((&part, rest)) => {
+                name.split_first().is_some_and(|(&first, others)| (part == "*" || part == first) && matches(rest, others))
+            }
+        }
+    }
+    matches(&parts(pattern), &parts(full_name))
+}
+
+/// A section's parameters as dotted names (`a: {b: 1}` is `a.b`), as ROS names nested ones.
+fn flatten(value: &serde_yaml_ng::Value, prefix: &str, out: &mut BTreeMap<String, serde_yaml_ng::Value>) -> Result<(), String> {
+    let Some(map) = value.as_mapping() else {
+        out.insert(prefix.to_string(), value.clone());
+        return Ok(());
+    };
+    for (key, value) in map {
+        let key = key.as_str().ok_or_else(|| format!("a parameter name under `{prefix}` is not a string"))?;
+        let name = if prefix.is_empty() { key.to_string() } else { format!("{prefix}.{key}") };
+        flatten(value, &name, out)?;
+    }
+    Ok(())
+}
+
+/// The known name nearest `name` by edit distance, when near enough to be a typo of it.
+fn nearest<'a>(name: &str, known: &'a [String]) -> Option<&'a str> {
+    let limit = (name.chars().count() / 3).max(2);
+    known.iter().map(|k| (edit_distance(name, k), k)).filter(|(d, _)| *d <= limit).min_by_key(|(d, _)| *d).map(|(_, k)| k.as_str())
+}
+
+/// Levenshtein distance, over characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let above = row[j + 1];
+            row[j + 1] = (above + 1).min(row[j] + 1).min(diagonal + usize::from(ca != *cb));
+            diagonal = above;
+        }
+    }
+    row[b.len()]
 }
 
 fn yaml_text(value: &serde_yaml_ng::Value) -> String {
@@ -508,7 +748,7 @@ mod tests {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/srgnav.yaml");
         let text = std::fs::read_to_string(&path).unwrap();
         let doc: serde_yaml_ng::Value = serde_yaml_ng::from_str(&text).unwrap();
-        let listed = doc["srgnav"]["ros__parameters"].as_mapping().expect("srgnav: ros__parameters:").clone();
+        let listed = doc["/**"]["ros__parameters"].as_mapping().expect("/**: ros__parameters:").clone();
         let from_file: NodeParams = serde_yaml_ng::from_value(serde_yaml_ng::Value::Mapping(listed.clone())).unwrap();
         let expected = NodeParams { model_path: from_file.model_path.clone(), ..NodeParams::default() };
         assert_eq!(from_file, expected, "config/srgnav.yaml differs from NodeParams::default()");
@@ -542,15 +782,48 @@ mod tests {
         .unwrap();
         assert_eq!(parsed.params_files, [PathBuf::from("a.yaml")]);
         assert_eq!(parsed.params, [("k".into(), "5".into()), ("map_frame".into(), "world".into())]);
-        assert_eq!(parsed.remaps, [("detections".to_string(), "/camera/objects".to_string())]);
-        assert_eq!(parsed.namespace.as_deref(), Some("/robot1"));
-        assert_eq!(parsed.node_name.as_deref(), Some("finder"));
+        assert_eq!(parsed.topic_remaps("finder"), [("detections".to_string(), "/camera/objects".to_string())]);
+        assert_eq!(parsed.namespace("srgnav"), "/robot1");
+        assert_eq!(parsed.node_name("srgnav"), "finder");
         assert!(parse_ros_args(&args(&["--ros-args", "-p", "k=5"])).unwrap_err().to_string().contains("name:=value"));
         assert!(parse_ros_args(&args(&["--verbose"])).unwrap_err().to_string().contains("--verbose"));
         assert_eq!(parse_ros_args(&args(&["--ros-args", "--enclave", "/srgnav/n"])).unwrap().enclave.as_deref(), Some("/srgnav/n"));
         assert_eq!(parse_ros_args(&args(&["--ros-args", "-e", "/a"])).unwrap().enclave.as_deref(), Some("/a"));
         assert!(parse_ros_args(&args(&["--ros-args", "--enclave"])).unwrap_err().to_string().contains("enclave name"));
-        assert!(parse_ros_args(&args(&["--ros-args", "--log-level", "x"])).unwrap_err().to_string().contains("--log-level"));
+        assert!(parse_ros_args(&args(&["--ros-args", "--no-such-flag"])).unwrap_err().to_string().contains("--no-such-flag"));
+    }
+
+    #[test]
+    fn rcl_logging_arguments_are_taken() {
+        let parsed = parse_ros_args(&args(&[
+            "--ros-args",
+            "--log-level",
+            "warn",
+            "--log-level",
+            "robot1.srgnav:=debug",
+            "--disable-rosout-logs",
+            "--disable-stdout-logs",
+            "--enable-external-lib-logs",
+            "--log-file-name",
+            "x",
+        ]))
+        .unwrap();
+        assert_eq!(parsed.logging.threshold("robot1.srgnav"), LogSeverity::Debug);
+        assert_eq!(parsed.logging.threshold("other"), LogSeverity::Warn);
+        assert!(!parsed.logging.rosout && !parsed.logging.stdout);
+        assert_eq!(RosArgs::default().logging.threshold("srgnav"), LogSeverity::Info);
+        let bad = parse_ros_args(&args(&["--ros-args", "--log-level", "loud"])).unwrap_err().to_string();
+        assert!(bad.contains("loud") && bad.contains("debug"), "{bad}");
+    }
+
+    #[test]
+    fn node_targeted_remaps_apply_to_that_node_only() {
+        let parsed =
+            parse_ros_args(&args(&["--ros-args", "-r", "srgnav:map:=/costmap", "-r", "other:pose:=/x", "-r", "other:__ns:=/y"])).unwrap();
+        assert_eq!(parsed.topic_remaps("srgnav"), [("map".to_string(), "/costmap".to_string())]);
+        assert_eq!(parsed.namespace("srgnav"), "/", "a namespace for another node");
+        let ns = parse_ros_args(&args(&["--ros-args", "-r", "srgnav:__ns:=/r2", "-r", "srgnav:__node:=finder"])).unwrap();
+        assert_eq!((ns.namespace("srgnav").as_str(), ns.node_name("srgnav").as_str()), ("/r2", "finder"));
     }
 
     #[test]
@@ -559,25 +832,77 @@ mod tests {
         let file = dir.path().join("p.yaml");
         std::fs::write(&file, "srgnav:\n  ros__parameters:\n    model_path: m.json\n    k: 7\nother:\n  ros__parameters:\n    k: 99\n/**:\n  ros__parameters:\n    map_frame: odom\n").unwrap();
         let cli = RosArgs { params_files: vec![file.clone()], params: vec![("max_distance".into(), "7.5".into())], ..Default::default() };
-        let p = resolve_params(&cli, "srgnav", "/srgnav").unwrap();
+        let p = resolve_params(&cli, "/srgnav").unwrap().params;
         assert_eq!((p.model_path.as_str(), p.k, p.max_distance, p.map_frame.as_str()), ("m.json", 7, 7.5, "odom"));
         assert_eq!(p.robot_frame, "base_link", "untouched parameters keep their defaults");
 
-        let unknown = RosArgs { params_files: vec![file.clone()], params: vec![("kk".into(), "3".into())], ..Default::default() };
-        assert!(resolve_params(&unknown, "srgnav", "/srgnav").unwrap_err().to_string().contains("kk"));
         let bad = RosArgs { params_files: vec![file.clone()], params: vec![("max_distance".into(), "-1".into())], ..Default::default() };
-        let error = resolve_params(&bad, "srgnav", "/srgnav").unwrap_err();
+        let error = resolve_params(&bad, "/srgnav").unwrap_err();
         assert!(matches!(&error, SettingsError::Parameter { name, .. } if name == "max_distance"), "{error}");
         let many = RosArgs { params_files: vec![file.clone()], params: vec![("k".into(), "5000".into())], ..Default::default() };
-        let error = resolve_params(&many, "srgnav", "/srgnav").unwrap_err();
+        let error = resolve_params(&many, "/srgnav").unwrap_err();
         assert!(matches!(&error, SettingsError::Parameter { name, problem } if name == "k" && problem.contains("at most")), "{error}");
         let wrong_type = RosArgs { params_files: vec![file], params: vec![("k".into(), "many".into())], ..Default::default() };
-        let error = resolve_params(&wrong_type, "srgnav", "/srgnav").unwrap_err();
+        let error = resolve_params(&wrong_type, "/srgnav").unwrap_err();
         assert!(matches!(&error, SettingsError::Parameter { name, problem } if name == "k" && problem.contains("many")), "{error}");
         let missing = RosArgs { params_files: vec![dir.path().join("none.yaml")], ..Default::default() };
-        let error = resolve_params(&missing, "srgnav", "/srgnav").unwrap_err();
+        let error = resolve_params(&missing, "/srgnav").unwrap_err();
         assert!(matches!(&error, SettingsError::File { path, .. } if path.ends_with("none.yaml")), "{error}");
-        assert!(resolve_params(&RosArgs::default(), "srgnav", "/srgnav").unwrap_err().to_string().contains("model_path"));
+        assert!(resolve_params(&RosArgs::default(), "/srgnav").unwrap_err().to_string().contains("model_path"));
+    }
+
+    /// As rclcpp leaves an override undeclared: a warning naming the nearest parameter, never
+    /// an exit; use_sim_time is a parameter of every node.
+    #[test]
+    fn unknown_parameters_are_warned_about_with_the_nearest_name() {
+        let cli = RosArgs {
+            params: vec![
+                ("model_path".into(), "m.json".into()),
+                ("max_distanse".into(), "3.0".into()),
+                ("use_sim_time".into(), "true".into()),
+                ("qos_overrides./map.subscription.depth".into(), "2".into()),
+                ("zzz".into(), "1".into()),
+            ],
+            ..Default::default()
+        };
+        let Resolved { params, warnings } = resolve_params(&cli, "/srgnav").unwrap();
+        assert!(params.use_sim_time);
+        assert_eq!(params.max_distance, NodeParams::default().max_distance);
+        assert_eq!(warnings.len(), 3, "{warnings:?}");
+        assert!(warnings[0].contains("`max_distanse`") && warnings[0].contains("did you mean `max_distance`"), "{warnings:?}");
+        assert!(warnings[1].contains("`zzz`") && !warnings[1].contains("did you mean"), "{warnings:?}");
+        assert!(warnings[2].contains("qos_overrides./map.subscription.depth"), "{warnings:?}");
+    }
+
+    #[test]
+    fn file_sections_match_node_names_as_rcl_matches_them() {
+        for (pattern, name, expected) in [
+            ("/**", "/robot1/srgnav", true),
+            ("/srgnav", "/srgnav", true),
+            ("srgnav", "/robot1/srgnav", false),
+            ("/robot1/srgnav", "/robot1/srgnav", true),
+            ("/*/srgnav", "/robot1/srgnav", true),
+            ("/*/srgnav", "/srgnav", false),
+            ("/**/srgnav", "/srgnav", true),
+            ("/**/srgnav", "/a/b/srgnav", true),
+            ("/robot1/*", "/robot1/srgnav", true),
+            ("/robot2/*", "/robot1/srgnav", false),
+        ] {
+            assert_eq!(node_matches(pattern, name), expected, "{pattern} against {name}");
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("nav2.yaml");
+        // as nav2_bringup's RewrittenYaml writes it under a namespace, with a nested parameter
+        std::fs::write(
+            &file,
+            "robot1:\n  srgnav:\n    ros__parameters:\n      model_path: m.json\n      k: 3\n      extra:\n        depth: 2\n\
+             robot2:\n  srgnav:\n    ros__parameters:\n      k: 9\n/**/srgnav:\n  ros__parameters:\n    map_frame: odom\n",
+        )
+        .unwrap();
+        let cli = RosArgs { params_files: vec![file], ..Default::default() };
+        let Resolved { params, warnings } = resolve_params(&cli, "/robot1/srgnav").unwrap();
+        assert_eq!((params.k, params.map_frame.as_str()), (3, "odom"));
+        assert!(warnings.iter().any(|w| w.contains("`extra.depth`")), "{warnings:?}");
     }
 
     #[test]

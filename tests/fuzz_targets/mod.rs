@@ -9,8 +9,9 @@ use srgnav::evaluation::{SimParams, World, make_episodes, read_episodes, write_e
 use srgnav::model::Model;
 use srgnav::ros::core::NodeCore;
 use srgnav::ros::msgs::{
-    DetectedObject, DetectedObjectArray, Detection3D, Detection3DArray, FindObjectGoal, Header, LabelInfo, MapMetaData, ObjectHypothesis,
-    ObjectHypothesisWithPose, OccupancyGridMsg, Odometry, Point, PoseStamped, StringMsg, TfMessage, TransformStamped, VisionClass,
+    DetectedObject, DetectedObjectArray, Detection3D, Detection3DArray, DurationMsg, FindObjectGoal, Header, LabelInfo, MapMetaData,
+    ObjectHypothesis, ObjectHypothesisWithPose, OccupancyGridMsg, Odometry, Point, PoseStamped, StringMsg, TfMessage, TransformStamped,
+    VisionClass,
 };
 use srgnav::ros::params::{NodeParams, RosArgs, SettingsError, parse_ros_args, resolve_params};
 use srgnav::scene::Scene;
@@ -172,7 +173,7 @@ fn model_check(data: &[u8]) -> Result<(), String> {
 fn params_check(data: &[u8]) -> Result<(), String> {
     let (_dir, path) = written("fuzzed_params.yaml", data);
     let args = RosArgs { params_files: vec![path.clone()], ..RosArgs::default() };
-    match resolve_params(&args, "srgnav", "/srgnav") {
+    match resolve_params(&args, "/srgnav") {
         Err(SettingsError::File { path: named, .. }) if named != path => Err(format!("names another file: {}", named.display())),
         Err(SettingsError::Parameter { name, .. }) if name.is_empty() => Err("names an empty parameter".into()),
         Err(SettingsError::Argument(text)) if !text.starts_with("parameters: ") => Err(format!("an argument error: {text}")),
@@ -264,7 +265,7 @@ fn message_seed(kind: usize) -> Vec<u8> {
             cdr(&TfMessage { transforms: vec![TransformStamped { header, child_frame_id: child.into(), ..TransformStamped::default() }] })
         }
         8 => cdr(&LabelInfo { header, class_map: vec![VisionClass { class_id: 3, class_name: "toilet".into() }], threshold: 0.5 }),
-        9 => cdr(&FindObjectGoal { target: "sink".into(), max_steps: 10, max_seconds: 2.0 }),
+        9 => cdr(&FindObjectGoal { target: "sink".into(), max_steps: 10, time_allowance: DurationMsg { sec: 2, nanosec: 0 } }),
         _ => cdr(&OccupancyGridMsg {
             header,
             info: MapMetaData { resolution: 0.1, width: 4, height: 4, ..MapMetaData::default() },

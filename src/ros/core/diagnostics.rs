@@ -62,7 +62,7 @@ impl NodeCore {
     /// The node's diagnostics now; `node` names it (hardware_id), `model` is the model's
     /// identity (its path and SHA-256).
     pub fn diagnostics(&self, node: &str, model: &[(String, String)], now: Instant) -> DiagnosticArray {
-        let header = Header { stamp: (self.clock)(), frame_id: String::new() };
+        let header = Header { stamp: self.clock.now(), frame_id: String::new() };
         DiagnosticArray { header, status: vec![self.input_status(node, now), self.navigation_status(node), self.model_status(node, model)] }
     }
 

@@ -8,14 +8,15 @@ mod markers;
 mod nav2;
 mod stack;
 
-pub use find::{FindEnd, FindStatus};
+pub use find::{FEEDBACK_PERIOD, FindEnd, FindStatus};
 pub use markers::{frontier_markers, region_markers};
 pub use nav2::NavOutcome;
 
 use super::budget::{FrameBudget, PublisherId};
+use super::clock::Clock;
 use super::msgs::{
-    DetectedObjectArray, FindObjectFeedback, Header, MarkerArray, OccupancyGridMsg, Point, Pose, PoseStamped, Quaternion, RegionEstimate,
-    RegionSubgoal, Time,
+    DetectedObjectArray, FindObjectFeedback, FindObjectResult, Header, MarkerArray, OccupancyGridMsg, Point, Pose, PoseStamped, Quaternion,
+    RegionEstimate, RegionSubgoal, Time,
 };
 use super::params::NodeParams;
 use super::vision::{LabelMap, LabelMapError, LabelResolver};
@@ -103,8 +104,8 @@ pub struct NodeCore {
     /// Frames dropped for being over their publisher's budget, since the last warning.
     over_budget: u64,
     warned: HashMap<&'static str, Instant>,
-    /// The ROS time to stamp outputs with: the wall clock, or a test's.
-    clock: fn() -> Time,
+    /// The ROS time to stamp outputs with: the system clock, `/clock`'s, or a test's.
+    clock: Clock,
     /// Metres the robot moved in this episode, from the pose track.
     travelled: f64,
     /// The vision_msgs and tf inputs.
@@ -173,13 +174,13 @@ impl NodeCore {
             paused: false,
             drawn_frontiers: Vec::new(),
             warned: HashMap::new(),
-            clock: Time::now,
+            clock: Clock::system(),
         })
     }
 
-    /// Stamps outputs with `clock` instead of the wall clock (the node's time comes in with
+    /// Stamps outputs with `clock` instead of the system clock (the node's time comes in with
     /// each call as an `Instant`; this is the ROS time it writes in headers).
-    pub fn with_clock(mut self, clock: fn() -> Time) -> Self {
+    pub fn with_clock(mut self, clock: Clock) -> Self {
         self.clock = clock;
         self
     }
@@ -248,7 +249,7 @@ impl NodeCore {
             return self.warn("map", format!("dropped a map: {e}"), now);
         }
         self.map_stamped = msg.header.stamp != Time::default();
-        let stamp = if self.map_stamped { msg.header.stamp } else { (self.clock)() };
+        let stamp = if self.map_stamped { msg.header.stamp } else { self.clock.now() };
         self.heard.maps.tick(now);
         self.map = Some((stamp, grid));
         self.release_held(now)
@@ -290,7 +291,7 @@ impl NodeCore {
         } else {
             "superseded by a target on the target topic"
         };
-        let mut out = self.end_find(FindStatus::Aborted, None, why.into());
+        let mut out = self.end_find(FindStatus::Aborted, Err(find::Failure::new(FindObjectResult::PREEMPTED, why)));
         out.extend(self.start_episode(target, None, now));
         out
     }
@@ -593,7 +594,7 @@ impl NodeCore {
         }
         // objects of unknown classes only: a frame like any other, in which nothing useful was seen
         self.decided_stamp = msg.header.stamp;
-        let stamp = if msg.header.stamp == Time::default() { (self.clock)() } else { msg.header.stamp };
+        let stamp = if msg.header.stamp == Time::default() { self.clock.now() } else { msg.header.stamp };
         out.extend(self.decide(&detections, stamp, now));
         out
     }
@@ -605,12 +606,16 @@ impl NodeCore {
         if let Some(ended) = self.time_budget_used(now) {
             return ended;
         }
-        if let Some(out) = self.pause_without_poses(now) {
+        // a FindObject client hears of the episode at a steady rate, paused or not
+        let feedback = self.find_feedback_due(now);
+        if let Some(mut out) = self.pause_without_poses(now) {
             // the pose a held frame waits for is not coming: nothing is decided while paused
             self.held = None;
+            out.extend(feedback);
             return out;
         }
         let mut out = self.retry_or_drop_untransformed(now);
+        out.extend(feedback);
         if let Some((_, since)) = &self.held
             && now.duration_since(*since).as_secs_f64() > self.params.pose_timeout
         {
@@ -621,13 +626,13 @@ impl NodeCore {
         if self.decision_due(now) {
             // no detection frame for a planner period: decide on what is known, so that a silent
             // detector does not leave the robot parked at a goal it reached
-            let stamp = (self.clock)();
+            let stamp = self.clock.now();
             out.extend(self.decide(&[], stamp, now));
         }
         let due = self.last_sent.is_none_or(|t| now.duration_since(t).as_secs_f64() >= self.params.keepalive_period);
         if let (Some(last), true) = (&self.last, due) {
             self.last_sent = Some(now);
-            let subgoal = stamped(last.clone(), (self.clock)());
+            let subgoal = stamped(last.clone(), self.clock.now());
             out.push(Output::Subgoal(subgoal.clone()));
             if [RegionSubgoal::EXPLORING, RegionSubgoal::FRONTIER, RegionSubgoal::APPROACHING].contains(&subgoal.mode) {
                 out.extend(self.send_goal(subgoal.goal));
@@ -657,7 +662,7 @@ impl NodeCore {
         }
         // ROS time is the frame's stamp (the clock's, for an unstamped frame): in lockstep the
         // simulator's, so that progress is timed as in process
-        let time = if stamp == Time::default() { (self.clock)() } else { stamp };
+        let time = if stamp == Time::default() { self.clock.now() } else { stamp };
         let seconds = time.seconds_since(*self.episode_time_origin.get_or_insert(time));
         let (Some(navigator), Some(pose)) = (self.navigator.as_mut(), self.pose.as_ref()) else { return Vec::new() };
         self.last_decided = Some(now);
@@ -680,7 +685,7 @@ impl NodeCore {
         if changed {
             out.push(Output::Status(format!("{}: {}", mode_name(subgoal.mode), subgoal.explanation)));
             out.push(Output::Regions(region_markers(&subgoal)));
-            out.extend(self.find_feedback(&subgoal));
+            out.extend(self.find_feedback(&subgoal, now));
             self.last_sent = Some(now);
         }
         let drawn: Vec<[f64; 2]> = decision.frontiers.iter().map(|f| f.centroid).collect();
@@ -693,8 +698,14 @@ impl NodeCore {
             self.navigator = None;
             self.paused = false;
             out.extend(self.cancel_navigation());
-            let status = if decision.evidence.is_some() { FindStatus::Succeeded } else { FindStatus::Aborted };
-            out.extend(self.end_find(status, decision.evidence, decision.explanation.clone()));
+            let (status, ending) = match decision.evidence {
+                Some(evidence) => (FindStatus::Succeeded, Ok((evidence, decision.explanation.clone()))),
+                None => {
+                    let code = if decision.mode == Mode::GaveUp { FindObjectResult::STEP_BUDGET_USED } else { FindObjectResult::UNKNOWN };
+                    (FindStatus::Aborted, Err(find::Failure::new(code, decision.explanation.clone())))
+                }
+            };
+            out.extend(self.end_find(status, ending));
         }
         self.last = Some(subgoal);
         out

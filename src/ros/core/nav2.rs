@@ -37,6 +37,10 @@ enum State {
 pub(super) struct Nav2Goal {
     sent: u64,
     current: Option<(u64, [f64; 2], State)>,
+    /// The goal last published on `goal_pose`: bt_navigator starts a new NavigateToPose goal
+    /// for every message, so the same goal is never published twice (the topic is latched for
+    /// a bt_navigator that starts late).
+    published: Option<[f64; 2]>,
 }
 
 impl NodeCore {
@@ -44,12 +48,17 @@ impl NodeCore {
     /// has this goal already (sent, under way, reached, or refused: the navigator chooses
     /// another).
     pub(super) fn send_goal(&mut self, goal: PoseStamped) -> Option<Output> {
+        let at = [goal.pose.position.x, goal.pose.position.y];
+        let same = |previous: [f64; 2]| (previous[0] - at[0]).hypot(previous[1] - at[1]) <= NEW_NAV2_GOAL;
         if self.params.goal_interface != "navigate_to_pose" {
+            if self.nav2.published.is_some_and(same) {
+                return None;
+            }
+            self.nav2.published = Some(at);
             return Some(Output::Goal(goal));
         }
-        let at = [goal.pose.position.x, goal.pose.position.y];
         if let Some((_, current, _)) = self.nav2.current
-            && (current[0] - at[0]).hypot(current[1] - at[1]) <= NEW_NAV2_GOAL
+            && same(current)
         {
             return None;
         }
@@ -63,6 +72,7 @@ impl NodeCore {
 
     /// Cancels the NavigateToPose goal under way, if any; the next goal is sent even if the same.
     pub(super) fn cancel_navigation(&mut self) -> Option<Output> {
+        self.nav2.published = None;
         match self.nav2.current.take() {
             Some((number, _, State::Sent | State::Accepted)) => Some(Output::CancelNavigation(number)),
             _ => None,

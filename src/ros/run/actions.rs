@@ -392,7 +392,12 @@ impl FindServer {
             let end = early.and_then(|i| self.ended_early.remove(i)).map(|(_, end)| end);
             let replaced = || FindEnd {
                 status: FindStatus::Aborted,
-                result: FindObjectResult { explanation: "preempted".into(), ..Default::default() },
+                result: FindObjectResult {
+                    error_code: FindObjectResult::PREEMPTED,
+                    error_msg: "preempted".into(),
+                    explanation: "preempted".into(),
+                    ..Default::default()
+                },
             };
             return self.respond(handle, end.unwrap_or_else(replaced));
         };

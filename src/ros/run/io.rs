@@ -3,15 +3,17 @@
 
 use super::actions::{FindServer, Nav2Client};
 use super::{DIAGNOSTICS_QOS, LATCHED_QOS, Managed, Names, PACKAGE, dds, topic};
+use crate::ros::clock::Clock;
 use crate::ros::core::{NavOutcome, NodeCore, Output};
 use crate::ros::lifecycle::State;
 use crate::ros::msgs::{
     BondStatus, DiagnosticArray, DiagnosticStatus, FindObjectGoal, Header, LabelInfo, MarkerArray, OccupancyGridMsg, PoseStamped,
     RegionSubgoal, StringMsg, TfMessage, Time,
 };
-use crate::ros::params::NodeParams;
+use crate::ros::params::{LogSeverity, Logging, NodeParams};
 use ros2_client::action::{CancelHandle, ExecutingGoalHandle, GoalId, NewGoalHandle};
-use ros2_client::{Node, Publisher, log::LogLevel, rosout};
+use ros2_client::rosout::RosoutRaw;
+use ros2_client::{Node, Publisher, log::LogLevel};
 use std::collections::VecDeque;
 use std::rc::Rc;
 use std::time::Instant;
@@ -57,6 +59,22 @@ impl Publishers {
     }
 }
 
+/// The names of the node as ROS tools show them.
+pub(super) struct NodeNames {
+    /// `srgnav`: the name alone, as diagnostic_updater prefixes its statuses.
+    pub(super) diagnostics: String,
+    /// `robot1.srgnav`: the namespace and name joined with dots, as rclcpp names a node's logger.
+    pub(super) logger: String,
+}
+
+impl NodeNames {
+    pub(super) fn new(namespace: &str, node: &str) -> Self {
+        let ns: Vec<&str> = namespace.split('/').filter(|p| !p.is_empty()).collect();
+        let logger = ns.into_iter().chain([node]).collect::<Vec<_>>().join(".");
+        NodeNames { diagnostics: node.to_string(), logger }
+    }
+}
+
 /// The loop's state.
 pub(super) struct Io {
     pub(super) node: Rc<Node>,
@@ -67,7 +85,13 @@ pub(super) struct Io {
     pub(super) params: NodeParams,
     pub(super) core: Option<Managed>,
     pub(super) state: State,
-    pub(super) node_name: String,
+    /// The node's names as rclcpp gives them out: `diagnostics` prefixes its statuses
+    /// (diagnostic_updater's `<node>: <task>`), `logger` is its rosout name (`ns.node`).
+    pub(super) names: NodeNames,
+    /// `--log-level` and where logs go.
+    pub(super) logging: Logging,
+    /// ROS time: the system's, or `/clock`'s with use_sim_time.
+    pub(super) clock: Clock,
     pub(super) latched: Latched,
     /// A managed node's side of the bond with its lifecycle manager.
     pub(super) bond: Option<Bond>,
@@ -212,8 +236,21 @@ impl Io {
     }
 
     pub(super) fn log(&self, level: LogLevel, text: &str) {
-        eprintln!("[srgnav] {}: {text}", if level == LogLevel::Warn { "warn" } else { "info" });
-        rosout!(*self.node, level, "{}", text);
+        let severity = match level {
+            LogLevel::Debug => LogSeverity::Debug,
+            LogLevel::Info => LogSeverity::Info,
+            LogLevel::Warn => LogSeverity::Warn,
+            LogLevel::Error => LogSeverity::Error,
+            LogLevel::Fatal => LogSeverity::Fatal,
+        };
+        if severity < self.logging.threshold(&self.names.logger) {
+            return;
+        }
+        if self.logging.stdout {
+            eprintln!("[{}] {}: {text}", self.names.logger, format!("{severity:?}").to_lowercase());
+        }
+        let stamp = ros2_client::builtin_interfaces::Time::from_nanos(self.clock.now().nanos());
+        self.node.rosout_raw(stamp, level, &self.names.logger, text, file!(), "", line!());
     }
 
     pub(super) fn warn_read(&mut self, what: &str, e: impl std::fmt::Debug) {
@@ -302,11 +339,11 @@ impl Io {
     }
 
     pub(super) fn publish_diagnostics(&mut self, now: Instant) {
-        let name = self.node_name.clone();
+        let name = self.names.diagnostics.clone();
         let array = match (&self.core, self.state) {
             (Some(managed), State::Active) => managed.core.diagnostics(&name, &managed.model, now),
             _ => DiagnosticArray {
-                header: Header { stamp: Time::now(), frame_id: String::new() },
+                header: Header { stamp: self.clock.now(), frame_id: String::new() },
                 status: vec![DiagnosticStatus {
                     level: DiagnosticStatus::STALE,
                     name: format!("{name}: inputs"),

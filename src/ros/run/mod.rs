@@ -6,12 +6,14 @@ mod actions;
 mod io;
 mod services;
 
+use super::clock::Clock;
 use super::core::{NodeCore, Output};
 use super::lifecycle::State;
 use super::msgs::{
-    DetectedObjectArray, Detection3DArray, LabelInfo, OccupancyGridMsg, Odometry, PACKAGE, PoseStamped, StringMsg, TfMessage,
+    ClockMsg, DetectedObjectArray, Detection3DArray, LabelInfo, OccupancyGridMsg, Odometry, PACKAGE, PoseStamped, StringMsg, TfMessage,
 };
-use super::params::{NodeParams, parse_ros_args, resolve_params, resolve_topic};
+use super::param_service;
+use super::params::{Logging, NodeParams, Resolved, parse_ros_args, resolve_params, resolve_topic};
 use super::security::{self, Security};
 use crate::model::Model;
 use futures::stream::{LocalBoxStream, StreamExt};
@@ -73,6 +75,10 @@ const SERVICE_QOS: QosProfile = QosProfile::publisher_default()
     .durability(Durability::Volatile)
     .history(History::KeepLast { depth: 10 });
 
+/// `/clock`, as rclcpp's time source subscribes: best effort, volatile, depth 1.
+const CLOCK_QOS: QosProfile =
+    QosProfile::subscription_default().reliability_best_effort().durability(Durability::Volatile).history(History::KeepLast { depth: 1 });
+
 /// An action's status topic, as rcl_action's: reliable and transient local, depth 1.
 const ACTION_STATUS_QOS: QosProfile = LATCHED_QOS;
 
@@ -118,15 +124,20 @@ struct Names {
     tf: String,
     tf_static: String,
     diagnostics: String,
+    clock: String,
     navigate_to_pose: String,
     find_object: String,
     security: Security,
 }
 
-/// What the node starts from: its parameters, names, and (unless managed) its core.
+/// What the node starts from: its parameters, names, clock and (unless managed) its core.
 struct Settings {
     params: NodeParams,
+    /// What the parameters given but not taken were, to log once the node is up.
+    warnings: Vec<String>,
+    logging: Logging,
     names: Names,
+    clock: Clock,
     core: Option<Managed>,
 }
 
@@ -136,14 +147,18 @@ pub(super) struct Managed {
     model: Vec<(String, String)>,
 }
 
+/// The node's name in code, which `-r __node:=` replaces.
+const DEFAULT_NAME: &str = "srgnav";
+
 fn setup(args: &[String]) -> Result<Settings, (u8, String)> {
     let ros = parse_ros_args(args).map_err(|e| (2, e.to_string()))?;
-    let node = ros.node_name.clone().unwrap_or_else(|| "srgnav".into());
-    let namespace = ros.namespace.clone().unwrap_or_else(|| "/".into());
+    let node = ros.node_name(DEFAULT_NAME);
+    let namespace = ros.namespace(DEFAULT_NAME);
     let full = format!("{}/{node}", namespace.trim_end_matches('/'));
-    let params: NodeParams = resolve_params(&ros, &node, &full).map_err(|e| (2, e.to_string()))?;
+    let Resolved { params, warnings } = resolve_params(&ros, &full).map_err(|e| (2, e.to_string()))?;
+    let remaps = ros.topic_remaps(&node);
     let security = security::resolve(|name| std::env::var(name).ok(), ros.enclave.as_deref()).map_err(|e| (2, e.to_string()))?;
-    let topic = |name: &str| resolve_topic(name, &namespace, &node, &ros.remaps);
+    let topic = |name: &str| resolve_topic(name, &namespace, &node, &remaps);
     let names = Names {
         detections: topic(&params.detections_topic),
         pose: topic(&params.pose_topic),
@@ -158,6 +173,7 @@ fn setup(args: &[String]) -> Result<Settings, (u8, String)> {
         tf: topic("/tf"),
         tf_static: topic("/tf_static"),
         diagnostics: topic("/diagnostics"),
+        clock: topic("/clock"),
         navigate_to_pose: topic(&params.navigate_to_pose_action),
         find_object: topic(&params.find_object_action),
         security,
@@ -165,18 +181,19 @@ fn setup(args: &[String]) -> Result<Settings, (u8, String)> {
         namespace,
         node,
     };
+    let clock = if params.use_sim_time { Clock::simulated() } else { Clock::system() };
     // a managed node loads its model when configured; any other at once, so that a bad model
     // or parameter ends it before it joins the graph
-    let core = if params.lifecycle { None } else { Some(configure(&params).map_err(|e| (e.0, e.1))?) };
-    Ok(Settings { params, names, core })
+    let core = if params.lifecycle { None } else { Some(configure(&params, &clock).map_err(|e| (e.0, e.1))?) };
+    Ok(Settings { params, warnings, logging: ros.logging.clone(), names, clock, core })
 }
 
 /// Loads the model and builds the core, as start or the lifecycle's configure does.
-pub(super) fn configure(params: &NodeParams) -> Result<Managed, (u8, String)> {
+pub(super) fn configure(params: &NodeParams, clock: &Clock) -> Result<Managed, (u8, String)> {
     let path = std::path::Path::new(&params.model_path);
     let model = Model::load(path).map_err(|e| (1, e.to_string()))?;
     let sha = crate::model::sha256_file(path).map_err(|e| (1, format!("model {}: {e}", path.display())))?;
-    let core = NodeCore::new(params.clone(), model).map_err(|e| (2, e.to_string()))?;
+    let core = NodeCore::new(params.clone(), model).map_err(|e| (2, e.to_string()))?.with_clock(clock.clone());
     Ok(Managed { core, model: vec![("model_path".into(), params.model_path.clone()), ("model_sha256".into(), sha)] })
 }
 
@@ -205,7 +222,7 @@ fn topic(node: &mut Node, name: &str, package: &str, ty: &str, qos: &QosProfile)
 }
 
 async fn run(settings: Settings) -> Result<(), String> {
-    let Settings { params, names, core } = settings;
+    let Settings { params, warnings, logging, names, clock, core } = settings;
     // ROS_DOMAIN_ID as every ROS 2 node reads it (ros2-client's default is domain 0)
     let domain = match std::env::var("ROS_DOMAIN_ID") {
         Ok(v) if !v.trim().is_empty() => v.trim().parse::<u16>().map_err(|_| format!("ROS_DOMAIN_ID `{v}` is not a domain number"))?,
@@ -215,7 +232,15 @@ async fn run(settings: Settings) -> Result<(), String> {
     let context = Context::with_options(options).map_err(dds("creating the DDS context (with its security, if on)"))?;
     let node_name = NodeName::new(&names.namespace, &names.node).map_err(dds("node name"))?;
     // the parameter services are ours (services.rs): ros2-client's cannot describe parameters
-    let node_options = NodeOptions::new().enable_rosout(true).start_parameter_services(false);
+    // ros2-client's parameter store holds a copy of every parameter, only so that it announces
+    // changes on /parameter_events (it has use_sim_time of its own)
+    let node_options = param_service::SPECS
+        .iter()
+        .filter(|spec| spec.name != "use_sim_time")
+        .filter_map(|spec| Some((spec.name, param_service::get(&params, spec.name)?)))
+        .fold(NodeOptions::new(), |options, (name, value)| options.declare_parameter(name, services::client_value(value)))
+        .enable_rosout(logging.rosout)
+        .start_parameter_services(false);
     let mut node = context.new_node(node_name, node_options).map_err(dds("creating the node"))?;
     let spinner = node.spinner().map_err(dds("node spinner"))?;
     tokio::task::spawn_local(async move {
@@ -275,6 +300,15 @@ async fn run(settings: Settings) -> Result<(), String> {
         _ => futures::stream::pending().boxed_local(), // tf: poses come with /tf
     };
     let mut targets = target_sub.async_stream().boxed_local();
+    // simulated time, as rclcpp's time source takes it: best effort, so any /clock publisher matches
+    let clock_sub;
+    let mut clock_ticks: LocalBoxStream<_> = if params.use_sim_time {
+        let t = topic(&mut node, &names.clock, "rosgraph_msgs", "Clock", &CLOCK_QOS)?;
+        clock_sub = node.create_subscription::<ClockMsg>(&t, Some(CLOCK_QOS)).map_err(dds("/clock"))?;
+        clock_sub.async_stream().boxed_local()
+    } else {
+        futures::stream::pending().boxed_local()
+    };
     let mut maps: LocalBoxStream<_> = match &map_sub {
         Some(sub) => sub.async_stream().boxed_local(),
         None => futures::stream::pending().boxed_local(),
@@ -288,10 +322,10 @@ async fn run(settings: Settings) -> Result<(), String> {
         None
     };
     let find = actions::FindServer::create(&mut node, &names.find_object, events_tx.clone())?;
-    let service_servers = services::Servers::create(&mut node, &names.full)?;
+    let service_servers = services::Servers::create(&mut node, &names.full, params.lifecycle)?;
     // a managed node's bond with its lifecycle manager, on `bond` in its namespace (as bondcpp's)
     let bond = if params.lifecycle {
-        let t = topic(&mut node, &resolve_topic("bond", &names.namespace, &names.node, &[]), "bond_msgs", "Status", &SERVICE_QOS)?;
+        let t = topic(&mut node, &resolve_topic("bond", &names.namespace, &names.node, &[]), "bond", "Status", &SERVICE_QOS)?;
         Some(io::Bond::new(node.create_publisher(&t, Some(SERVICE_QOS)).map_err(dds("bond"))?, &names.node))
     } else {
         None
@@ -313,7 +347,9 @@ async fn run(settings: Settings) -> Result<(), String> {
         params,
         core,
         state,
-        node_name: names.full.clone(),
+        names: io::NodeNames::new(&names.namespace, &names.node),
+        logging,
+        clock,
         latched: io::Latched::new(state != State::Active),
         bond,
     };
@@ -336,6 +372,9 @@ async fn run(settings: Settings) -> Result<(), String> {
             names.subgoal,
         ),
     );
+    for warning in &warnings {
+        io.log(LogLevel::Warn, warning);
+    }
     match &names.security {
         Security::Enclave(dir) => io.log(LogLevel::Info, &format!("DDS security on, enclave {}", dir.display())),
         Security::Unsecured(why) => io.log(LogLevel::Warn, &format!("running WITHOUT DDS security: {why}")),
@@ -350,7 +389,7 @@ async fn run(settings: Settings) -> Result<(), String> {
     let mut terminate =
         tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).map_err(|e| format!("SIGTERM handler: {e}"))?;
     loop {
-        let now = Instant::now();
+        let now = io.clock.instant(Instant::now());
         tokio::select! {
             // Nav2's answers first: what it said of a goal is taken in before a detection frame
             // that came after it, as the in-process evaluator hands it to the navigator
@@ -397,6 +436,10 @@ async fn run(settings: Settings) -> Result<(), String> {
                 Err(e) => io.warn_read("target", e),
             },
             Some(request) = requests.next() => service_servers.answer(&mut io, request, now),
+            Some(result) = clock_ticks.next() => match result {
+                Ok((msg, _)) => io.clock.tick(msg.clock),
+                Err(e) => io.warn_read("/clock", e),
+            },
             _ = tick.tick() => {
                 io.heartbeat();
                 io.with_core(|core| core.on_tick(now))
