@@ -65,6 +65,21 @@ pub enum GridError {
     Value { index: usize, value: i8 },
     #[error("thresholds must satisfy 0 <= free_max < occupied_min <= 100, got {free_max} and {occupied_min}")]
     Thresholds { free_max: i8, occupied_min: i8 },
+    #[error("a patch of {width} x {height} cells at ({x}, {y}) does not fit in the {grid_width} x {grid_height} grid")]
+    PatchOutside { x: i32, y: i32, width: u32, height: u32, grid_width: u32, grid_height: u32 },
+}
+
+/// A rectangle of new values for a grid, as `map_msgs/OccupancyGridUpdate` carries one (Nav2's
+/// costmaps send them on `costmap_updates` after their first full grid).
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridPatch {
+    /// The patch's lower-left cell.
+    pub x: i32,
+    pub y: i32,
+    pub width: u32,
+    pub height: u32,
+    /// Row-major values, as the grid's.
+    pub data: Vec<i8>,
 }
 
 /// An occupancy grid in the map frame. The origin's orientation is taken as the identity, as
@@ -101,6 +116,41 @@ impl OccupancyGrid {
         }
         if let Some((index, &value)) = self.data.iter().enumerate().find(|(_, v)| **v < -1 || **v > 100) {
             return Err(GridError::Value { index, value });
+        }
+        Ok(())
+    }
+
+    /// Writes a patch over the grid; a patch that does not fit, or whose data or values are
+    /// wrong, leaves the grid as it was.
+    pub fn apply(&mut self, patch: &GridPatch) -> Result<(), GridError> {
+        let fits = patch.x >= 0
+            && patch.y >= 0
+            && u64::from(patch.x as u32) + u64::from(patch.width) <= u64::from(self.width)
+            && u64::from(patch.y as u32) + u64::from(patch.height) <= u64::from(self.height);
+        if !fits {
+            let (grid_width, grid_height) = (self.width, self.height);
+            return Err(GridError::PatchOutside {
+                x: patch.x,
+                y: patch.y,
+                width: patch.width,
+                height: patch.height,
+                grid_width,
+                grid_height,
+            });
+        }
+        let expected = u64::from(patch.width) * u64::from(patch.height);
+        if expected != patch.data.len() as u64 {
+            return Err(GridError::Size { width: patch.width, height: patch.height, expected, actual: patch.data.len() });
+        }
+        if let Some((index, &value)) = patch.data.iter().enumerate().find(|(_, v)| **v < -1 || **v > 100) {
+            return Err(GridError::Value { index, value });
+        }
+        if patch.width == 0 {
+            return Ok(());
+        }
+        for (row, values) in patch.data.chunks(patch.width as usize).enumerate() {
+            let start = self.index((patch.x as u32, patch.y as u32 + row as u32));
+            self.data[start..start + values.len()].copy_from_slice(values);
         }
         Ok(())
     }
@@ -191,6 +241,23 @@ impl OccupancyGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_patch_writes_its_rectangle_and_a_bad_one_changes_nothing() {
+        let mut grid = OccupancyGrid::unknown(0.5, [0.0, 0.0], 4, 3);
+        grid.apply(&GridPatch { x: 1, y: 1, width: 2, height: 2, data: vec![0, 100, 50, 0] }).unwrap();
+        assert_eq!(grid.data, [-1, -1, -1, -1, -1, 0, 100, -1, -1, 50, 0, -1]);
+        let before = grid.clone();
+        for bad in [
+            GridPatch { x: 3, y: 0, width: 2, height: 1, data: vec![0, 0] },
+            GridPatch { x: -1, y: 0, width: 1, height: 1, data: vec![0] },
+            GridPatch { x: 0, y: 0, width: 2, height: 1, data: vec![0] },
+            GridPatch { x: 0, y: 0, width: 1, height: 1, data: vec![101] },
+        ] {
+            assert!(grid.apply(&bad).is_err(), "{bad:?}");
+        }
+        assert_eq!(grid, before);
+    }
 
     #[test]
     fn cells_and_centres_follow_the_message_layout() {

@@ -8,5 +8,5 @@ mod grid;
 mod paths;
 
 pub use frontier::{Frontier, FrontierParams, find_frontiers};
-pub use grid::{Cell, CellState, GridError, GridThresholds, OccupancyGrid};
+pub use grid::{Cell, CellState, GridError, GridPatch, GridThresholds, OccupancyGrid};
 pub use paths::PathLengths;

@@ -137,6 +137,18 @@ pub struct OccupancyGridMsg {
     pub data: Vec<i8>,
 }
 
+/// `map_msgs/OccupancyGridUpdate`: new values for a rectangle of the last full grid, as Nav2's
+/// costmaps publish them on `<costmap>_updates`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct OccupancyGridUpdate {
+    pub header: Header,
+    pub x: i32,
+    pub y: i32,
+    pub width: u32,
+    pub height: u32,
+    pub data: Vec<i8>,
+}
+
 /// `std_msgs/String`
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct StringMsg {

@@ -15,14 +15,14 @@ pub use nav2::NavOutcome;
 use super::budget::{FrameBudget, PublisherId};
 use super::clock::Clock;
 use super::msgs::{
-    DetectedObjectArray, FindObjectFeedback, FindObjectResult, Header, MarkerArray, OccupancyGridMsg, Point, Pose, PoseStamped, Quaternion,
-    RegionEstimate, RegionSubgoal, Time,
+    DetectedObjectArray, FindObjectFeedback, FindObjectResult, Header, MarkerArray, OccupancyGridMsg, OccupancyGridUpdate, Point, Pose,
+    PoseStamped, Quaternion, RegionEstimate, RegionSubgoal, Time,
 };
 use super::params::NodeParams;
 use super::vision::{LabelMap, LabelMapError, LabelResolver};
 use crate::decision::{Detection, EstimatorError, Ranker, RegionEstimator, RoomEstimator, RoomModel, RoomParams};
 use crate::error::ParamError;
-use crate::exploration::OccupancyGrid;
+use crate::exploration::{GridPatch, OccupancyGrid};
 use crate::model::Model;
 use crate::navigator::{Decision, EmbeddingChooser, Mode, Navigator, RegionChooser, RegionLabeler, StepModel, UtilityChooser};
 use nalgebra::{Quaternion as Quat, UnitQuaternion, Vector3};
@@ -252,6 +252,33 @@ impl NodeCore {
         let stamp = if self.map_stamped { msg.header.stamp } else { self.clock.now() };
         self.heard.maps.tick(now);
         self.map = Some((stamp, grid));
+        self.release_held(now)
+    }
+
+    /// A patch of the last full map (map_msgs/OccupancyGridUpdate on `<map>_updates`, as
+    /// Nav2's costmaps send after their first full grid): written over it, restamped, and a
+    /// held frame waiting for it is decided on. One before any full map, in another frame, or
+    /// outside the map is dropped with a warning.
+    pub fn on_map_update(&mut self, msg: &OccupancyGridUpdate, now: Instant) -> Vec<Output> {
+        if !self.params.use_map {
+            return Vec::new();
+        }
+        let frame = msg.header.frame_id.trim_start_matches('/');
+        if !frame.is_empty() && frame != self.params.map_frame {
+            let expected = self.params.map_frame.clone();
+            return self.warn("map_frame", format!("dropped a map update in frame `{frame}`: expected `{expected}`"), now);
+        }
+        let Some((stamp, grid)) = self.map.as_mut() else {
+            return self.warn("map_update", "dropped a map update: no full map to apply it to yet".into(), now);
+        };
+        let patch = GridPatch { x: msg.x, y: msg.y, width: msg.width, height: msg.height, data: msg.data.clone() };
+        if let Err(e) = grid.apply(&patch) {
+            return self.warn("map_update", format!("dropped a map update: {e}"), now);
+        }
+        if msg.header.stamp != Time::default() {
+            *stamp = msg.header.stamp;
+        }
+        self.heard.maps.tick(now);
         self.release_held(now)
     }
 

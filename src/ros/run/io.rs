@@ -59,6 +59,40 @@ impl Publishers {
     }
 }
 
+/// Which map publishers latch: their maps come on the latched subscription, and the volatile
+/// one (which hears every publisher) leaves them to it.
+#[derive(Debug, Default)]
+pub(super) struct MapSources {
+    latched: std::collections::BTreeSet<[u8; 16]>,
+    warned: std::collections::BTreeSet<[u8; 16]>,
+}
+
+/// What to do with a map that came on the volatile subscription.
+#[derive(Debug, PartialEq)]
+pub(super) enum VolatileMap {
+    Skip,
+    /// Take it: its publisher does not latch (`first`: the first heard from it).
+    Take {
+        first: bool,
+    },
+}
+
+impl MapSources {
+    pub(super) fn latched(&mut self, publisher: [u8; 16]) {
+        self.latched.insert(publisher);
+    }
+
+    /// A map from `publisher` on the volatile subscription, with the publishers each
+    /// subscription is matched with: one that latches is left to the latched subscription (it
+    /// matches fewer publishers only when some do not latch).
+    pub(super) fn volatile(&mut self, publisher: [u8; 16], latched_count: usize, volatile_count: usize) -> VolatileMap {
+        if self.latched.contains(&publisher) || volatile_count <= latched_count {
+            return VolatileMap::Skip;
+        }
+        VolatileMap::Take { first: self.warned.insert(publisher) }
+    }
+}
+
 /// The names of the node as ROS tools show them.
 pub(super) struct NodeNames {
     /// `srgnav`: the name alone, as diagnostic_updater prefixes its statuses.
@@ -365,5 +399,28 @@ impl Io {
         {
             nav2.cancel_at_exit(number);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_map_from_a_publisher_that_does_not_latch_is_taken_once_warned_and_a_latched_one_is_not_taken_twice() {
+        let mut sources = MapSources::default();
+        let (latching, volatile) = ([1; 16], [2; 16]);
+        assert_eq!(sources.volatile(latching, 1, 1), VolatileMap::Skip, "every publisher latches");
+        sources.latched(latching);
+        assert_eq!(sources.volatile(latching, 1, 2), VolatileMap::Skip, "heard on the latched subscription");
+        assert_eq!(sources.volatile(volatile, 1, 2), VolatileMap::Take { first: true });
+        assert_eq!(sources.volatile(volatile, 1, 2), VolatileMap::Take { first: false });
+    }
+
+    #[test]
+    fn loggers_are_named_as_rclcpp_names_them() {
+        assert_eq!(NodeNames::new("/", "srgnav").logger, "srgnav");
+        let names = NodeNames::new("/robot1/arm", "srgnav");
+        assert_eq!((names.logger.as_str(), names.diagnostics.as_str()), ("robot1.arm.srgnav", "srgnav"));
     }
 }

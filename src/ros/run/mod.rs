@@ -10,7 +10,8 @@ use super::clock::Clock;
 use super::core::{NodeCore, Output};
 use super::lifecycle::State;
 use super::msgs::{
-    ClockMsg, DetectedObjectArray, Detection3DArray, LabelInfo, OccupancyGridMsg, Odometry, PACKAGE, PoseStamped, StringMsg, TfMessage,
+    ClockMsg, DetectedObjectArray, Detection3DArray, LabelInfo, OccupancyGridMsg, OccupancyGridUpdate, Odometry, PACKAGE, PoseStamped,
+    StringMsg, TfMessage,
 };
 use super::param_service;
 use super::params::{Logging, NodeParams, Resolved, parse_ros_args, resolve_params, resolve_topic};
@@ -75,6 +76,13 @@ const SERVICE_QOS: QosProfile = QosProfile::publisher_default()
     .durability(Durability::Volatile)
     .history(History::KeepLast { depth: 10 });
 
+/// Map updates, and maps from a publisher that does not latch: reliable, volatile, depth 10
+/// (a volatile subscription matches latched and volatile publishers alike).
+const UPDATES_QOS: QosProfile = QosProfile::subscription_default()
+    .reliability_reliable(WhenFull::DEFAULT)
+    .durability(Durability::Volatile)
+    .history(History::KeepLast { depth: 10 });
+
 /// `/clock`, as rclcpp's time source subscribes: best effort, volatile, depth 1.
 const CLOCK_QOS: QosProfile =
     QosProfile::subscription_default().reliability_best_effort().durability(Durability::Volatile).history(History::KeepLast { depth: 1 });
@@ -120,6 +128,8 @@ struct Names {
     regions: String,
     frontiers: String,
     map: String,
+    /// `<map>_updates`, where map_msgs/OccupancyGridUpdate patches come (RViz's convention).
+    map_updates: String,
     label_info: String,
     tf: String,
     tf_static: String,
@@ -169,6 +179,7 @@ fn setup(args: &[String]) -> Result<Settings, (u8, String)> {
         regions: topic("~/regions"),
         frontiers: topic("~/frontiers"),
         map: topic(&params.map_topic),
+        map_updates: format!("{}_updates", topic(&params.map_topic)),
         label_info: topic(&params.label_info_topic),
         tf: topic("/tf"),
         tf_static: topic("/tf_static"),
@@ -279,11 +290,18 @@ async fn run(settings: Settings) -> Result<(), String> {
     let target_topic = topic(&mut node, &names.target, "std_msgs", "String", &COMMAND_QOS)?;
     let target_sub = node.create_subscription::<StringMsg>(&target_topic, Some(COMMAND_QOS)).map_err(dds("target"))?;
     let map_topic = topic(&mut node, &names.map, "nav_msgs", "OccupancyGrid", &MAP_QOS)?;
-    // without a map the node neither subscribes to one nor waits for it
-    let map_sub = if params.use_map {
-        Some(node.create_subscription::<OccupancyGridMsg>(&map_topic, Some(MAP_QOS)).map_err(dds("map"))?)
+    // without a map the node neither subscribes to one nor waits for it. Beside the latched
+    // subscription, a volatile one hears a map publisher that does not latch (DDS would not match
+    // it with the first), and `<map>_updates` the patches Nav2's costmaps send.
+    let (map_sub, volatile_map_sub, map_updates_sub) = if params.use_map {
+        let updates = topic(&mut node, &names.map_updates, "map_msgs", "OccupancyGridUpdate", &UPDATES_QOS)?;
+        (
+            Some(node.create_subscription::<OccupancyGridMsg>(&map_topic, Some(MAP_QOS)).map_err(dds("map"))?),
+            Some(node.create_subscription::<OccupancyGridMsg>(&map_topic, Some(UPDATES_QOS)).map_err(dds("map"))?),
+            Some(node.create_subscription::<OccupancyGridUpdate>(&updates, Some(UPDATES_QOS)).map_err(dds("map updates"))?),
+        )
     } else {
-        None
+        (None, None, None)
     };
     let (pose_stamped_sub, odometry_sub);
     let mut poses: LocalBoxStream<_> = match params.pose_type.as_str() {
@@ -313,6 +331,15 @@ async fn run(settings: Settings) -> Result<(), String> {
         Some(sub) => sub.async_stream().boxed_local(),
         None => futures::stream::pending().boxed_local(),
     };
+    let mut volatile_maps: LocalBoxStream<_> = match &volatile_map_sub {
+        Some(sub) => sub.async_stream().boxed_local(),
+        None => futures::stream::pending().boxed_local(),
+    };
+    let mut map_updates: LocalBoxStream<_> = match &map_updates_sub {
+        Some(sub) => sub.async_stream().boxed_local(),
+        None => futures::stream::pending().boxed_local(),
+    };
+    let mut map_sources = io::MapSources::default();
 
     let publishers = io::Publishers::create(&mut node, &names)?;
     let (events_tx, mut events) = tokio::sync::mpsc::unbounded_channel::<Event>();
@@ -425,11 +452,39 @@ async fn run(settings: Settings) -> Result<(), String> {
                 Err(e) => io.warn_read("LabelInfo", e),
             },
             Some(result) = maps.next() => match result {
-                Ok((msg, _)) => {
+                Ok((msg, info)) => {
+                    map_sources.latched(info.publisher_gid().to_bytes16());
                     io.latched.map(&msg);
                     io.with_core(|core| core.on_map(msg, now))
                 }
                 Err(e) => io.warn_read("map", e),
+            },
+            Some(result) = volatile_maps.next() => match result {
+                Ok((msg, info)) => {
+                    let counts = match (&map_sub, &volatile_map_sub) {
+                        (Some(l), Some(v)) => (l.get_publisher_count(&io.node), v.get_publisher_count(&io.node)),
+                        _ => (0, 0),
+                    };
+                    match map_sources.volatile(info.publisher_gid().to_bytes16(), counts.0, counts.1) {
+                        io::VolatileMap::Skip => {}
+                        io::VolatileMap::Take { first } => {
+                            if first {
+                                io.log(LogLevel::Warn, &format!(
+                                    "a publisher of {} does not latch its map (volatile durability): taken, but after a restart \
+                                     this node has no map until it publishes again; slam_toolbox and map_server latch theirs",
+                                    names.map
+                                ));
+                            }
+                            io.latched.map(&msg);
+                            io.with_core(|core| core.on_map(msg, now))
+                        }
+                    }
+                }
+                Err(e) => io.warn_read("map", e),
+            },
+            Some(result) = map_updates.next() => match result {
+                Ok((msg, _)) => io.with_core(|core| core.on_map_update(&msg, now)),
+                Err(e) => io.warn_read("map update", e),
             },
             Some(result) = targets.next() => match result {
                 Ok((msg, _)) => io.with_core(|core| core.on_target(&msg.data, now)),
