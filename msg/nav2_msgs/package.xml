@@ -3,7 +3,7 @@
 <package format="3">
   <name>nav2_msgs</name>
   <version>0.1.0</version>
-  <description>The NavigateToPose action of nav2_msgs with the ROS 2 Jazzy (Nav2 1.3.x) layout, the only Nav2 interface srgnav uses (the standard package, type and field names, so that it talks to a real Nav2). Built only where no nav2_msgs is installed.</description>
+  <description>The NavigateToPose action of nav2_msgs with the ROS 2 Jazzy (Nav2 1.3.x) layout, the only Nav2 interface srgnav uses (the standard package, type and field names, so that it talks to a real Nav2). A fallback: launch_scripts/setup_ros_python.sh builds it only where neither an installed nav2_msgs nor the vendored upstream one is at hand (hence its COLCON_IGNORE).</description>
   <maintainer email="srgnav@example.org">srgnav developers</maintainer>
   <license>MIT OR Apache-2.0</license>
 

@@ -3,7 +3,7 @@
 <package format="3">
   <name>tf2_msgs</name>
   <version>0.1.0</version>
-  <description>tf2_msgs/TFMessage with the ROS 2 Jazzy layout, for rclpy setups without tf2 (the standard package and type names, so that it interoperates on the wire with /tf and /tf_static). Built only where no tf2_msgs is installed.</description>
+  <description>tf2_msgs/TFMessage with the ROS 2 Jazzy layout, for rclpy setups without tf2 (the standard package and type names, so that it interoperates on the wire with /tf and /tf_static). A fallback: launch_scripts/setup_ros_python.sh builds it only where neither an installed tf2_msgs nor the vendored upstream one is at hand (hence its COLCON_IGNORE).</description>
   <maintainer email="srgnav@example.org">srgnav developers</maintainer>
   <license>MIT OR Apache-2.0</license>
 

@@ -3,7 +3,7 @@
 <package format="3">
   <name>vision_msgs</name>
   <version>0.1.0</version>
-  <description>The subset of vision_msgs 4.x (ROS 2 Jazzy) that srgnav uses: 3D detections and label info, with the standard package, type and field names so that it interoperates on the wire with a real vision_msgs. Built only where no vision_msgs is installed.</description>
+  <description>The subset of vision_msgs 4.x (ROS 2 Jazzy) that srgnav uses: 3D detections and label info, with the standard package, type and field names so that it interoperates on the wire with a real vision_msgs. A fallback: launch_scripts/setup_ros_python.sh builds it only where neither an installed vision_msgs nor the vendored upstream one is at hand (hence its COLCON_IGNORE).</description>
   <maintainer email="srgnav@example.org">srgnav developers</maintainer>
   <license>MIT OR Apache-2.0</license>
 

@@ -376,7 +376,7 @@ class Stack:
         world = self.world
         world.statuses.clear()
         goal, handle = FindObjectGoal(target), None
-        request = FindObject.Goal(target=target, max_steps=0, max_seconds=0.0)
+        request = FindObject.Goal(target=target, max_steps=0)
         for _ in range(5):
             sent = self.client.send_goal_async(request, feedback_callback=goal.on_feedback)
             if world.spin_until(sent.done, world.options.reply_timeout):

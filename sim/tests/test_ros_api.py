@@ -4,7 +4,7 @@ rcl_interfaces services (`ros2 param`), its lifecycle services (Nav2's lifecycle
 import time
 
 import pytest
-from bond_msgs.msg import Status as BondStatus
+from bond.msg import Status as BondStatus
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TransformStamped
@@ -112,11 +112,14 @@ def test_a_managed_node_goes_through_the_lifecycle_as_nav2s_manager_drives_it(rc
     assert len(bond) == broken, "no heartbeat while inactive"
     assert transition(Transition.TRANSITION_CLEANUP) and state() == "unconfigured"
     assert transition(Transition.TRANSITION_UNCONFIGURED_SHUTDOWN) and state() == "finalized"
-    # each transition made is announced, as rclcpp's lifecycle nodes do
-    assert spin_until(node, lambda: len(events) >= 5, 5)
-    assert [(e.start_state.label, e.goal_state.label) for e in events[-5:]] == [
-        ("unconfigured", "inactive"), ("inactive", "active"), ("active", "inactive"), ("inactive", "unconfigured"),
-        ("unconfigured", "finalized")]
+    # each transition made is announced as rcl_lifecycle does: into its transition state, then
+    # out of it (the refused activate is not announced)
+    assert spin_until(node, lambda: len(events) >= 10, 5), len(events)
+    assert [(e.start_state.label, e.goal_state.label) for e in events[-10:]] == [
+        ("unconfigured", "configuring"), ("configuring", "inactive"), ("inactive", "activating"), ("activating", "active"),
+        ("active", "deactivating"), ("deactivating", "inactive"), ("inactive", "cleaningup"), ("cleaningup", "unconfigured"),
+        ("unconfigured", "shuttingdown"), ("shuttingdown", "finalized")]
+    assert [e.transition.label for e in events[-10:]][1::2] == ["transition_success"] * 5
 
 
 @pytest.fixture
@@ -224,6 +227,6 @@ def test_diagnostics_say_what_the_node_hears_and_which_model_it_runs(rclpy_node,
     rclpy_node.create_subscription(DiagnosticArray, "/diagnostics", arrays.append, 10)
     assert spin_until(rclpy_node, lambda: arrays, 20), "no /diagnostics"
     statuses = {s.name: s for s in arrays[-1].status}
-    assert {"/srgnav: inputs", "/srgnav: navigation", "/srgnav: model"} <= set(statuses), list(statuses)
-    model = {v.key: v.value for v in statuses["/srgnav: model"].values}
+    assert {"srgnav: inputs", "srgnav: navigation", "srgnav: model"} <= set(statuses), list(statuses)
+    model = {v.key: v.value for v in statuses["srgnav: model"].values}
     assert len(model["model_sha256"]) == 64 and model["model_path"].endswith("default_model.json"), model
