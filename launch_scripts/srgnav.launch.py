@@ -1,22 +1,30 @@
-r"""Starts srgnav_node beside a full ROS 2 Jazzy install:
+r"""Starts srgnav_node through launch_ros's Node, so that an including launch file's
+PushRosNamespace, SetRemap and SetParameter apply to it:
 
-    ros2 launch launch_scripts/srgnav.launch.py [params_file:=...] [namespace:=/robot1] \
-        [detections:=/camera/objects] [navigate_to_pose:=/robot1/navigate_to_pose] ...
+    ros2 launch srgnav srgnav.launch.py [params_file:=...] [namespace:=robot1] \
+        [detections:=/camera/objects] [navigate_to_pose:=navigate_to_pose] ...
 
-srgnav_node is built by cargo (launch_scripts/build_node.sh), not installed as an ament package, so
-it is started as a process: `node_executable` is looked up on PATH unless it is a path. Relative
-paths given for `params_file` and `model_path` are taken from where `ros2 launch` runs; the node
-itself runs in the repository root, so the shipped parameters' relative model_path resolves.
+That is the launch file `colcon build` installed (the node is then the package's own,
+`ros2 run srgnav srgnav_node`, and the parameters and model the package's share directory's).
+From a checkout, `ros2 launch launch_scripts/srgnav.launch.py` runs the checkout's
+target/release/srgnav_node with its config/srgnav.yaml and models/default_model.json.
+Relative paths given for `params_file`, `model_path` and `node_executable` are taken from where
+`ros2 launch` runs; the node runs in the share directory (or the checkout), so a relative
+model_path in a parameter file resolves against it.
 """
 import os
 
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, ExecuteProcess, OpaqueFunction
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# the folder holding config/ and models/: the package's share directory when installed
+# (share/srgnav/launch/..), which holds its package.xml, else the checkout's root
+HOME = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+INSTALLED = os.path.isfile(os.path.join(HOME, "package.xml"))
 
-# the node's own names for what can be remapped, in the order they go on the command line
+# the node's own names for what can be remapped
 REMAPS = ("detections", "pose", "target", "map", "navigate_to_pose", "find_object")
 
 
@@ -25,45 +33,49 @@ def _node(context):
         return LaunchConfiguration(name).perform(context).strip()
 
     executable = value("node_executable")
-    if os.sep in executable:
-        executable = os.path.abspath(executable)
-    cmd = [executable, "--ros-args"]
-    params_file = value("params_file")
-    if params_file:
-        cmd += ["--params-file", os.path.abspath(params_file)]
+    if executable:
+        where = {"executable": os.path.abspath(executable) if os.sep in executable else executable}
+    elif INSTALLED:
+        where = {"package": "srgnav", "executable": "srgnav_node"}
+    else:
+        where = {"executable": os.path.join(HOME, "target", "release", "srgnav_node")}
+    parameters = [os.path.abspath(value("params_file"))]
     model_path = value("model_path")
     if model_path:
-        cmd += ["-p", "model_path:=" + os.path.abspath(model_path)]
-    namespace = value("namespace")
-    if namespace:
-        cmd += ["-r", "__ns:=" + ("" if namespace.startswith("/") else "/") + namespace]
-    node_name = value("node_name")
-    if node_name:
-        cmd += ["-r", "__node:=" + node_name]
-    for name in REMAPS:
-        target = value(name)
-        if target and target != name:
-            cmd += ["-r", name + ":=" + target]
-    return [ExecuteProcess(cmd=cmd, cwd=ROOT, name=node_name or "srgnav", output="screen")]
+        parameters.append({"model_path": os.path.abspath(model_path)})
+    remappings = [(name, value(name)) for name in REMAPS if value(name) and value(name) != name]
+    return [Node(
+        **where,
+        name=value("node_name") or None,
+        # a relative namespace goes under an including file's PushRosNamespace
+        namespace=value("namespace") or None,
+        parameters=parameters,
+        remappings=remappings,
+        cwd=HOME,
+        output="screen",
+    )]
 
 
 def generate_launch_description():
     return LaunchDescription([
         DeclareLaunchArgument(
-            "node_executable", default_value="srgnav_node",
-            description="srgnav_node to run: a name looked up on PATH, or a path (e.g. target/release/srgnav_node)"),
+            "node_executable", default_value="",
+            description="srgnav_node to run, a name on PATH or a path; empty: the package's (installed) "
+                        "or the checkout's target/release/srgnav_node"),
         DeclareLaunchArgument(
-            "params_file", default_value=os.path.join(ROOT, "config", "srgnav.yaml"),
-            description="ROS 2 parameter file; its top-level key must match node_name"),
+            "params_file", default_value=os.path.join(HOME, "config", "srgnav.yaml"),
+            description="ROS 2 parameter file (its `/**` section matches the node under any name)"),
         DeclareLaunchArgument(
-            "namespace", default_value="/",
-            description="namespace of the node and of its relative topic and action names; empty: none given"),
+            "namespace", default_value="",
+            description="namespace of the node and of its relative names; relative ones go under an including "
+                        "file's PushRosNamespace; empty: none of its own"),
         DeclareLaunchArgument(
             "node_name", default_value="srgnav",
             description="name of the node (its private topics are ~/subgoal, ~/status, ...)"),
         DeclareLaunchArgument(
             "model_path", default_value="",
-            description="model file to use instead of the params file's model_path; empty: the params file's"),
+            description="model file (from srgnav train and tune) instead of the params file's model_path; "
+                        "empty: the params file's"),
         DeclareLaunchArgument(
             "detections", default_value="detections",
             description="topic of the object detections in"),
@@ -75,7 +87,7 @@ def generate_launch_description():
             description="topic of the object class to find (std_msgs/String)"),
         DeclareLaunchArgument(
             "map", default_value="map",
-            description="topic of the occupancy grid (nav_msgs/OccupancyGrid)"),
+            description="topic of the occupancy grid (nav_msgs/OccupancyGrid; its patches on <map>_updates)"),
         DeclareLaunchArgument(
             "navigate_to_pose", default_value="navigate_to_pose",
             description="Nav2's NavigateToPose action (nav2_msgs/action/NavigateToPose)"),
