@@ -38,7 +38,8 @@
     find_object_action: find_object          # the srgnav_msgs/FindObject action served
     # operation
     lifecycle: false                         # true: start unconfigured, as a managed node (Nav2's lifecycle manager)
-    use_sim_time: false                      # true: ROS time from /clock (stamps and timeouts), as every ROS 2 node
+    # use_sim_time (false): ROS time from /clock, as on every ROS 2 node. Not set here, so that a
+    # launch file's SetParameter('use_sim_time', True) reaches the node (rcl lets a later file win)
     diagnostics_period: 1.0                  # /diagnostics every this many seconds
     pose_timeout: 1.0
     keepalive_period: 2.0

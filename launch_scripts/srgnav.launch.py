@@ -10,7 +10,14 @@ From a checkout, `ros2 launch launch_scripts/srgnav.launch.py` runs the checkout
 target/release/srgnav_node with its config/srgnav.yaml and models/default_model.json.
 Relative paths given for `params_file`, `model_path` and `node_executable` are taken from where
 `ros2 launch` runs; the node runs in the share directory (or the checkout), so a relative
-model_path in a parameter file resolves against it.
+model_path in a parameter file resolves against it. With the shipped parameter file and no
+`model_path`, the node is given the shipped model's absolute path (so `ros2 param get` and
+/diagnostics name the file it loaded).
+
+An including file's PushRosNamespace prefixes the node's namespace (a relative `namespace`
+goes under it), its SetRemap rules are passed before this file's remaps (the first rule that
+matches a name applies), and its SetParameter values are passed as `-p`, which srgnav_node
+applies over every parameter file (the shipped one sets every parameter).
 """
 import os
 
@@ -23,6 +30,8 @@ from launch_ros.actions import Node
 # (share/srgnav/launch/..), which holds its package.xml, else the checkout's root
 HOME = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 INSTALLED = os.path.isfile(os.path.join(HOME, "package.xml"))
+PARAMS_FILE = os.path.join(HOME, "config", "srgnav.yaml")
+MODEL = os.path.join(HOME, "models", "default_model.json")
 
 # the node's own names for what can be remapped
 REMAPS = ("detections", "pose", "target", "map", "navigate_to_pose", "find_object")
@@ -39,10 +48,16 @@ def _node(context):
         where = {"package": "srgnav", "executable": "srgnav_node"}
     else:
         where = {"executable": os.path.join(HOME, "target", "release", "srgnav_node")}
-    parameters = [os.path.abspath(value("params_file"))]
+    params_file = os.path.abspath(value("params_file"))
+    if not os.path.isfile(params_file):
+        # launch_ros would only warn and start the node without it
+        raise RuntimeError(f"params_file {params_file} is not a file")
+    parameters = [params_file]
     model_path = value("model_path")
     if model_path:
         parameters.append({"model_path": os.path.abspath(model_path)})
+    elif os.path.isfile(PARAMS_FILE) and os.path.samefile(params_file, PARAMS_FILE):
+        parameters.append({"model_path": MODEL})  # for the shipped file's relative models/default_model.json
     remappings = [(name, value(name)) for name in REMAPS if value(name) and value(name) != name]
     return [Node(
         **where,
@@ -63,7 +78,7 @@ def generate_launch_description():
             description="srgnav_node to run, a name on PATH or a path; empty: the package's (installed) "
                         "or the checkout's target/release/srgnav_node"),
         DeclareLaunchArgument(
-            "params_file", default_value=os.path.join(HOME, "config", "srgnav.yaml"),
+            "params_file", default_value=PARAMS_FILE,
             description="ROS 2 parameter file (its `/**` section matches the node under any name)"),
         DeclareLaunchArgument(
             "namespace", default_value="",
@@ -75,7 +90,7 @@ def generate_launch_description():
         DeclareLaunchArgument(
             "model_path", default_value="",
             description="model file (from srgnav train and tune) instead of the params file's model_path; "
-                        "empty: the params file's"),
+                        "empty: the params file's (with the shipped params file, the shipped model)"),
         DeclareLaunchArgument(
             "detections", default_value="detections",
             description="topic of the object detections in"),

@@ -9,7 +9,7 @@ use crate::exploration::{FrontierParams, GridThresholds};
 use crate::navigator::{NavigatorParams, Verification};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Every parameter of the node, with its default.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -330,15 +330,32 @@ impl NodeParams {
 /// What the command line asked for.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RosArgs {
-    pub params_files: Vec<PathBuf>,
-    /// `-p name:=value`, in order (later wins).
-    pub params: Vec<(String, String)>,
+    /// `--params-file FILE` and `-p name:=value`, in command-line order: as rcl reads them, a
+    /// later one wins over an earlier one (so launch_ros's SetParameter, which it puts first,
+    /// gives way to the node's own parameters).
+    pub overrides: Vec<Override>,
     /// `-r [node:]from:=to` remappings, in order (the first that matches wins), `__ns` and
     /// `__node` included.
     pub remaps: Vec<Remap>,
     /// `--enclave NAME` (or `-e`): the SROS2 enclave, when security is on.
     pub enclave: Option<String>,
     pub logging: Logging,
+}
+
+/// One parameter source of the command line.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Override {
+    File(PathBuf),
+    Value(String, String),
+}
+
+impl RosArgs {
+    /// Arguments with these parameter files, then these `-p` values.
+    pub fn with_params(files: &[PathBuf], values: &[(&str, &str)]) -> Self {
+        let files = files.iter().cloned().map(Override::File);
+        let values = values.iter().map(|(n, v)| Override::Value(n.to_string(), v.to_string()));
+        RosArgs { overrides: files.chain(values).collect(), ..RosArgs::default() }
+    }
 }
 
 /// One `-r` rule; with `node`, it applies only to the node of that name (`-r srgnav:a:=b`).
@@ -476,7 +493,7 @@ fn parse_ros_args_text(args: &[String]) -> Result<RosArgs, String> {
             (_, "--ros-args") => in_ros = true,
             (true, "--") => in_ros = false,
             (true, "--params-file") => {
-                out.params_files.push(PathBuf::from(value("a file")?));
+                out.overrides.push(Override::File(PathBuf::from(value("a file")?)));
                 i += 1;
             }
             (true, "-e" | "--enclave") => {
@@ -484,7 +501,8 @@ fn parse_ros_args_text(args: &[String]) -> Result<RosArgs, String> {
                 i += 1;
             }
             (true, "-p" | "--param") => {
-                out.params.push(pair(arg, args.get(i + 1))?);
+                let (name, value) = pair(arg, args.get(i + 1))?;
+                out.overrides.push(Override::Value(name, value));
                 i += 1;
             }
             (true, "-r" | "--remap") => {
@@ -568,25 +586,15 @@ fn is_rclcpp_own(name: &str) -> bool {
 /// has is an error naming it.
 pub fn resolve_params(args: &RosArgs, full_name: &str) -> Result<Resolved, SettingsError> {
     let mut values: BTreeMap<String, serde_yaml_ng::Value> = BTreeMap::new();
-    for file in &args.params_files {
-        let fail = |problem: String| SettingsError::File { path: file.clone(), problem };
-        let text = std::fs::read_to_string(file).map_err(|e| fail(e.to_string()))?;
-        let doc: serde_yaml_ng::Value = serde_yaml_ng::from_str(&text).map_err(|e| fail(e.to_string()))?;
-        if !doc.is_mapping() {
-            return Err(fail("expected `<node>: ros__parameters: ...` at the top".into()));
-        }
-        let mut sections = Vec::new();
-        node_sections(&doc, "", &mut sections).map_err(fail)?;
-        for (pattern, params) in sections {
-            if node_matches(&pattern, full_name) {
-                flatten(params, "", &mut values).map_err(fail)?;
+    for source in &args.overrides {
+        match source {
+            Override::File(file) => read_file(file, full_name, &mut values)?,
+            Override::Value(name, value) => {
+                // `-p` values are YAML scalars, as in ROS: `k:=5` is an integer, `frame:=map` a string
+                let parsed = serde_yaml_ng::from_str(value).unwrap_or_else(|_| serde_yaml_ng::Value::String(value.clone()));
+                values.insert(name.clone(), parsed);
             }
         }
-    }
-    for (name, value) in &args.params {
-        // `-p` values are YAML scalars, as in ROS: `k:=5` is an integer, `frame:=map` a string
-        let parsed = serde_yaml_ng::from_str(value).unwrap_or_else(|_| serde_yaml_ng::Value::String(value.clone()));
-        values.insert(name.clone(), parsed);
     }
     let known: Vec<String> = match serde_yaml_ng::to_value(NodeParams::default()) {
         Ok(serde_yaml_ng::Value::Mapping(m)) => m.keys().filter_map(|k| k.as_str().map(str::to_owned)).collect(),
@@ -616,6 +624,24 @@ pub fn resolve_params(args: &RosArgs, full_name: &str) -> Result<Resolved, Setti
     let params = as_params(values.into_iter().collect()).map_err(|e| SettingsError::Argument(format!("parameters: {e}")))?;
     params.validate().map_err(|e| SettingsError::Parameter { name: e.name, problem: e.problem })?;
     Ok(Resolved { params, warnings })
+}
+
+/// The values a parameter file gives the node named `full_name`, over `values`.
+fn read_file(file: &Path, full_name: &str, values: &mut BTreeMap<String, serde_yaml_ng::Value>) -> Result<(), SettingsError> {
+    let fail = |problem: String| SettingsError::File { path: file.to_path_buf(), problem };
+    let text = std::fs::read_to_string(file).map_err(|e| fail(e.to_string()))?;
+    let doc: serde_yaml_ng::Value = serde_yaml_ng::from_str(&text).map_err(|e| fail(e.to_string()))?;
+    if !doc.is_mapping() {
+        return Err(fail("expected `<node>: ros__parameters: ...` at the top".into()));
+    }
+    let mut sections = Vec::new();
+    node_sections(&doc, "", &mut sections).map_err(fail)?;
+    for (pattern, params) in sections {
+        if node_matches(&pattern, full_name) {
+            flatten(params, "", values).map_err(fail)?;
+        }
+    }
+    Ok(())
 }
 
 /// Every `ros__parameters` section under `node`, with the node name its keys make
@@ -753,7 +779,9 @@ mod tests {
         let expected = NodeParams { model_path: from_file.model_path.clone(), ..NodeParams::default() };
         assert_eq!(from_file, expected, "config/srgnav.yaml differs from NodeParams::default()");
         let all = serde_yaml_ng::to_value(NodeParams::default()).unwrap();
-        let missing: Vec<_> = all.as_mapping().unwrap().keys().filter(|k| !listed.contains_key(*k)).collect();
+        // use_sim_time, every ROS 2 node's, is left to the launch (SetParameter)
+        let missing: Vec<_> =
+            all.as_mapping().unwrap().keys().filter(|k| !listed.contains_key(*k) && k.as_str() != Some("use_sim_time")).collect();
         assert!(missing.is_empty(), "config/srgnav.yaml does not list {missing:?}");
     }
 
@@ -780,8 +808,7 @@ mod tests {
             "--",
         ]))
         .unwrap();
-        assert_eq!(parsed.params_files, [PathBuf::from("a.yaml")]);
-        assert_eq!(parsed.params, [("k".into(), "5".into()), ("map_frame".into(), "world".into())]);
+        assert_eq!(parsed.overrides, RosArgs::with_params(&[PathBuf::from("a.yaml")], &[("k", "5"), ("map_frame", "world")]).overrides);
         assert_eq!(parsed.topic_remaps("finder"), [("detections".to_string(), "/camera/objects".to_string())]);
         assert_eq!(parsed.namespace("srgnav"), "/robot1");
         assert_eq!(parsed.node_name("srgnav"), "finder");
@@ -831,40 +858,56 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let file = dir.path().join("p.yaml");
         std::fs::write(&file, "srgnav:\n  ros__parameters:\n    model_path: m.json\n    k: 7\nother:\n  ros__parameters:\n    k: 99\n/**:\n  ros__parameters:\n    map_frame: odom\n").unwrap();
-        let cli = RosArgs { params_files: vec![file.clone()], params: vec![("max_distance".into(), "7.5".into())], ..Default::default() };
+        let cli = RosArgs::with_params(&[file.clone()], &[("max_distance", "7.5")]);
         let p = resolve_params(&cli, "/srgnav").unwrap().params;
         assert_eq!((p.model_path.as_str(), p.k, p.max_distance, p.map_frame.as_str()), ("m.json", 7, 7.5, "odom"));
         assert_eq!(p.robot_frame, "base_link", "untouched parameters keep their defaults");
 
-        let bad = RosArgs { params_files: vec![file.clone()], params: vec![("max_distance".into(), "-1".into())], ..Default::default() };
+        let bad = RosArgs::with_params(&[file.clone()], &[("max_distance", "-1")]);
         let error = resolve_params(&bad, "/srgnav").unwrap_err();
         assert!(matches!(&error, SettingsError::Parameter { name, .. } if name == "max_distance"), "{error}");
-        let many = RosArgs { params_files: vec![file.clone()], params: vec![("k".into(), "5000".into())], ..Default::default() };
+        let many = RosArgs::with_params(&[file.clone()], &[("k", "5000")]);
         let error = resolve_params(&many, "/srgnav").unwrap_err();
         assert!(matches!(&error, SettingsError::Parameter { name, problem } if name == "k" && problem.contains("at most")), "{error}");
-        let wrong_type = RosArgs { params_files: vec![file], params: vec![("k".into(), "many".into())], ..Default::default() };
+        let wrong_type = RosArgs::with_params(&[file.clone()], &[("k", "many")]);
         let error = resolve_params(&wrong_type, "/srgnav").unwrap_err();
         assert!(matches!(&error, SettingsError::Parameter { name, problem } if name == "k" && problem.contains("many")), "{error}");
-        let missing = RosArgs { params_files: vec![dir.path().join("none.yaml")], ..Default::default() };
+        let missing = RosArgs::with_params(&[dir.path().join("none.yaml")], &[]);
         let error = resolve_params(&missing, "/srgnav").unwrap_err();
         assert!(matches!(&error, SettingsError::File { path, .. } if path.ends_with("none.yaml")), "{error}");
         assert!(resolve_params(&RosArgs::default(), "/srgnav").unwrap_err().to_string().contains("model_path"));
+    }
+
+    /// rcl reads `--params-file` and `-p` in command-line order, a later one winning: launch_ros
+    /// puts SetParameter's values first, so the node's own file gives way only where it is silent.
+    #[test]
+    fn files_and_values_apply_in_command_line_order() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("p.yaml");
+        std::fs::write(&file, "/**:\n  ros__parameters:\n    model_path: m.json\n    k: 7\n").unwrap();
+        let args = |list: &[&str]| parse_ros_args(&list.iter().map(|s| s.to_string()).collect::<Vec<_>>()).unwrap();
+        let path = file.to_str().unwrap();
+        let value_first = resolve_params(&args(&["--ros-args", "-p", "k:=3", "-p", "max_distance:=4.5", "--params-file", path]), "/srgnav");
+        let p = value_first.unwrap().params;
+        assert_eq!((p.k, p.max_distance), (7, 4.5), "the file, later, wins for k; max_distance it does not set");
+        let file_first = resolve_params(&args(&["--ros-args", "--params-file", path, "-p", "k:=3"]), "/srgnav").unwrap().params;
+        assert_eq!(file_first.k, 3);
     }
 
     /// As rclcpp leaves an override undeclared: a warning naming the nearest parameter, never
     /// an exit; use_sim_time is a parameter of every node.
     #[test]
     fn unknown_parameters_are_warned_about_with_the_nearest_name() {
-        let cli = RosArgs {
-            params: vec![
-                ("model_path".into(), "m.json".into()),
-                ("max_distanse".into(), "3.0".into()),
-                ("use_sim_time".into(), "true".into()),
-                ("qos_overrides./map.subscription.depth".into(), "2".into()),
-                ("zzz".into(), "1".into()),
+        let cli = RosArgs::with_params(
+            &[],
+            &[
+                ("model_path", "m.json"),
+                ("max_distanse", "3.0"),
+                ("use_sim_time", "true"),
+                ("qos_overrides./map.subscription.depth", "2"),
+                ("zzz", "1"),
             ],
-            ..Default::default()
-        };
+        );
         let Resolved { params, warnings } = resolve_params(&cli, "/srgnav").unwrap();
         assert!(params.use_sim_time);
         assert_eq!(params.max_distance, NodeParams::default().max_distance);
@@ -899,7 +942,7 @@ mod tests {
              robot2:\n  srgnav:\n    ros__parameters:\n      k: 9\n/**/srgnav:\n  ros__parameters:\n    map_frame: odom\n",
         )
         .unwrap();
-        let cli = RosArgs { params_files: vec![file], ..Default::default() };
+        let cli = RosArgs::with_params(&[file], &[]);
         let Resolved { params, warnings } = resolve_params(&cli, "/robot1/srgnav").unwrap();
         assert_eq!((params.k, params.map_frame.as_str()), (3, "odom"));
         assert!(warnings.iter().any(|w| w.contains("`extra.depth`")), "{warnings:?}");

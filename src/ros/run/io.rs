@@ -59,37 +59,34 @@ impl Publishers {
     }
 }
 
-/// Which map publishers latch: their maps come on the latched subscription, and the volatile
-/// one (which hears every publisher) leaves them to it.
+/// The maps heard on the two map subscriptions (latched, and volatile for publishers that do
+/// not latch), each taken once: a sample both deliver is known by its publisher and sequence
+/// number. A publisher that does not latch is warned about once.
 #[derive(Debug, Default)]
 pub(super) struct MapSources {
-    latched: std::collections::BTreeSet<[u8; 16]>,
+    /// Each publisher's last sequence number taken.
+    last: std::collections::BTreeMap<[u8; 16], i64>,
     warned: std::collections::BTreeSet<[u8; 16]>,
 }
 
-/// What to do with a map that came on the volatile subscription.
+/// What to do with a map as it arrives.
 #[derive(Debug, PartialEq)]
-pub(super) enum VolatileMap {
-    Skip,
-    /// Take it: its publisher does not latch (`first`: the first heard from it).
-    Take {
-        first: bool,
-    },
+pub(super) enum MapArrival {
+    /// Taken already, from the other subscription.
+    Duplicate,
+    /// Take it; `warn`: its publisher does not latch, first said now.
+    Take { warn: bool },
 }
 
 impl MapSources {
-    pub(super) fn latched(&mut self, publisher: [u8; 16]) {
-        self.latched.insert(publisher);
-    }
-
-    /// A map from `publisher` on the volatile subscription, with the publishers each
-    /// subscription is matched with: one that latches is left to the latched subscription (it
-    /// matches fewer publishers only when some do not latch).
-    pub(super) fn volatile(&mut self, publisher: [u8; 16], latched_count: usize, volatile_count: usize) -> VolatileMap {
-        if self.latched.contains(&publisher) || volatile_count <= latched_count {
-            return VolatileMap::Skip;
-        }
-        VolatileMap::Take { first: self.warned.insert(publisher) }
+    /// A map sample from `publisher`; `latches`: what its publisher offers, if discovery has
+    /// said (DDS's default durability is volatile).
+    pub(super) fn arrived(&mut self, publisher: [u8; 16], sequence: i64, latches: Option<bool>) -> MapArrival {
+        match self.last.get(&publisher) {
+            Some(&last) if last >= sequence => return MapArrival::Duplicate,
+            _ => self.last.insert(publisher, sequence),
+        };
+        MapArrival::Take { warn: latches == Some(false) && self.warned.insert(publisher) }
     }
 }
 
@@ -407,14 +404,15 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_map_from_a_publisher_that_does_not_latch_is_taken_once_warned_and_a_latched_one_is_not_taken_twice() {
+    fn a_map_both_subscriptions_deliver_is_taken_once_and_a_publisher_that_does_not_latch_is_warned_about_once() {
         let mut sources = MapSources::default();
         let (latching, volatile) = ([1; 16], [2; 16]);
-        assert_eq!(sources.volatile(latching, 1, 1), VolatileMap::Skip, "every publisher latches");
-        sources.latched(latching);
-        assert_eq!(sources.volatile(latching, 1, 2), VolatileMap::Skip, "heard on the latched subscription");
-        assert_eq!(sources.volatile(volatile, 1, 2), VolatileMap::Take { first: true });
-        assert_eq!(sources.volatile(volatile, 1, 2), VolatileMap::Take { first: false });
+        assert_eq!(sources.arrived(latching, 1, Some(true)), MapArrival::Take { warn: false });
+        assert_eq!(sources.arrived(latching, 1, Some(true)), MapArrival::Duplicate, "the same sample on the other subscription");
+        assert_eq!(sources.arrived(latching, 2, Some(true)), MapArrival::Take { warn: false });
+        assert_eq!(sources.arrived(volatile, 1, None), MapArrival::Take { warn: false }, "not discovered yet: nothing said");
+        assert_eq!(sources.arrived(volatile, 2, Some(false)), MapArrival::Take { warn: true });
+        assert_eq!(sources.arrived(volatile, 3, Some(false)), MapArrival::Take { warn: false }, "said once");
     }
 
     #[test]

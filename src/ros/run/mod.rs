@@ -14,7 +14,7 @@ use super::msgs::{
     StringMsg, TfMessage,
 };
 use super::param_service;
-use super::params::{Logging, NodeParams, Resolved, parse_ros_args, resolve_params, resolve_topic};
+use super::params::{Logging, NodeParams, Override, Resolved, parse_ros_args, resolve_params, resolve_topic};
 use super::security::{self, Security};
 use crate::model::Model;
 use futures::stream::{LocalBoxStream, StreamExt};
@@ -161,7 +161,12 @@ pub(super) struct Managed {
 const DEFAULT_NAME: &str = "srgnav";
 
 fn setup(args: &[String]) -> Result<Settings, (u8, String)> {
-    let ros = parse_ros_args(args).map_err(|e| (2, e.to_string()))?;
+    let mut ros = parse_ros_args(args).map_err(|e| (2, e.to_string()))?;
+    // installed by colcon, the package's shipped model is the default: first, so that any file or
+    // `-p` gives another
+    if let Some(model) = installed_model() {
+        ros.overrides.insert(0, Override::Value("model_path".into(), model.display().to_string()));
+    }
     let node = ros.node_name(DEFAULT_NAME);
     let namespace = ros.namespace(DEFAULT_NAME);
     let full = format!("{}/{node}", namespace.trim_end_matches('/'));
@@ -197,6 +202,15 @@ fn setup(args: &[String]) -> Result<Settings, (u8, String)> {
     // or parameter ends it before it joins the graph
     let core = if params.lifecycle { None } else { Some(configure(&params, &clock).map_err(|e| (e.0, e.1))?) };
     Ok(Settings { params, warnings, logging: ros.logging.clone(), names, clock, core })
+}
+
+/// The model the `srgnav` package installed beside this executable (`<prefix>/lib/srgnav/` ->
+/// `<prefix>/share/srgnav/models/`), if this is the installed node.
+fn installed_model() -> Option<std::path::PathBuf> {
+    let exe = std::env::current_exe().ok()?;
+    let prefix = exe.parent()?.parent()?.parent()?;
+    let model = prefix.join("share/srgnav/models/default_model.json");
+    (exe.parent()?.ends_with("lib/srgnav") && model.is_file()).then_some(model)
 }
 
 /// Loads the model and builds the core, as start or the lifecycle's configure does.
@@ -340,6 +354,7 @@ async fn run(settings: Settings) -> Result<(), String> {
         None => futures::stream::pending().boxed_local(),
     };
     let mut map_sources = io::MapSources::default();
+    let participant = context.domain_participant();
 
     let publishers = io::Publishers::create(&mut node, &names)?;
     let (events_tx, mut events) = tokio::sync::mpsc::unbounded_channel::<Event>();
@@ -452,34 +467,11 @@ async fn run(settings: Settings) -> Result<(), String> {
                 Err(e) => io.warn_read("LabelInfo", e),
             },
             Some(result) = maps.next() => match result {
-                Ok((msg, info)) => {
-                    map_sources.latched(info.publisher_gid().to_bytes16());
-                    io.latched.map(&msg);
-                    io.with_core(|core| core.on_map(msg, now))
-                }
+                Ok((msg, info)) => take_map(&mut io, &mut map_sources, &participant, &names.map, msg, &info, now),
                 Err(e) => io.warn_read("map", e),
             },
             Some(result) = volatile_maps.next() => match result {
-                Ok((msg, info)) => {
-                    let counts = match (&map_sub, &volatile_map_sub) {
-                        (Some(l), Some(v)) => (l.get_publisher_count(&io.node), v.get_publisher_count(&io.node)),
-                        _ => (0, 0),
-                    };
-                    match map_sources.volatile(info.publisher_gid().to_bytes16(), counts.0, counts.1) {
-                        io::VolatileMap::Skip => {}
-                        io::VolatileMap::Take { first } => {
-                            if first {
-                                io.log(LogLevel::Warn, &format!(
-                                    "a publisher of {} does not latch its map (volatile durability): taken, but after a restart \
-                                     this node has no map until it publishes again; slam_toolbox and map_server latch theirs",
-                                    names.map
-                                ));
-                            }
-                            io.latched.map(&msg);
-                            io.with_core(|core| core.on_map(msg, now))
-                        }
-                    }
-                }
+                Ok((msg, info)) => take_map(&mut io, &mut map_sources, &participant, &names.map, msg, &info, now),
                 Err(e) => io.warn_read("map", e),
             },
             Some(result) = map_updates.next() => match result {
@@ -507,6 +499,41 @@ async fn run(settings: Settings) -> Result<(), String> {
     io.log(LogLevel::Info, "shutting down");
     io.shut_down();
     Ok(())
+}
+
+/// A map from either map subscription: taken once, its publisher warned about if it does not
+/// latch (its durability as discovery announced it).
+fn take_map(
+    io: &mut Io,
+    sources: &mut io::MapSources,
+    participant: &ros2_client::dds::rustdds::DomainParticipant,
+    topic: &str,
+    msg: OccupancyGridMsg,
+    info: &ros2_client::MessageInfo,
+    now: Instant,
+) {
+    use ros2_client::dds::rustdds::{GUID, policy::Durability};
+    let publisher = info.publisher_gid().to_bytes16();
+    let guid = GUID::from_bytes(publisher);
+    let latches = participant
+        .discovered_writers()
+        .into_iter()
+        .find(|w| w.publication_topic_data.key == guid)
+        .map(|w| !matches!(w.publication_topic_data.durability, None | Some(Durability::Volatile)));
+    match sources.arrived(publisher, info.sequence_number(), latches) {
+        io::MapArrival::Duplicate => {}
+        io::MapArrival::Take { warn } => {
+            if warn {
+                let text = format!(
+                    "a publisher of {topic} does not latch its map (volatile durability): taken, but after a restart this \
+                     node has no map until it publishes again; slam_toolbox and map_server latch theirs"
+                );
+                io.log(LogLevel::Warn, &text);
+            }
+            io.latched.map(&msg);
+            io.with_core(|core| core.on_map(msg, now));
+        }
+    }
 }
 
 /// A detection frame as it came.
