@@ -858,18 +858,18 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let file = dir.path().join("p.yaml");
         std::fs::write(&file, "srgnav:\n  ros__parameters:\n    model_path: m.json\n    k: 7\nother:\n  ros__parameters:\n    k: 99\n/**:\n  ros__parameters:\n    map_frame: odom\n").unwrap();
-        let cli = RosArgs::with_params(&[file.clone()], &[("max_distance", "7.5")]);
+        let cli = RosArgs::with_params(std::slice::from_ref(&file), &[("max_distance", "7.5")]);
         let p = resolve_params(&cli, "/srgnav").unwrap().params;
         assert_eq!((p.model_path.as_str(), p.k, p.max_distance, p.map_frame.as_str()), ("m.json", 7, 7.5, "odom"));
         assert_eq!(p.robot_frame, "base_link", "untouched parameters keep their defaults");
 
-        let bad = RosArgs::with_params(&[file.clone()], &[("max_distance", "-1")]);
+        let bad = RosArgs::with_params(std::slice::from_ref(&file), &[("max_distance", "-1")]);
         let error = resolve_params(&bad, "/srgnav").unwrap_err();
         assert!(matches!(&error, SettingsError::Parameter { name, .. } if name == "max_distance"), "{error}");
-        let many = RosArgs::with_params(&[file.clone()], &[("k", "5000")]);
+        let many = RosArgs::with_params(std::slice::from_ref(&file), &[("k", "5000")]);
         let error = resolve_params(&many, "/srgnav").unwrap_err();
         assert!(matches!(&error, SettingsError::Parameter { name, problem } if name == "k" && problem.contains("at most")), "{error}");
-        let wrong_type = RosArgs::with_params(&[file.clone()], &[("k", "many")]);
+        let wrong_type = RosArgs::with_params(std::slice::from_ref(&file), &[("k", "many")]);
         let error = resolve_params(&wrong_type, "/srgnav").unwrap_err();
         assert!(matches!(&error, SettingsError::Parameter { name, problem } if name == "k" && problem.contains("many")), "{error}");
         let missing = RosArgs::with_params(&[dir.path().join("none.yaml")], &[]);
