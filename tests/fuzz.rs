@@ -285,7 +285,7 @@ fn every_seed_is_valid() {
     accepted("seed_episodes.jsonl", &seed(Target::Episodes), &|p| read_episodes(p).is_ok_and(|e| e.len() == 20));
     accepted("seed.jsonl", &seed(Target::Trajectories), &|p| read_jsonl(p).is_ok_and(|t| t.len() == 20));
     accepted("seed_params.yaml", &seed(Target::Params), &|p| {
-        resolve_params(&RosArgs::with_params(&[p.to_owned()], &[]), "/srgnav").is_ok()
+        resolve_params(&RosArgs::with_params(&[p.to_path_buf()], &[]), "/srgnav").is_ok()
     });
     let args: Vec<String> = String::from_utf8(seed(Target::RosArgs)).unwrap().split('\0').map(str::to_owned).collect();
     assert!(parse_ros_args(&args).is_ok_and(|a| a.enclave.as_deref() == Some("/srgnav/n")));

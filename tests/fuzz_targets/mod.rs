@@ -172,7 +172,7 @@ fn model_check(data: &[u8]) -> Result<(), String> {
 /// An error names the file, or the parameter at fault.
 fn params_check(data: &[u8]) -> Result<(), String> {
     let (_dir, path) = written("fuzzed_params.yaml", data);
-    let args = RosArgs::with_params(&[path.clone()], &[]);
+    let args = RosArgs::with_params(std::slice::from_ref(&path), &[]);
     match resolve_params(&args, "/srgnav") {
         Err(SettingsError::File { path: named, .. }) if named != path => Err(format!("names another file: {}", named.display())),
         Err(SettingsError::Parameter { name, .. }) if name.is_empty() => Err("names an empty parameter".into()),
