@@ -16,8 +16,10 @@ model_path in a parameter file resolves against it. With the shipped parameter f
 
 An including file's PushRosNamespace prefixes the node's namespace (a relative `namespace`
 goes under it), its SetRemap rules are passed before this file's remaps (the first rule that
-matches a name applies), and its SetParameter values are passed as `-p`, which srgnav_node
-applies over every parameter file (the shipped one sets every parameter).
+matches a name applies), and its SetParameter values are passed first, as a parameter file:
+as rcl reads them, this file's parameters, after them, win where they say something. The
+shipped parameter file leaves use_sim_time (SetParameter's usual one) unset for that reason;
+it sets every other parameter.
 """
 import os
 

@@ -47,14 +47,13 @@ struct Definitions {
 }
 
 /// The upstream tarball and folder that hold each standard package's definitions.
-const UPSTREAM: [(&str, &str); 8] = [
+const UPSTREAM: [(&str, &str); 7] = [
     ("tf2_msgs", "tf2_msgs-jazzy/tf2_msgs"),
     ("bond", "bond_core-ros2/bond"),
     ("vision_msgs", "vision_msgs-ros2/vision_msgs"),
     ("nav2_msgs", "nav2_msgs-jazzy/nav2_msgs"),
     ("map_msgs", "map_msgs-ros2/map_msgs"),
     ("lifecycle_msgs", "rcl_interfaces-jazzy/lifecycle_msgs"),
-    ("rcl_interfaces", "rcl_interfaces-jazzy/rcl_interfaces"),
     ("rosgraph_msgs", "rcl_interfaces-jazzy/rosgraph_msgs"),
 ];
 
@@ -93,7 +92,10 @@ impl Definitions {
 }
 
 /// Checks a mirror's shape against a definition's fields; nested messages are followed into
-/// their own definitions where those are here (`package` resolves names without one).
+/// their own definitions where those are here (`package` resolves names without one): the
+/// vendored packages and srgnav_msgs, not ROS's core ones (std_msgs, geometry_msgs,
+/// builtin_interfaces), which are only checked to be messages. A sequence's element type is
+/// not compared (a default mirror has no elements): each element type has its own check.
 fn check(what: &str, package: &str, file: &[(String, String)], shape: &Shape) {
     let Shape::Struct(mirror) = shape else { panic!("{what}: the mirror is not a struct: {shape:?}") };
     let names: Vec<&str> = mirror.iter().map(|(n, _)| n.as_str()).collect();
@@ -162,6 +164,7 @@ fn the_stack_mirrors_match_the_upstream_definitions() {
         check_type::<GetAvailableStatesResponse>("lifecycle_msgs", "srv", "GetAvailableStates", 1),
         check_type::<GetAvailableTransitionsResponse>("lifecycle_msgs", "srv", "GetAvailableTransitions", 1),
         check_type::<ClockMsg>("rosgraph_msgs", "msg", "Clock", 0),
+        check_type::<OccupancyGridUpdate>("map_msgs", "msg", "OccupancyGridUpdate", 0),
     ];
     if DEFINITIONS.vendor.is_some() {
         assert!(checked.iter().all(|c| *c));

@@ -507,11 +507,14 @@ fn parse_ros_args_text(args: &[String]) -> Result<RosArgs, String> {
             }
             (true, "-r" | "--remap") => {
                 let (from, to) = pair(arg, args.get(i + 1))?;
-                // a node's name cannot hold `:`, nor can a topic's: one before the rule names the node
-                let (node, from) = match from.split_once(':') {
+                // a node's name cannot hold `:`, nor can a topic's: one before the rule names the
+                // node; `rostopic://` and `rosservice://` say what kind of name, and every name
+                // here is one the rule may apply to
+                let (node, from) = match from.split_once(':').filter(|(_, rest)| !rest.starts_with("//")) {
                     Some((node, rest)) if !node.is_empty() && !rest.is_empty() => (Some(node.to_string()), rest.to_string()),
                     _ => (None, from),
                 };
+                let from = from.split_once("://").map_or(from.clone(), |(_, name)| name.to_string());
                 out.remaps.push(Remap { node, from, to });
                 i += 1;
             }
@@ -578,22 +581,33 @@ fn is_rclcpp_own(name: &str) -> bool {
     name.starts_with("qos_overrides.") || name == "start_type_description_service"
 }
 
-/// Applies parameter files, then `-p` values, over the defaults. A file's sections are those
-/// whose node name matches `full_name` as rcl_yaml_param_parser matches them: nested keys
-/// join into a name (`robot1: srgnav:` is `/robot1/srgnav`), `*` stands for one name part and
-/// `**` for any number; matching sections apply in file order. Parameters the node does not
-/// have are left out with a warning naming the nearest one it has; a bad value of one it
-/// has is an error naming it.
+/// Applies parameter files and `-p` values over the defaults, as rcl and rclcpp do. Every
+/// source, in command-line order, writes into sections by node name: a file's nested keys join
+/// into one (`robot1: srgnav:` is `/robot1/srgnav`), a `-p` goes to `/**` (or, as
+/// `-p node:name:=value`, to `/node`); a later value overwrites an earlier one in its section.
+/// Then the sections that match `full_name` (`*` one name part, `**` any number) apply in the
+/// order each first appeared. Parameters the node does not have are left out with a warning
+/// naming the nearest one it has; a bad value of one it has is an error naming it.
 pub fn resolve_params(args: &RosArgs, full_name: &str) -> Result<Resolved, SettingsError> {
-    let mut values: BTreeMap<String, serde_yaml_ng::Value> = BTreeMap::new();
+    let mut sections = Sections::default();
     for source in &args.overrides {
         match source {
-            Override::File(file) => read_file(file, full_name, &mut values)?,
+            Override::File(file) => read_file(file, &mut sections)?,
             Override::Value(name, value) => {
+                let (node, name) = match name.split_once(':') {
+                    Some((node, name)) => (format!("/{}", node.trim_start_matches('/')), name),
+                    None => ("/**".to_string(), name.as_str()),
+                };
                 // `-p` values are YAML scalars, as in ROS: `k:=5` is an integer, `frame:=map` a string
                 let parsed = serde_yaml_ng::from_str(value).unwrap_or_else(|_| serde_yaml_ng::Value::String(value.clone()));
-                values.insert(name.clone(), parsed);
+                sections.of(&node).insert(name.to_string(), parsed);
             }
+        }
+    }
+    let mut values: BTreeMap<String, serde_yaml_ng::Value> = BTreeMap::new();
+    for (pattern, section) in sections.0 {
+        if node_matches(&pattern, full_name) {
+            values.extend(section);
         }
     }
     let known: Vec<String> = match serde_yaml_ng::to_value(NodeParams::default()) {
@@ -627,19 +641,34 @@ pub fn resolve_params(args: &RosArgs, full_name: &str) -> Result<Resolved, Setti
 }
 
 /// The values a parameter file gives the node named `full_name`, over `values`.
-fn read_file(file: &Path, full_name: &str, values: &mut BTreeMap<String, serde_yaml_ng::Value>) -> Result<(), SettingsError> {
+/// Parameter values by node name, each section where its name first appeared.
+#[derive(Default)]
+struct Sections(Vec<(String, BTreeMap<String, serde_yaml_ng::Value>)>);
+
+impl Sections {
+    fn of(&mut self, node: &str) -> &mut BTreeMap<String, serde_yaml_ng::Value> {
+        let index = match self.0.iter().position(|(n, _)| n == node) {
+            Some(i) => i,
+            None => {
+                self.0.push((node.to_string(), BTreeMap::new()));
+                self.0.len() - 1
+            }
+        };
+        &mut self.0[index].1
+    }
+}
+
+fn read_file(file: &Path, sections: &mut Sections) -> Result<(), SettingsError> {
     let fail = |problem: String| SettingsError::File { path: file.to_path_buf(), problem };
     let text = std::fs::read_to_string(file).map_err(|e| fail(e.to_string()))?;
     let doc: serde_yaml_ng::Value = serde_yaml_ng::from_str(&text).map_err(|e| fail(e.to_string()))?;
     if !doc.is_mapping() {
         return Err(fail("expected `<node>: ros__parameters: ...` at the top".into()));
     }
-    let mut sections = Vec::new();
-    node_sections(&doc, "", &mut sections).map_err(fail)?;
-    for (pattern, params) in sections {
-        if node_matches(&pattern, full_name) {
-            flatten(params, "", values).map_err(fail)?;
-        }
+    let mut found = Vec::new();
+    node_sections(&doc, "", &mut found).map_err(fail)?;
+    for (pattern, params) in found {
+        flatten(params, "", sections.of(&pattern)).map_err(fail)?;
     }
     Ok(())
 }
@@ -849,6 +878,8 @@ mod tests {
             parse_ros_args(&args(&["--ros-args", "-r", "srgnav:map:=/costmap", "-r", "other:pose:=/x", "-r", "other:__ns:=/y"])).unwrap();
         assert_eq!(parsed.topic_remaps("srgnav"), [("map".to_string(), "/costmap".to_string())]);
         assert_eq!(parsed.namespace("srgnav"), "/", "a namespace for another node");
+        let url = parse_ros_args(&args(&["--ros-args", "-r", "rostopic://map:=/a", "-r", "srgnav:rostopic://pose:=/b"])).unwrap();
+        assert_eq!(url.topic_remaps("srgnav"), [("map".to_string(), "/a".to_string()), ("pose".to_string(), "/b".to_string())]);
         let ns = parse_ros_args(&args(&["--ros-args", "-r", "srgnav:__ns:=/r2", "-r", "srgnav:__node:=finder"])).unwrap();
         assert_eq!((ns.namespace("srgnav").as_str(), ns.node_name("srgnav").as_str()), ("/r2", "finder"));
     }
@@ -892,6 +923,14 @@ mod tests {
         assert_eq!((p.k, p.max_distance), (7, 4.5), "the file, later, wins for k; max_distance it does not set");
         let file_first = resolve_params(&args(&["--ros-args", "--params-file", path, "-p", "k:=3"]), "/srgnav").unwrap().params;
         assert_eq!(file_first.k, 3);
+        // sections apply in the order each first appeared: `/**` (the first -p) before `/srgnav`
+        let own = dir.path().join("own.yaml");
+        std::fs::write(&own, "srgnav:\n  ros__parameters:\n    k: 9\n").unwrap();
+        let own = own.to_str().unwrap();
+        let p = resolve_params(&args(&["--ros-args", "-p", "k:=5", "--params-file", path, "--params-file", own, "-p", "k:=7"]), "/srgnav");
+        assert_eq!(p.unwrap().params.k, 9, "the node's own section, first seen after /**, applies last");
+        let prefixed = resolve_params(&args(&["--ros-args", "--params-file", path, "-p", "srgnav:k:=2", "-p", "other:k:=8"]), "/srgnav");
+        assert_eq!(prefixed.unwrap().params.k, 2);
     }
 
     /// As rclcpp leaves an override undeclared: a warning naming the nearest parameter, never

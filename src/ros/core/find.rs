@@ -178,7 +178,12 @@ impl NodeCore {
     /// Feedback on the timer, when none went out for [`FEEDBACK_PERIOD`].
     pub(super) fn find_feedback_due(&mut self, now: Instant) -> Option<Output> {
         let due = self.find.as_ref()?.fed_back + Duration::from_secs_f64(FEEDBACK_PERIOD) <= now;
-        let subgoal = self.last.clone().unwrap_or_default();
+        // before the first decision: idle, and said so
+        let subgoal = self.last.clone().unwrap_or_else(|| RegionSubgoal {
+            mode: RegionSubgoal::IDLE,
+            explanation: "no decision yet: waiting for a pose and detections".into(),
+            ..RegionSubgoal::default()
+        });
         if due { self.find_feedback(&subgoal, now) } else { None }
     }
 }

@@ -185,6 +185,13 @@ impl NodeCore {
         self
     }
 
+    /// The instant that bounds work and throttles warnings: `now`, or, when the node's time is
+    /// simulated (and stands still while the simulation is paused, or runs faster than the
+    /// wall), the wall clock's, so that max_frame_rate bounds CPU and warnings keep their pace.
+    fn wall(&self, now: Instant) -> Instant {
+        if self.clock.is_simulated() { Instant::now() } else { now }
+    }
+
     pub fn params(&self) -> &NodeParams {
         &self.params
     }
@@ -297,6 +304,7 @@ impl NodeCore {
     }
 
     fn warn(&mut self, kind: &'static str, text: String, now: Instant) -> Vec<Output> {
+        let now = self.wall(now);
         match self.warned.get(kind) {
             Some(at) if now.duration_since(*at) < WARN_EVERY => Vec::new(),
             _ => {
@@ -478,7 +486,7 @@ impl NodeCore {
     /// Whether a frame from `publisher` is within its budget; the warning when not.
     fn admit(&mut self, publisher: PublisherId, now: Instant) -> Result<(), Vec<Output>> {
         self.heard.detections.tick(now);
-        if self.budget.admits(publisher, now) {
+        if self.budget.admits(publisher, self.wall(now)) {
             return Ok(());
         }
         self.over_budget += 1;

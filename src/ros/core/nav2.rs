@@ -38,9 +38,9 @@ pub(super) struct Nav2Goal {
     sent: u64,
     current: Option<(u64, [f64; 2], State)>,
     /// The goal last published on `goal_pose`: bt_navigator starts a new NavigateToPose goal
-    /// for every message, so the same goal is never published twice (the topic is latched for
-    /// a bt_navigator that starts late).
-    published: Option<[f64; 2]>,
+    /// for every message, so the same goal is not published twice, but to a subscriber that
+    /// joined since (bt_navigator's subscription is volatile: it hears no latched goal).
+    published: Option<PoseStamped>,
 }
 
 impl NodeCore {
@@ -51,10 +51,10 @@ impl NodeCore {
         let at = [goal.pose.position.x, goal.pose.position.y];
         let same = |previous: [f64; 2]| (previous[0] - at[0]).hypot(previous[1] - at[1]) <= NEW_NAV2_GOAL;
         if self.params.goal_interface != "navigate_to_pose" {
-            if self.nav2.published.is_some_and(same) {
+            if self.nav2.published.as_ref().is_some_and(|p| same([p.pose.position.x, p.pose.position.y])) {
                 return None;
             }
-            self.nav2.published = Some(at);
+            self.nav2.published = Some(goal.clone());
             return Some(Output::Goal(goal));
         }
         if let Some((_, current, _)) = self.nav2.current
@@ -68,6 +68,14 @@ impl NodeCore {
             navigator.set_path_remaining(None);
         }
         Some(Output::NavigateTo { number: self.nav2.sent, goal })
+    }
+
+    /// The goal on `goal_pose` again, stamped now, for a subscriber that joined since it went
+    /// out (a bt_navigator started or restarted late); none when there is no goal.
+    pub fn goal_pose_for_new_subscriber(&self) -> Option<Output> {
+        let mut goal = self.nav2.published.clone()?;
+        goal.header.stamp = self.clock.now();
+        Some(Output::Goal(goal))
     }
 
     /// Cancels the NavigateToPose goal under way, if any; the next goal is sent even if the same.

@@ -126,6 +126,8 @@ pub(super) struct Io {
     pub(super) latched: Latched,
     /// A managed node's side of the bond with its lifecycle manager.
     pub(super) bond: Option<Bond>,
+    /// Subscribers of `goal_pose` last counted: one more gets the current goal again.
+    pub(super) goal_subscribers: usize,
 }
 
 /// A managed node's heartbeats on `bond`, as Nav2's lifecycle manager waits for after activating
@@ -152,13 +154,13 @@ impl Bond {
     }
 
     /// A heartbeat while active; once when the node stops being active, one that breaks the bond.
-    fn beat(&mut self, active: bool) {
+    fn beat(&mut self, active: bool, stamp: Time) {
         if !active && !self.beating {
             return;
         }
         self.beating = active;
         let status = BondStatus {
-            header: Header { stamp: Time::now(), frame_id: String::new() },
+            header: Header { stamp, frame_id: String::new() },
             id: self.id.clone(),
             instance_id: self.instance_id.clone(),
             active,
@@ -348,11 +350,25 @@ impl Io {
         }
     }
 
+    /// With goals on `goal_pose`, a subscriber that joined (bt_navigator, whose subscription
+    /// is volatile and so hears no latched goal) gets the current goal; every tick.
+    pub(super) fn goal_pose_to_new_subscribers(&mut self) {
+        if self.params.goal_interface != "goal_pose" {
+            return;
+        }
+        let count = self.publishers.goal.get_subscription_count(&self.node);
+        if count > self.goal_subscribers {
+            self.with_core(|core| core.goal_pose_for_new_subscriber().into_iter().collect());
+        }
+        self.goal_subscribers = count;
+    }
+
     /// The bond's heartbeat, every tick (of [`BOND_PERIOD`]).
     pub(super) fn heartbeat(&mut self) {
         let active = self.state == State::Active;
+        let stamp = self.clock.now();
         if let Some(bond) = self.bond.as_mut() {
-            bond.beat(active);
+            bond.beat(active, stamp);
         }
     }
 

@@ -165,7 +165,9 @@ fn setup(args: &[String]) -> Result<Settings, (u8, String)> {
     // installed by colcon, the package's shipped model is the default: first, so that any file or
     // `-p` gives another
     if let Some(model) = installed_model() {
-        ros.overrides.insert(0, Override::Value("model_path".into(), model.display().to_string()));
+        // quoted: `-p` values are read as YAML, and a path may hold `: ` or ` #`
+        let quoted = format!("'{}'", model.display().to_string().replace('\'', "''"));
+        ros.overrides.insert(0, Override::Value("model_path".into(), quoted));
     }
     let node = ros.node_name(DEFAULT_NAME);
     let namespace = ros.namespace(DEFAULT_NAME);
@@ -206,11 +208,15 @@ fn setup(args: &[String]) -> Result<Settings, (u8, String)> {
 
 /// The model the `srgnav` package installed beside this executable (`<prefix>/lib/srgnav/` ->
 /// `<prefix>/share/srgnav/models/`), if this is the installed node.
+/// The path it was started by comes first: `current_exe` resolves the links a
+/// `colcon build --symlink-install` makes into the build tree.
 fn installed_model() -> Option<std::path::PathBuf> {
-    let exe = std::env::current_exe().ok()?;
-    let prefix = exe.parent()?.parent()?.parent()?;
-    let model = prefix.join("share/srgnav/models/default_model.json");
-    (exe.parent()?.ends_with("lib/srgnav") && model.is_file()).then_some(model)
+    let started_as = std::env::args_os().next().map(std::path::PathBuf::from).filter(|p| p.is_absolute());
+    [started_as, std::env::current_exe().ok()].into_iter().flatten().find_map(|exe| {
+        let dir = exe.parent()?;
+        let model = dir.parent()?.parent()?.join("share/srgnav/models/default_model.json");
+        (dir.ends_with("lib/srgnav") && model.is_file()).then_some(model)
+    })
 }
 
 /// Loads the model and builds the core, as start or the lifecycle's configure does.
@@ -394,6 +400,7 @@ async fn run(settings: Settings) -> Result<(), String> {
         clock,
         latched: io::Latched::new(state != State::Active),
         bond,
+        goal_subscribers: 0,
     };
     io.log(
         LogLevel::Info,
@@ -489,6 +496,7 @@ async fn run(settings: Settings) -> Result<(), String> {
             },
             _ = tick.tick() => {
                 io.heartbeat();
+                io.goal_pose_to_new_subscribers();
                 io.with_core(|core| core.on_tick(now))
             }
             _ = diagnostics.tick() => io.publish_diagnostics(now),
