@@ -10,8 +10,8 @@
 #   two RustDDS 0.15.1 participants it fails to decrypt ("ring ... Unspecified"), measured here;
 #   the submessage encryption above already keeps the payloads secret;
 # - enclaves, each with its identity (cert.pem, key.pem) and signed permissions:
-#     /srgnav/srgnav_node  subscribes to target, detections, pose and map; publishes its outputs
-#     /srgnav/world        publishes target, detections, pose and map (a robot's stack, the mock
+#     /srgnav/srgnav_node  subscribes to target, detections, pose, map and map_updates; publishes its outputs
+#     /srgnav/world        publishes target, detections, pose, map and map_updates (a robot's stack, the mock
 #                          world); subscribes to the node's outputs
 #     /srgnav/observer     subscribes to the node's outputs only (a dashboard, RViz): it may
 #                          not give a target nor feed detections
@@ -71,7 +71,7 @@ outputs=(rt/goal_pose "rt/srgnav/*" rt/diagnostics rt/bond)
 common=(ros_discovery_info rt/rosout rt/parameter_events)
 # simulated time: every node reads it, a simulator (the world) publishes it
 clock=rt/clock
-inputs=(rt/target rt/detections rt/pose rt/map rt/tf rt/tf_static rt/label_info)
+inputs=(rt/target rt/detections rt/pose rt/map rt/map_updates rt/tf rt/tf_static rt/label_info)
 # actions: goal, result and cancel services (rq/.../_action/*, rr/...) and the feedback and status
 # topics (rt/.../_action/*); the node serves find_object, and calls Nav2's navigate_to_pose
 find_object=find_object/_action/*
