@@ -67,6 +67,8 @@ pub(super) struct MapSources {
     /// Each publisher's last sequence number taken.
     last: std::collections::BTreeMap<[u8; 16], i64>,
     warned: std::collections::BTreeSet<[u8; 16]>,
+    /// Publishers taken before discovery said how they latch: asked again on the tick.
+    pub(super) unknown: std::collections::BTreeSet<[u8; 16]>,
 }
 
 /// What to do with a map as it arrives.
@@ -86,7 +88,22 @@ impl MapSources {
             Some(&last) if last >= sequence => return MapArrival::Duplicate,
             _ => self.last.insert(publisher, sequence),
         };
-        MapArrival::Take { warn: latches == Some(false) && self.warned.insert(publisher) }
+        match latches {
+            None => {
+                self.unknown.insert(publisher);
+                MapArrival::Take { warn: false }
+            }
+            Some(latches) => {
+                self.unknown.remove(&publisher);
+                MapArrival::Take { warn: !latches && self.warned.insert(publisher) }
+            }
+        }
+    }
+
+    /// What discovery now says of a publisher taken before it was known: true when it is to be
+    /// warned about now (it does not latch, and was not said to).
+    pub(super) fn learned(&mut self, publisher: [u8; 16], latches: bool) -> bool {
+        self.unknown.remove(&publisher) && !latches && self.warned.insert(publisher)
     }
 }
 
@@ -429,6 +446,12 @@ mod tests {
         assert_eq!(sources.arrived(volatile, 1, None), MapArrival::Take { warn: false }, "not discovered yet: nothing said");
         assert_eq!(sources.arrived(volatile, 2, Some(false)), MapArrival::Take { warn: true });
         assert_eq!(sources.arrived(volatile, 3, Some(false)), MapArrival::Take { warn: false }, "said once");
+        // one map before discovery, and none after: said when discovery tells, once
+        let late = [3; 16];
+        assert_eq!(sources.arrived(late, 1, None), MapArrival::Take { warn: false });
+        assert!(sources.learned(late, false));
+        assert!(!sources.learned(late, false), "said once");
+        assert!(!sources.learned(latching, false), "only publishers taken unknown are asked about");
     }
 
     #[test]

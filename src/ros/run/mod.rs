@@ -497,6 +497,9 @@ async fn run(settings: Settings) -> Result<(), String> {
             _ = tick.tick() => {
                 io.heartbeat();
                 io.goal_pose_to_new_subscribers();
+                if !map_sources.unknown.is_empty() {
+                    recheck_map_publishers(&mut io, &mut map_sources, &participant, &names.map);
+                }
                 io.with_core(|core| core.on_tick(now))
             }
             _ = diagnostics.tick() => io.publish_diagnostics(now),
@@ -520,28 +523,53 @@ fn take_map(
     info: &ros2_client::MessageInfo,
     now: Instant,
 ) {
-    use ros2_client::dds::rustdds::{GUID, policy::Durability};
     let publisher = info.publisher_gid().to_bytes16();
-    let guid = GUID::from_bytes(publisher);
-    let latches = participant
-        .discovered_writers()
-        .into_iter()
-        .find(|w| w.publication_topic_data.key == guid)
-        .map(|w| !matches!(w.publication_topic_data.durability, None | Some(Durability::Volatile)));
-    match sources.arrived(publisher, info.sequence_number(), latches) {
+    match sources.arrived(publisher, info.sequence_number(), latches(participant, publisher)) {
         io::MapArrival::Duplicate => {}
         io::MapArrival::Take { warn } => {
             if warn {
-                let text = format!(
-                    "a publisher of {topic} does not latch its map (volatile durability): taken, but after a restart this \
-                     node has no map until it publishes again; slam_toolbox and map_server latch theirs"
-                );
-                io.log(LogLevel::Warn, &text);
+                warn_not_latched(io, topic);
             }
             io.latched.map(&msg);
             io.with_core(|core| core.on_map(msg, now));
         }
     }
+}
+
+/// Map publishers taken before discovery said how they latch, asked about again (every tick).
+fn recheck_map_publishers(
+    io: &mut Io,
+    sources: &mut io::MapSources,
+    participant: &ros2_client::dds::rustdds::DomainParticipant,
+    topic: &str,
+) {
+    for publisher in sources.unknown.clone() {
+        if let Some(latches) = latches(participant, publisher)
+            && sources.learned(publisher, latches)
+        {
+            warn_not_latched(io, topic);
+        }
+    }
+}
+
+/// Whether `publisher` offers its samples to late joiners (transient local or more), as
+/// discovery announced it; None before discovery has (DDS's default durability is volatile).
+fn latches(participant: &ros2_client::dds::rustdds::DomainParticipant, publisher: [u8; 16]) -> Option<bool> {
+    use ros2_client::dds::rustdds::{GUID, policy::Durability};
+    let guid = GUID::from_bytes(publisher);
+    participant
+        .discovered_writers()
+        .into_iter()
+        .find(|w| w.publication_topic_data.key == guid)
+        .map(|w| !matches!(w.publication_topic_data.durability, None | Some(Durability::Volatile)))
+}
+
+fn warn_not_latched(io: &mut Io, topic: &str) {
+    let text = format!(
+        "a publisher of {topic} does not latch its map (volatile durability): taken, but after a restart this node has \
+         no map until it publishes again; slam_toolbox and map_server latch theirs"
+    );
+    io.log(LogLevel::Warn, &text);
 }
 
 /// A detection frame as it came.
