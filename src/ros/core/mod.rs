@@ -228,10 +228,8 @@ impl NodeCore {
         if !self.params.use_map {
             return Vec::new();
         }
-        let frame = msg.header.frame_id.trim_start_matches('/');
-        if !frame.is_empty() && frame != self.params.map_frame {
-            let expected = self.params.map_frame.clone();
-            return self.warn("map_frame", format!("dropped a map in frame `{frame}`: expected `{expected}`"), now);
+        if let Some(out) = self.outside_map_frame(&msg.header.frame_id, "map", now) {
+            return out;
         }
         let o = &msg.info.origin;
         let q = o.orientation;
@@ -262,6 +260,17 @@ impl NodeCore {
         self.release_held(now)
     }
 
+    /// The warning for a `what` (a map, a map update) in a frame other than map_frame, which
+    /// drops it; None when it is in map_frame or unframed.
+    fn outside_map_frame(&mut self, frame_id: &str, what: &str, now: Instant) -> Option<Vec<Output>> {
+        let frame = frame_id.trim_start_matches('/');
+        if frame.is_empty() || frame == self.params.map_frame {
+            return None;
+        }
+        let expected = self.params.map_frame.clone();
+        Some(self.warn("map_frame", format!("dropped a {what} in frame `{frame}`: expected `{expected}`"), now))
+    }
+
     /// A patch of the last full map (map_msgs/OccupancyGridUpdate on `<map>_updates`, as
     /// Nav2's costmaps send after their first full grid): written over it, restamped, and a
     /// held frame waiting for it is decided on. One before any full map, in another frame, or
@@ -270,10 +279,8 @@ impl NodeCore {
         if !self.params.use_map {
             return Vec::new();
         }
-        let frame = msg.header.frame_id.trim_start_matches('/');
-        if !frame.is_empty() && frame != self.params.map_frame {
-            let expected = self.params.map_frame.clone();
-            return self.warn("map_frame", format!("dropped a map update in frame `{frame}`: expected `{expected}`"), now);
+        if let Some(out) = self.outside_map_frame(&msg.header.frame_id, "map update", now) {
+            return out;
         }
         let Some((stamp, grid)) = self.map.as_mut() else {
             return self.warn("map_update", "dropped a map update: no full map to apply it to yet".into(), now);
