@@ -324,9 +324,8 @@ def test_ros2_param_lists_gets_sets_describes_and_loads_and_sets_are_announced_o
         stop(process)
 
 
-@pytest.mark.xfail(strict=True, reason="known: `ros2 param dump` hangs. Its get_parameters reply (all the parameters, > ~1.4 KB) "
-                                       "is fragmented by RustDDS, and Fast DDS's service client never matches the fragmented reply; "
-                                       "this fails loudly (XPASS) the day it starts working")
+# The reply is ~2.5 KB, so RustDDS sends it as DATA_FRAG: this is the test of the patched
+# RustDDS (third_party/rustdds/PATCHES.md), without which Fast DDS dropped the reply.
 def test_ros2_param_dump_gives_every_parameter_as_yaml(domain, srgnav_node):
     require_upstream()
     wait_for_node(domain, "/srgnav")
