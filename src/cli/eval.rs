@@ -8,8 +8,8 @@ use srgnav::decision::per_detection;
 use srgnav::decision::{Detection, EstimatorParams, NaiveBayes, Rcn, RcnLabeler, RegionEstimator, RoomEstimator, RoomModel, RoomParams};
 use srgnav::evaluation::metrics::{spl, success_within};
 use srgnav::evaluation::report::{
-    AblationRow, AimCheck, Bootstrap, CostPlan, CostRow, GoalRow, Plan, QualityRow, Row, SplitPlan, ablation_table, aims_table, cost_table,
-    effort_table, goal_table, metrics_table, paired_comparisons, quality_table, stops_table,
+    AblationRow, AimCheck, Bootstrap, CostPlan, CostRow, GoalRow, HeadroomRow, Plan, QualityRow, Row, SplitPlan, ablation_table,
+    aims_table, cost_table, effort_table, goal_table, headroom_table, metrics_table, paired_comparisons, quality_table, stops_table,
 };
 use srgnav::evaluation::{
     DetectorPreset, Episode, EpisodeResult, EvalConfig, Knowledge, Policy, Summary, World, evaluate, make_episodes, read_episodes,
@@ -100,6 +100,7 @@ impl Eval {
         for split in &plan.splits {
             runs.push(self.run_split(split, &plan, &models, &config, &mut report)?);
         }
+        headroom_section(&runs, &Bootstrap::seeded(plan.seed), &mut report)?;
         aims_section(&runs, &Bootstrap::seeded(plan.seed), &mut report)?;
         if let Some(ablation) = &plan.ablation {
             let run = runs
@@ -506,6 +507,30 @@ impl Eval {
         )?;
         Ok(())
     }
+}
+
+/// What a perfect prior could gain on each split, and how much of it srgnav takes.
+fn headroom_section(runs: &[SplitRun], bootstrap: &Bootstrap, report: &mut String) -> anyhow::Result<()> {
+    let mut rows = Vec::new();
+    for run in runs {
+        let row = HeadroomRow::measure(&run.plan.name, &run.results, &run.plan.models[0], bootstrap);
+        rows.extend(row.with_context(|| format!("split `{}`, headroom", run.plan.name))?);
+    }
+    if rows.is_empty() {
+        return Ok(());
+    }
+    let table = headroom_table(&rows);
+    println!("headroom:\n{table}");
+    writeln!(
+        report,
+        "## Headroom\n\n\
+         Paired SPL differences over nearest-frontier (srgnav's explorer blind to semantics), mean [95% interval], on the same episodes. \
+         `perfect-prior` is srgnav's choice with each goal's gain the truth (1 when a target instance lies in the unknown space reached \
+         through the frontier, else 0): the ceiling for any prior. `perfect-labels` is srgnav's choice with the true room class of every \
+         seen object: the ceiling for estimation alone. A share is the policy's gain over the headroom's, \
+         (policy − nearest-frontier) / (perfect-prior − nearest-frontier).\n\n{table}"
+    )?;
+    Ok(())
 }
 
 /// The aims of every split, judged together (one Holm family for the whole report).

@@ -8,6 +8,7 @@ mod labelling;
 mod mapping;
 pub mod metrics;
 pub mod nav2;
+mod perfect;
 pub mod report;
 mod simulator;
 mod stats;
@@ -22,6 +23,7 @@ pub use episodes::{Episode, OBJECTNAV_CATEGORIES, RecordFileError, make_episodes
 pub use ground_truth::GroundTruthLabeler;
 pub use labelling::{fit_room_params, label_quality};
 pub use metrics::{EndReason, EpisodeOutcome, Estimate, GoalCounts, Summary};
+pub use perfect::TrueGains;
 pub use simulator::{Command, EpisodeRun, EpisodeSim, Frame, SimError, Trace, run_navigator, run_oracle, run_random_actions};
 pub use tune::{Candidate, TUNING_BUDGET, Tuned, baseline_grid, tune_baseline, tune_choice, tune_verification, verification_grid};
 pub use world::{DetectorNoise, SimParams, StartProblem, World};
@@ -56,6 +58,13 @@ pub enum Policy {
     /// embedding is most similar to the target's; frontiers only when no region is left.
     Paper,
 
+    /// srgnav's choice with each goal's gain the truth: 1 when a target instance lies in the
+    /// unknown space reached through a frontier (or in a region), else 0 ([`TrueGains`]). The
+    /// ceiling for any prior.
+    PerfectPrior,
+    /// srgnav's choice with the true region class of every seen object in place of the
+    /// estimate: the ceiling for estimation alone.
+    PerfectLabels,
     /// True region labels, ranked by the embeddings: the ceiling of better estimation.
     GroundTruthRegions,
     /// The nearest unexplored visible region: greedy, frontier-like.
@@ -75,11 +84,13 @@ pub enum Policy {
 }
 
 impl Policy {
-    pub const ALL: [Policy; 11] = [
+    pub const ALL: [Policy; 13] = [
         Policy::Srgnav,
         Policy::Paper,
         Policy::SrgnavRegions,
         Policy::NearestFrontier,
+        Policy::PerfectPrior,
+        Policy::PerfectLabels,
         Policy::Rcn,
         Policy::GroundTruthRegions,
         Policy::Nearest,
@@ -95,6 +106,8 @@ impl Policy {
             Policy::Paper => "paper",
             Policy::SrgnavRegions => "srgnav-regions",
             Policy::NearestFrontier => "nearest-frontier",
+            Policy::PerfectPrior => "perfect-prior",
+            Policy::PerfectLabels => "perfect-labels",
             Policy::GroundTruthRegions => "ground-truth-regions",
             Policy::Nearest => "nearest",
             Policy::Random => "random",
@@ -161,6 +174,7 @@ pub enum EvalError {
 fn navigator(
     policy: Policy,
     knowledge: Knowledge,
+    world: &World,
     estimator: &Arc<RegionEstimator>,
     truth: &Arc<GroundTruthLabeler>,
     episode: &Episode,
@@ -173,12 +187,19 @@ fn navigator(
     };
     let (labeler, chooser): (Box<dyn RegionLabeler>, Box<dyn RegionChooser>) = match policy {
         Policy::Paper => (Box::new(estimator.clone()), embedding(estimator.region_labels())?),
-        Policy::Srgnav | Policy::SrgnavRegions => {
+        Policy::Srgnav | Policy::SrgnavRegions | Policy::PerfectPrior | Policy::PerfectLabels => {
             let regions = policy == Policy::SrgnavRegions;
             // rooms label the context better than Algorithm 1 (docs/results.md)
             let rooms = RoomEstimator::new(&model.srg, RoomParams::default())?;
-            let chooser = UtilityChooser::from_model(model, RoomModel::region_labels(&rooms), &episode.target, regions);
-            (Box::new(rooms), Box::new(chooser))
+            let labels = RoomModel::region_labels(&rooms).to_vec();
+            let chooser = UtilityChooser::from_model(model, &labels, &episode.target, regions);
+            match policy {
+                Policy::PerfectPrior => {
+                    (Box::new(rooms), Box::new(chooser.with_true_gains(Box::new(TrueGains::new(world, &episode.target)))))
+                }
+                Policy::PerfectLabels => (Box::new(GroundTruthLabeler::new(world.scene, &labels)), Box::new(chooser)),
+                _ => (Box::new(rooms), Box::new(chooser)),
+            }
         }
         Policy::GroundTruthRegions => (Box::new(truth.clone()), embedding(truth.region_labels())?),
         Policy::Rcn => {
@@ -290,6 +311,6 @@ fn run_policy(
     Ok(match policy {
         Policy::Oracle => run_oracle(world, episode, trace)?,
         Policy::RandomActions => run_random_actions(world, episode, config.seed, trace)?,
-        _ => run_navigator(world, episode, &mut navigator(policy, knowledge, estimator, truth, episode, config)?, trace)?,
+        _ => run_navigator(world, episode, &mut navigator(policy, knowledge, world, estimator, truth, episode, config)?, trace)?,
     })
 }

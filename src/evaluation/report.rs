@@ -504,6 +504,76 @@ pub fn paired_comparisons(
     Ok(out)
 }
 
+/// One test set's headroom: what srgnav and the two bounds gain over its semantics-blind
+/// twin, paired SPL differences on the same episodes.
+pub struct HeadroomRow {
+    pub set: String,
+    pub model: String,
+    /// srgnav minus nearest-frontier.
+    pub srgnav: Paired,
+    /// perfect-prior minus nearest-frontier: the headroom any prior has.
+    pub perfect_prior: Paired,
+    /// perfect-labels minus nearest-frontier: what exact estimation alone gives.
+    pub perfect_labels: Paired,
+}
+
+impl HeadroomRow {
+    /// The row of `set` from its results under `model`; `None` unless all four policies ran.
+    pub fn measure(
+        set: &str,
+        results: &BTreeMap<(Policy, String), Vec<EpisodeResult>>,
+        model: &str,
+        bootstrap: &Bootstrap,
+    ) -> Result<Option<HeadroomRow>, PairingError> {
+        let get = |p: Policy| results.get(&(p, model.to_string()));
+        let (Some(blind), Some(ours), Some(prior), Some(labels)) =
+            (get(Policy::NearestFrontier), get(Policy::Srgnav), get(Policy::PerfectPrior), get(Policy::PerfectLabels))
+        else {
+            return Ok(None);
+        };
+        Ok(Some(HeadroomRow {
+            set: set.to_string(),
+            model: model.to_string(),
+            srgnav: Paired::spl(ours, blind, bootstrap)?,
+            perfect_prior: Paired::spl(prior, blind, bootstrap)?,
+            perfect_labels: Paired::spl(labels, blind, bootstrap)?,
+        }))
+    }
+
+    /// `gain` as a share of the headroom; `None` when there is no headroom to share (the
+    /// perfect prior's gain not shown above zero by its interval).
+    pub fn share(&self, gain: &Paired) -> Option<f64> {
+        (self.perfect_prior.is_measured() && self.perfect_prior.low > 0.0).then(|| gain.mean / self.perfect_prior.mean)
+    }
+}
+
+/// The headroom table: per test set, the SPL each of srgnav, the perfect prior and the perfect
+/// labels gains over nearest-frontier, and the share of the headroom srgnav and the labels take.
+pub fn headroom_table(rows: &[HeadroomRow]) -> String {
+    let mut out = String::from(
+        "| test set | model | srgnav − nearest-frontier | perfect-prior − nearest-frontier (the headroom) | perfect-labels − nearest-frontier | share srgnav takes | share perfect labels take | interval over |\n\
+         |---|---|---|---|---|---:|---:|---|\n",
+    );
+    let share = |row: &HeadroomRow, gain: &Paired| match row.share(gain) {
+        Some(s) => format!("{:.0}%", 100.0 * s),
+        None => "no headroom shown".to_string(),
+    };
+    for row in rows {
+        out += &format!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            row.set,
+            row.model,
+            row.srgnav.cell(),
+            row.perfect_prior.cell(),
+            row.perfect_labels.cell(),
+            share(row, &row.srgnav),
+            share(row, &row.perfect_labels),
+            row.perfect_prior.interval_source_short()
+        );
+    }
+    out
+}
+
 fn comparison_list(heading: &str, lines: &[ComparisonLine]) -> String {
     let Some(first) = lines.first() else { return String::new() };
     let (steps, m) = holm_over(lines.iter().map(|l| &l.paired));
@@ -708,6 +778,39 @@ mod tests {
         assert!((paired.p_value - 0.5).abs() < 0.03, "{}", paired.p_value);
         let episode_wise = Estimate::of(ours.iter().zip(&theirs).map(|(x, y)| spl(&x.outcome) - spl(&y.outcome)));
         assert!(episode_wise.mean - episode_wise.ci95 > 0.2, "{episode_wise:?}");
+    }
+
+    #[test]
+    fn the_headroom_share_is_srgnavs_gain_over_the_perfect_priors_and_needs_a_headroom() {
+        // per scene, SPL of nearest-frontier, srgnav, perfect-prior and perfect-labels: over
+        // the blind twin, srgnav gains 0.25 on average, the perfect prior 0.75, the labels 0.5
+        let scenes: [(&str, [f64; 4]); 4] =
+            [("a", [0.0, 0.5, 1.0, 1.0]), ("b", [0.0, 0.0, 1.0, 0.0]), ("c", [1.0, 1.0, 1.0, 1.0]), ("d", [0.0, 0.5, 1.0, 1.0])];
+        let policies = [Policy::NearestFrontier, Policy::Srgnav, Policy::PerfectPrior, Policy::PerfectLabels];
+        let mut results: BTreeMap<(Policy, String), Vec<EpisodeResult>> = BTreeMap::new();
+        for (episode, (scene, spls)) in scenes.iter().enumerate() {
+            for (policy, &spl) in policies.iter().zip(spls) {
+                let mut r = result(*policy, scene, episode, 0.0);
+                r.outcome =
+                    EpisodeOutcome { success: spl > 0.0, shortest: 5.0, travelled: 5.0 / spl.max(1e-9_f64), ..EpisodeOutcome::default() };
+                results.entry((*policy, "m".into())).or_default().push(r);
+            }
+        }
+        let row = HeadroomRow::measure("set", &results, "m", &Bootstrap::default()).unwrap().expect("all four ran");
+        assert_eq!((row.srgnav.mean, row.perfect_prior.mean, row.perfect_labels.mean), (0.25, 0.75, 0.5));
+        assert!((row.share(&row.srgnav).unwrap() - 1.0 / 3.0).abs() < 1e-12);
+        let table = headroom_table(&[row]);
+        assert!(table.contains("| 33% | 67% |"), "{table}");
+        // no headroom shown (the perfect prior's interval reaches 0): no share
+        let flat = HeadroomRow {
+            perfect_prior: paired(0.02, 0.4),
+            ..HeadroomRow::measure("set", &results, "m", &Bootstrap::default()).unwrap().unwrap()
+        };
+        assert_eq!(flat.share(&flat.srgnav), None);
+        assert!(headroom_table(&[flat]).contains("no headroom shown"));
+        // a policy missing: no row
+        results.remove(&(Policy::PerfectPrior, "m".into()));
+        assert!(HeadroomRow::measure("set", &results, "m", &Bootstrap::default()).unwrap().is_none());
     }
 
     #[test]

@@ -121,11 +121,10 @@ fn is_frontier_cell(grid: &OccupancyGrid, thresholds: &GridThresholds, cell: Cel
 
 /// The frontier grown over 8-connected frontier cells from `first`.
 fn grow_frontier(grid: &OccupancyGrid, thresholds: &GridThresholds, first: Cell, robot: [f64; 2], in_frontier: &mut [bool]) -> Frontier {
-    let mut queue = VecDeque::from([first]);
-    in_frontier[grid.index(first)] = true;
     let (mut size, mut sum) = (0usize, [0.0f64; 2]);
     let (mut nearest, mut distance) = (grid.center(first), f64::INFINITY);
-    while let Some(cell) = queue.pop_front() {
+    let mark = |c: Cell| !std::mem::replace(&mut in_frontier[grid.index(c)], true);
+    flood_frontier(grid, thresholds, first, mark, |cell| {
         let p = grid.center(cell);
         size += 1;
         sum[0] += p[0];
@@ -134,15 +133,41 @@ fn grow_frontier(grid: &OccupancyGrid, thresholds: &GridThresholds, first: Cell,
         if d < distance {
             (nearest, distance) = (p, d);
         }
+    });
+    Frontier { size, centroid: [sum[0] / size as f64, sum[1] / size as f64], nearest, distance }
+}
+
+/// The cells of the frontier that holds `cell` (none when it is no frontier cell): for an
+/// evaluation that asks what lies beyond a frontier. Costs the frontier's size, not the grid's.
+pub fn frontier_cells(grid: &OccupancyGrid, thresholds: &GridThresholds, cell: Cell) -> Vec<Cell> {
+    if cell.0 >= grid.width || cell.1 >= grid.height || !is_frontier_cell(grid, thresholds, cell) {
+        return Vec::new();
+    }
+    let mut seen = std::collections::HashSet::new();
+    let mut cells = Vec::new();
+    flood_frontier(grid, thresholds, cell, |c| seen.insert(c), |c| cells.push(c));
+    cells
+}
+
+/// Visits every cell of the frontier grown over 8-connected frontier cells from `first` (a
+/// frontier cell) once; `mark` marks a cell and says whether it was unmarked.
+fn flood_frontier(
+    grid: &OccupancyGrid,
+    thresholds: &GridThresholds,
+    first: Cell,
+    mut mark: impl FnMut(Cell) -> bool,
+    mut visit: impl FnMut(Cell),
+) {
+    mark(first);
+    let mut queue = VecDeque::from([first]);
+    while let Some(cell) = queue.pop_front() {
+        visit(cell);
         for next in grid.neighbours(cell, true) {
-            let i = grid.index(next);
-            if !in_frontier[i] && is_frontier_cell(grid, thresholds, next) {
-                in_frontier[i] = true;
+            if is_frontier_cell(grid, thresholds, next) && mark(next) {
                 queue.push_back(next);
             }
         }
     }
-    Frontier { size, centroid: [sum[0] / size as f64, sum[1] / size as f64], nearest, distance }
 }
 
 /// The free cell nearest `point` within `radius` metres (the robot's own cell when free).
@@ -228,6 +253,26 @@ mod tests {
         assert_eq!(frontiers[0].centroid, [3.5, 3.5]);
         let big = FrontierParams { min_size: 2.0, ..params };
         assert_eq!(find_frontiers(&g, &GridThresholds::default(), &big, [1.5, 1.5]).unwrap().len(), 1);
+    }
+
+    #[test]
+    fn a_frontiers_cells_are_the_run_of_frontier_cells_through_the_one_asked_for() {
+        // two runs: the three cells above the room, and the one right of the door
+        let g = grid(&[
+            "?????", //
+            "#...#", "#....?", "#####",
+        ]);
+        // (col, row), row 0 at the bottom
+        let mut top = frontier_cells(&g, &GridThresholds::default(), (2, 3));
+        top.sort_unstable();
+        assert_eq!(top, vec![(1, 3), (2, 3), (3, 3)]);
+        assert_eq!(frontier_cells(&g, &GridThresholds::default(), (5, 1)), vec![(5, 1)]);
+        // a free cell, an unknown cell with no free neighbour and a cell off the grid are none
+        for none in [(2, 1), (0, 3), (9, 9)] {
+            assert!(frontier_cells(&g, &GridThresholds::default(), none).is_empty(), "{none:?}");
+        }
+        let size = search(&g, [2.5, 1.5]).iter().map(|f| f.size).sum::<usize>();
+        assert_eq!(size, 4, "the search finds the same cells");
     }
 
     #[test]

@@ -7,6 +7,6 @@ mod frontier;
 mod grid;
 mod paths;
 
-pub use frontier::{Frontier, FrontierParams, find_frontiers};
+pub use frontier::{Frontier, FrontierParams, find_frontiers, frontier_cells};
 pub use grid::{Cell, CellState, GridError, GridPatch, GridThresholds, OccupancyGrid};
 pub use paths::PathLengths;

@@ -227,6 +227,16 @@ pub struct UtilityChooser {
     /// Semantics ignored: every gain equal, the nearest frontier by path length chosen (an
     /// ablation, so no fallback to explore_lite's rule).
     blind: bool,
+    /// The true gains in place of the learned ones, where an evaluation knows them.
+    oracle: Option<Box<dyn GainOracle>>,
+}
+
+/// The true gain of every option of an offer, known only to an evaluation that has the
+/// scene: 1 when the target is found through the goal, 0 when not. With it in place of the
+/// learned gains, srgnav's choice is the ceiling any prior could reach (`perfect-prior`).
+pub trait GainOracle: Send {
+    /// One gain per option of the offer.
+    fn gains(&mut self, offer: &Offer) -> Vec<f64>;
 }
 
 impl UtilityChooser {
@@ -245,7 +255,7 @@ impl UtilityChooser {
         } else {
             lead.iter().sum::<f64>() / lead.len().max(1) as f64
         };
-        UtilityChooser { lead, prior_gain, regions, standoff: params.standoff, blind: false }
+        UtilityChooser { lead, prior_gain, regions, standoff: params.standoff, blind: false, oracle: None }
     }
 
     /// srgnav's choice for `target` with `model`'s embeddings, class prior (the SRG's region
@@ -260,7 +270,13 @@ impl UtilityChooser {
     /// The same choice with semantics ignored: the nearest frontier by path length (plus
     /// `standoff`), goals at their nearest cell. It measures what the semantics add.
     pub fn blind(standoff: f64) -> Self {
-        UtilityChooser { lead: Vec::new(), prior_gain: 1.0, regions: false, standoff, blind: true }
+        UtilityChooser { lead: Vec::new(), prior_gain: 1.0, regions: false, standoff, blind: true, oracle: None }
+    }
+
+    /// The same choice with the learned gains replaced by `oracle`'s true ones: what it would
+    /// do with a perfect prior, everything else (costs, standoff, keeping, fallback) the same.
+    pub fn with_true_gains(self, oracle: Box<dyn GainOracle>) -> Self {
+        UtilityChooser { oracle: Some(oracle), blind: false, ..self }
     }
 
     /// The probability that the target is found through a goal of this context.
@@ -279,8 +295,10 @@ impl RegionChooser for UtilityChooser {
     fn score(&mut self, offer: &Offer) -> Vec<f64> {
         let selectable = |kind: &GoalKind| self.regions || matches!(kind, GoalKind::Frontier(_));
         // blind, every gain is the same: no context is asked for
-        let gains: Vec<f64> =
-            (0..offer.options.len()).map(|i| if self.blind { self.prior_gain } else { self.gain(offer.context(i)) }).collect();
+        let gains: Vec<f64> = match &mut self.oracle {
+            Some(oracle) => oracle.gains(offer),
+            None => (0..offer.options.len()).map(|i| if self.blind { self.prior_gain } else { self.gain(offer.context(i)) }).collect(),
+        };
         // only goals that can be chosen tell anything apart
         let (lo, hi) = offer
             .options
@@ -303,6 +321,7 @@ impl RegionChooser for UtilityChooser {
     }
     fn name(&self) -> &'static str {
         match (self.blind, self.regions) {
+            _ if self.oracle.is_some() => "utility with the true gains",
             (true, _) => "nearest-frontier",
             (false, true) => "utility over regions and frontiers",
             (false, false) => "utility over frontiers",
@@ -385,6 +404,32 @@ mod tests {
         let mut sharp = chooser(ChoiceParams { sharpness: 8.0, standoff: 1.0 });
         let sharp_scores = super::tests::scores(&mut sharp, &[], &[(3.0, Some(kitchen)), (1.0, Some(vec![0.0, 1.0]))]);
         assert!(sharp_scores[0] > sharp_scores[1], "{sharp_scores:?}");
+    }
+
+    /// Gives the frontiers the gains it holds, in order.
+    struct Told(Vec<f64>);
+
+    impl GainOracle for Told {
+        fn gains(&mut self, offer: &Offer) -> Vec<f64> {
+            (0..offer.options.len()).map(|i| self.0.get(i).copied().unwrap_or(0.0)).collect()
+        }
+    }
+
+    #[test]
+    fn with_the_true_gains_the_same_choice_goes_the_way_the_target_is_whatever_the_learned_gains_say() {
+        let likely = Some(vec![1.0, 0.0]);
+        let unlikely = Some(vec![0.0, 1.0]);
+        // learned: the near frontier by the likely room wins
+        let learned = scores(&mut chooser(ChoiceParams::default()), &[], &[(1.0, likely.clone()), (6.0, unlikely.clone())]);
+        assert!(learned[0] > learned[1], "{learned:?}");
+        // the truth: the target lies beyond the far one; gain per metre of path plus the standoff
+        let mut told = chooser(ChoiceParams { sharpness: 1.0, standoff: 1.0 }).with_true_gains(Box::new(Told(vec![0.0, 1.0])));
+        let truth = scores(&mut told, &[], &[(1.0, likely.clone()), (6.0, unlikely.clone())]);
+        assert_eq!(truth, vec![0.0, 1.0 / 7.0]);
+        assert_eq!(told.name(), "utility with the true gains");
+        // nothing leads anywhere: equal gains tell nothing, and explore_lite's order chooses
+        let mut none = chooser(ChoiceParams::default()).with_true_gains(Box::new(Told(vec![0.0, 0.0])));
+        assert!(scores(&mut none, &[], &[(1.0, likely), (6.0, unlikely)]).iter().all(|s| *s == f64::NEG_INFINITY));
     }
 
     #[test]

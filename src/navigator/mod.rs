@@ -24,7 +24,8 @@ mod steps;
 
 pub use approach::{Evidence, Verification, default_footprint_radii};
 pub use choosing::{
-    Candidate, EmbeddingChooser, FrontierOnlyChooser, GoalKind, NearestChooser, RandomChooser, RegionChooser, RegionLabeler, UtilityChooser,
+    Candidate, EmbeddingChooser, FrontierOnlyChooser, GainOracle, GoalKind, NearestChooser, RandomChooser, RegionChooser, RegionLabeler,
+    UtilityChooser,
 };
 pub use memory::{ObjectMemory, Remembered};
 pub use selector::Offer;
@@ -648,7 +649,10 @@ impl Navigator {
         let (params, memory) = (&self.params, &self.memory);
         let costs = || path_costs(map, params, robot, &candidates, &frontiers);
         let contexts = || frontiers.iter().map(|f| context_near(memory, f.centroid)).collect();
-        let offer = Offer::new(robot, &candidates, &frontiers, costs, contexts);
+        let mut offer = Offer::new(robot, &candidates, &frontiers, costs, contexts);
+        if let Some(map) = map {
+            offer = offer.on_grid(map, &params.grid);
+        }
         let selection = selector::select(&mut *self.chooser, &offer, self.goal, self.params.explored_radius);
         let region_scores = &selection.scores[..candidates.len()];
         let scored = self.scored(&candidates, &best_first(&candidates, region_scores, robot), region_scores);

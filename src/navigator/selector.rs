@@ -8,7 +8,7 @@
 use super::choosing::{Candidate, GoalKind, RegionChooser};
 use super::memory::planar;
 use crate::decision::RegionClass;
-use crate::exploration::Frontier;
+use crate::exploration::{Frontier, GridThresholds, OccupancyGrid};
 use std::cell::LazyCell;
 
 /// A frontier goal is kept while a frontier's centroid stays within this of the centroid it
@@ -29,6 +29,8 @@ pub struct Offer<'a> {
     costs: Lazy<'a, Vec<f64>>,
     /// Per frontier, what is known of the room it opens from.
     frontier_contexts: Lazy<'a, Vec<Option<Vec<f64>>>>,
+    /// The grid the frontiers were found on, with the thresholds it was read by.
+    pub grid: Option<(&'a OccupancyGrid, &'a GridThresholds)>,
 }
 
 impl<'a> Offer<'a> {
@@ -44,7 +46,20 @@ impl<'a> Offer<'a> {
         let options = (0..candidates.len()).map(GoalKind::Region).chain((0..frontiers.len()).map(GoalKind::Frontier)).collect();
         let costs: Box<dyn FnOnce() -> Vec<f64> + 'a> = Box::new(costs);
         let frontier_contexts: Box<dyn FnOnce() -> Vec<Option<Vec<f64>>> + 'a> = Box::new(frontier_contexts);
-        Offer { robot, options, candidates, frontiers, costs: LazyCell::new(costs), frontier_contexts: LazyCell::new(frontier_contexts) }
+        Offer {
+            robot,
+            options,
+            candidates,
+            frontiers,
+            costs: LazyCell::new(costs),
+            frontier_contexts: LazyCell::new(frontier_contexts),
+            grid: None,
+        }
+    }
+
+    /// The same offer, telling the chooser the grid its frontiers were found on.
+    pub fn on_grid(self, grid: &'a OccupancyGrid, thresholds: &'a GridThresholds) -> Self {
+        Offer { grid: Some((grid, thresholds)), ..self }
     }
 
     /// The path length to option `i` over the known map, metres.
