@@ -12,6 +12,7 @@
 //! The raw counts are kept, so graphs learnt from different scene sets merge by addition.
 
 use crate::scene::Scene;
+use crate::scene::hm3dsem::Home;
 use crate::trajectory::Trajectory;
 use crate::versioned::{check_header, syntax_place};
 use serde::{Deserialize, Serialize};
@@ -39,6 +40,75 @@ pub struct Srg {
     pub path_frequency: BTreeMap<String, u64>,
     /// Ri -> Rj (Ri < Rj) -> paths on which the two are passed one right after the other.
     pub path_adjacency: BTreeMap<String, BTreeMap<String, u64>>,
+    /// Which object classes share a region, over every region counted, labelled or not.
+    #[serde(default, skip_serializing_if = "CoOccurrence::is_empty")]
+    pub co_occurrence: CoOccurrence,
+}
+
+/// Same-region co-occurrence of object classes: what else is found in the room of a sink. It
+/// needs no room label, so regions whose class is unknown count too.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CoOccurrence {
+    /// Regions counted.
+    pub regions: u64,
+    /// o -> regions holding at least one o.
+    pub containing: BTreeMap<String, u64>,
+    /// a -> b -> regions holding both (a != b; both orders are kept).
+    pub together: BTreeMap<String, BTreeMap<String, u64>>,
+}
+
+impl CoOccurrence {
+    pub fn is_empty(&self) -> bool {
+        self.regions == 0
+    }
+
+    /// Adds one region holding the object classes `classes`.
+    pub fn add_region<'a>(&mut self, classes: impl IntoIterator<Item = &'a str> + Clone) {
+        self.regions += 1;
+        for a in classes.clone() {
+            *self.containing.entry(a.to_owned()).or_insert(0) += 1;
+            let partners = self.together.entry(a.to_owned()).or_default();
+            for b in classes.clone().into_iter().filter(|b| *b != a) {
+                *partners.entry(b.to_owned()).or_insert(0) += 1;
+            }
+        }
+    }
+
+    /// p(a `b` in the region | an `a` in it); 0 when no region held an `a`.
+    pub fn weight(&self, a: &str, b: &str) -> f64 {
+        let holding = self.containing.get(a).copied().unwrap_or(0);
+        let both = self.together.get(a).and_then(|m| m.get(b)).copied().unwrap_or(0);
+        if holding == 0 { 0.0 } else { both as f64 / holding as f64 }
+    }
+
+    fn merge(&mut self, other: &CoOccurrence) {
+        self.regions += other.regions;
+        add_counts(&mut self.containing, &other.containing);
+        for (a, partners) in &other.together {
+            add_counts(self.together.entry(a.clone()).or_default(), partners);
+        }
+    }
+
+    fn check(&self) -> Result<(), (String, String)> {
+        for (a, &holding) in &self.containing {
+            if holding > self.regions {
+                return Err((format!("co_occurrence.containing.{a}"), format!("{holding} regions, but only {} counted", self.regions)));
+            }
+        }
+        for (a, partners) in &self.together {
+            for (b, &both) in partners {
+                let rarer = self.containing.get(a).copied().unwrap_or(0).min(self.containing.get(b).copied().unwrap_or(0));
+                let back = self.together.get(b).and_then(|m| m.get(a)).copied().unwrap_or(0);
+                if both > rarer || both != back {
+                    return Err((
+                        format!("co_occurrence.together.{a}.{b}"),
+                        format!("{both} regions hold both, where {rarer} hold the rarer and {back} are counted the other way round"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 /// The two edge kinds.
@@ -77,14 +147,34 @@ impl Srg {
         for object in &scene.objects {
             *contents[object.region].entry(&object.category).or_insert(0) += 1;
         }
-        for (region, objects) in scene.regions.iter().zip(contents) {
-            *self.region_instances.entry(region.label.clone()).or_insert(0) += 1;
-            let containing = self.regions_containing.entry(region.label.clone()).or_default();
-            let instances = self.object_instances.entry(region.label.clone()).or_default();
-            for (category, count) in objects {
-                *containing.entry(category.to_owned()).or_insert(0) += 1;
-                *instances.entry(category.to_owned()).or_insert(0) += count;
+        for (region, objects) in scene.regions.iter().zip(&contents) {
+            self.add_region(Some(&region.label), objects);
+        }
+    }
+
+    /// Adds the regions of scanned homes (HM3DSem's statistics): a home is a scene graph, a
+    /// region with a room class counts for `includes`, and every region for co-occurrence.
+    pub fn add_homes<'a>(&mut self, homes: impl IntoIterator<Item = &'a Home>) {
+        for home in homes {
+            self.scenes += 1;
+            for region in &home.regions {
+                let objects: BTreeMap<&str, u64> = region.objects.iter().map(|(o, n)| (o.as_str(), *n)).collect();
+                self.add_region(region.proposal.as_deref(), &objects);
             }
+        }
+    }
+
+    /// Adds one region of class `label` (`None`: unknown, co-occurrence only) holding
+    /// `objects` (class -> instances).
+    fn add_region(&mut self, label: Option<&str>, objects: &BTreeMap<&str, u64>) {
+        self.co_occurrence.add_region(objects.iter().filter(|(_, n)| **n > 0).map(|(o, _)| *o));
+        let Some(label) = label else { return };
+        *self.region_instances.entry(label.to_owned()).or_insert(0) += 1;
+        let containing = self.regions_containing.entry(label.to_owned()).or_default();
+        let instances = self.object_instances.entry(label.to_owned()).or_default();
+        for (&category, &count) in objects.iter().filter(|(_, n)| **n > 0) {
+            *containing.entry(category.to_owned()).or_insert(0) += 1;
+            *instances.entry(category.to_owned()).or_insert(0) += count;
         }
     }
 
@@ -107,6 +197,7 @@ impl Srg {
     pub fn merge(&mut self, other: &Srg) {
         self.scenes += other.scenes;
         self.paths += other.paths;
+        self.co_occurrence.merge(&other.co_occurrence);
         add_counts(&mut self.region_instances, &other.region_instances);
         add_counts(&mut self.path_frequency, &other.path_frequency);
         for (mine, theirs) in [
@@ -242,6 +333,7 @@ impl Srg {
                 }
             }
         }
+        self.co_occurrence.check()?;
         for (region, &paths) in &self.path_frequency {
             if paths > self.paths {
                 return Err((

@@ -60,6 +60,146 @@ impl ImportMp3d {
     }
 }
 
+/// Import HM3DSem v0.2's per-region statistics (181 scanned homes, no geometry) as a homes
+/// file: each region's objects mapped onto the model's classes, its room proposal, and each
+/// home's room counts.
+///
+/// Object names are mapped by `--names` (config/hm3dsem_names.yaml), over Matterport3D's own
+/// category mapping when `--category-mapping` gives a .house file to read it from. Rows that
+/// cannot be read are named and skipped; the summary says how many names and instances were
+/// mapped and which unmapped names are most common. Room proposals are voted by HM3DSem from
+/// object names: a room class learned from them partly learns that vote.
+#[derive(Args, Debug)]
+pub struct ImportHm3dsem {
+    /// HM3DSem-v0.2-statistics.zip, or a folder holding its CSV files.
+    #[arg(long)]
+    statistics: PathBuf,
+    /// The name map.
+    #[arg(long, default_value = "config/hm3dsem_names.yaml")]
+    names: PathBuf,
+    /// A Matterport3D .house file whose C lines give Matterport's category mapping.
+    #[arg(long)]
+    category_mapping: Option<PathBuf>,
+    /// Where to write the homes file.
+    #[arg(short, long)]
+    output: PathBuf,
+}
+
+impl ImportHm3dsem {
+    pub fn run(self) -> anyhow::Result<()> {
+        use srgnav::scene::hm3dsem::{
+            HOME_ROOMS_FILE, HomeStatistics, HomesFile, NameMap, Provenance, REGION_OBJECTS_FILE, REGION_VOTES_FILE,
+        };
+        let text = std::fs::read_to_string(&self.names).with_context(|| format!("reading {}", self.names.display()))?;
+        let mut names = NameMap::parse(&text).with_context(|| format!("name map {}", self.names.display()))?;
+        let table = match &self.category_mapping {
+            Some(house) => {
+                let text = std::fs::read_to_string(house).with_context(|| format!("reading {}", house.display()))?;
+                let table = mp3d::category_mapping(&text);
+                if table.is_empty() {
+                    bail!("{}: no `C` category lines: not a Matterport3D .house file", house.display());
+                }
+                table
+            }
+            None => Default::default(),
+        };
+        let added = names.extend_with(&table);
+        let read = |file: &str| read_statistics_file(&self.statistics, file);
+        let statistics = HomeStatistics::import(&read(REGION_OBJECTS_FILE)?, &read(REGION_VOTES_FILE)?, &read(HOME_ROOMS_FILE)?, &names)?;
+        let provenance = Provenance {
+            statistics: self.statistics.display().to_string(),
+            names: self.names.display().to_string(),
+            category_mapping: self.category_mapping.as_ref().map(|p| p.display().to_string()),
+            names_from_category_mapping: added,
+        };
+        print!("{}", import_summary(&statistics, (names.classes.len(), added), &table));
+        let file = HomesFile { provenance, statistics };
+        file.save(&self.output).with_context(|| format!("writing {}", self.output.display()))?;
+        println!("-> {}", self.output.display());
+        Ok(())
+    }
+}
+
+/// What an HM3DSem import took and left, for the terminal.
+fn import_summary(
+    statistics: &srgnav::scene::hm3dsem::HomeStatistics,
+    (map_size, from_mapping): (usize, usize),
+    table: &std::collections::BTreeMap<String, String>,
+) -> String {
+    let regions: Vec<_> = statistics.homes.iter().flat_map(|h| &h.regions).collect();
+    let labelled = regions.iter().filter(|r| r.proposal.is_some()).count();
+    let mut by_class: std::collections::BTreeMap<&str, usize> = Default::default();
+    for r in &regions {
+        *by_class.entry(r.proposal.as_deref().unwrap_or("(no class: unknown room or tie)")).or_insert(0) += 1;
+    }
+    let names = &statistics.names;
+    let (mapped, unmapped) = (names.mapped_instances(), names.unmapped_instances());
+    let share = |n: u64| 100.0 * n as f64 / (mapped + unmapped).max(1) as f64;
+    let mut out = format!(
+        "{} homes, {} regions ({labelled} with a room class, voted by HM3DSem from object names)\n",
+        statistics.homes.len(),
+        regions.len()
+    );
+    for (class, count) in by_class {
+        out += &format!("  {class}: {count}\n");
+    }
+    out += &format!(
+        "names: {} seen and mapped (by a name map of {}, {from_mapping} of them from the category mapping), {mapped} instances ({:.1}%); \
+         {} unmapped, {unmapped} instances ({:.1}%)\n",
+        names.mapped.len(),
+        map_size,
+        share(mapped),
+        names.unmapped.len(),
+        share(unmapped)
+    );
+    // unmapped names the category mapping knows are of classes the model does not have
+    // (structure, `objects`); the rest no mapping names
+    let (known, unknown): (Vec<_>, Vec<_>) = names.unmapped.iter().partition(|(n, _)| table.contains_key(*n));
+    let instances = |names: &[(&String, &u64)]| names.iter().map(|(_, c)| **c).sum::<u64>();
+    out += &format!(
+        "  of the unmapped, {} names ({} instances) are of other mpcat40 classes in the category mapping, {} names ({} instances) in no mapping\n",
+        known.len(),
+        instances(&known),
+        unknown.len(),
+        instances(&unknown)
+    );
+    let common: Vec<String> = names.most_unmapped(15).iter().map(|(n, c)| format!("{n} {c}")).collect();
+    out += &format!("  most common unmapped: {}\n", common.join(", "));
+    let mut nowhere: Vec<(&String, &u64)> = unknown;
+    nowhere.sort_by(|a, b| b.1.cmp(a.1).then(a.0.cmp(b.0)));
+    let nowhere: Vec<String> = nowhere.iter().take(15).map(|(n, c)| format!("{n} {c}")).collect();
+    out += &format!("  most common in no mapping: {}\n", nowhere.join(", "));
+    out += &format!("rows skipped: {}\n", statistics.skipped.len());
+    for s in statistics.skipped.iter().take(10) {
+        out += &format!("  {} line {}: {}\n", s.file, s.line, s.problem);
+    }
+    if statistics.skipped.len() > 10 {
+        out += &format!("  ... and {} more\n", statistics.skipped.len() - 10);
+    }
+    out
+}
+
+/// One CSV file of HM3DSem's statistics, from its zip (entries under `__MACOSX/` ignored) or
+/// from a folder.
+fn read_statistics_file(statistics: &Path, file: &str) -> anyhow::Result<String> {
+    if statistics.is_dir() {
+        let path = statistics.join(file);
+        return std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()));
+    }
+    let opened = std::fs::File::open(statistics).with_context(|| format!("opening {}", statistics.display()))?;
+    let mut archive = zip::ZipArchive::new(opened).with_context(|| format!("{}: not a zip file", statistics.display()))?;
+    let name = archive
+        .file_names()
+        .filter_map(Result::ok)
+        .map(|n| n.into_owned())
+        .find(|n| !n.starts_with("__MACOSX") && (n == file || n.ends_with(&format!("/{file}"))))
+        .with_context(|| format!("{}: no {file} in it", statistics.display()))?;
+    let mut text = String::new();
+    std::io::Read::read_to_string(&mut archive.by_name(&name)?, &mut text)
+        .with_context(|| format!("{}: reading {name}", statistics.display()))?;
+    Ok(text)
+}
+
 /// Imports one scene to `output` and returns the line that describes it.
 fn import_scene(house: &Path, connectivity: Option<&Path>, options: &mp3d::ImportOptions, output: &Path) -> anyhow::Result<String> {
     let import = mp3d::import(house, connectivity, options)?;
@@ -241,8 +381,20 @@ impl Trajectories {
 #[derive(Args, Debug)]
 pub struct LearnSrg {
     /// Scene files or folders of them.
-    #[arg(long, required = true, num_args = 1..)]
+    #[arg(long, num_args = 1.., required_unless_present = "homes")]
     scenes: Vec<PathBuf>,
+    /// A homes file (`srgnav import-hm3dsem`): its regions count for `includes` (those with a
+    /// room class) and for co-occurrence (all of them).
+    #[arg(long)]
+    homes: Option<PathBuf>,
+    /// Which homes of the seeded split count: train, held-out or all.
+    #[arg(long, default_value = "train", requires = "homes")]
+    homes_part: String,
+    /// The split's seed and held-out share (the rule: srgnav::scene::hm3dsem::homes_in).
+    #[arg(long, default_value_t = 1, requires = "homes")]
+    split_seed: u64,
+    #[arg(long, default_value_t = 0.2, requires = "homes")]
+    held_out_share: f64,
     /// Valid trajectories (JSON lines) for the `adjacent` edges.
     #[arg(long)]
     trajectories: Option<PathBuf>,
@@ -256,8 +408,24 @@ pub struct LearnSrg {
 
 impl LearnSrg {
     pub fn run(self) -> anyhow::Result<()> {
-        let scenes = load_scenes(&self.scenes)?;
+        let scenes = if self.scenes.is_empty() { Vec::new() } else { load_scenes(&self.scenes)? };
         let mut srg = Srg::from_scenes(&scenes);
+        if let Some(path) = &self.homes {
+            use srgnav::scene::hm3dsem::{HomesFile, HomesPart, homes_in};
+            let part: HomesPart = serde_yaml_ng::from_str(&self.homes_part)
+                .with_context(|| format!("--homes-part is `{}`: give train, held-out or all", self.homes_part))?;
+            let file = HomesFile::load(path)?;
+            let homes = homes_in(&file.statistics.homes, self.split_seed, self.held_out_share, part);
+            println!(
+                "{} of {} homes ({}, seed {}, {:.0}% held out)",
+                homes.len(),
+                file.statistics.homes.len(),
+                self.homes_part,
+                self.split_seed,
+                100.0 * self.held_out_share
+            );
+            srg.add_homes(homes);
+        }
         if let Some(path) = &self.trajectories {
             srg.add_trajectories(&read_jsonl(path)?);
         }

@@ -27,6 +27,7 @@ pub struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     ImportMp3d(data::ImportMp3d),
+    ImportHm3dsem(data::ImportHm3dsem),
     Generate(data::Generate),
     Trajectories(data::Trajectories),
     Srg(data::LearnSrg),
@@ -49,6 +50,7 @@ enum Command {
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::ImportMp3d(c) => c.run(),
+        Command::ImportHm3dsem(c) => c.run(),
         Command::Generate(c) => c.run(),
         Command::Trajectories(c) => c.run(),
         Command::Srg(c) => c.run(),

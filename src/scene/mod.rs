@@ -10,6 +10,7 @@ mod footprint;
 mod format;
 pub mod generator;
 mod geodesic;
+pub mod hm3dsem;
 pub mod mp3d;
 mod visibility;
 

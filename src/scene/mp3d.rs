@@ -151,6 +151,27 @@ struct HouseFile {
     categories: HashMap<i64, String>,
 }
 
+/// Matterport3D's category mapping as a `.house` file's `C` lines list it: raw category name
+/// (`#` in the file read as a space, lower case, spaces collapsed) -> mpcat40 name. Every
+/// Matterport3D house carries the whole table; HM3DSem's annotations share its vocabulary.
+pub fn category_mapping(house_text: &str) -> BTreeMap<String, String> {
+    house_text
+        .lines()
+        .filter_map(|line| {
+            let fields: Vec<&str> = line.split_whitespace().collect();
+            match fields.as_slice() {
+                ["C", _, _, raw, _, mpcat40, ..] => Some((normalised_name(&raw.replace('#', " ")), (*mpcat40).to_owned())),
+                _ => None,
+            }
+        })
+        .collect()
+}
+
+/// A raw category name as names are compared: lower case, single spaces, trimmed.
+pub fn normalised_name(name: &str) -> String {
+    name.split_whitespace().collect::<Vec<_>>().join(" ").to_lowercase()
+}
+
 type LineError = (usize, String);
 
 fn parse_house(text: &str) -> Result<HouseFile, LineError> {
