@@ -223,3 +223,55 @@ fn the_hub_layout_still_builds_the_houses_it_always_built() {
     let digest: String = Sha256::digest(house.to_json().as_bytes()).iter().map(|b| format!("{b:02x}")).collect();
     assert_eq!(digest, "7a9c368d0e3969f7c80617a1c72daf5f61ea677e924d6def00209208de6950d0");
 }
+
+/// Two homes: one of 8 regions (a kitchen with 2 sinks and a counter, a bedroom with a bed,
+/// six regions of no class with a chair each), one of 30 regions of no class, empty.
+fn real_homes() -> Vec<srgnav::scene::hm3dsem::Home> {
+    use srgnav::scene::hm3dsem::{Home, RegionContents};
+    use std::collections::BTreeMap;
+    let region = |i: u32, proposal: Option<&str>, objects: &[(&str, u64)]| RegionContents {
+        region: i,
+        proposal: proposal.map(str::to_owned),
+        objects: objects.iter().map(|(c, n)| (c.to_string(), *n)).collect(),
+    };
+    let mut first = vec![region(0, Some("kitchen"), &[("sink", 2), ("counter", 1)]), region(1, Some("bedroom"), &[("bed", 1)])];
+    first.extend((2..8).map(|i| region(i, None, &[("chair", 1)])));
+    let second = (0..30).map(|i| region(i, None, &[])).collect();
+    vec![
+        Home { name: "a".into(), regions: first, rooms: BTreeMap::new() },
+        Home { name: "b".into(), regions: second, rooms: BTreeMap::new() },
+    ]
+}
+
+#[test]
+fn a_house_with_real_contents_holds_in_each_room_what_a_real_region_of_its_class_holds() {
+    use srgnav::scene::generator::{RealContents, generate_house_with_contents};
+    use std::collections::BTreeMap;
+    let homes = real_homes();
+    let real = RealContents::of(&homes);
+    let priors = HousePriors::builtin();
+    let mut room_counts = std::collections::BTreeSet::new();
+    for seed in 0..20 {
+        let house = generate_house_with_contents(&priors, seed, LayoutKind::Home, &real).expect("homes given");
+        assert!(house.validate().is_ok(), "{}", house.name);
+        assert!(house.name.ends_with("_real") && house.source.contains("contents=real-regions"));
+        // a home's room count, within the layout's 6..=24: 8 rooms, or 30 cut to 24
+        room_counts.insert(house.regions.len());
+        for (room, region) in house.regions.iter().enumerate() {
+            let mut held: BTreeMap<&str, u64> = BTreeMap::new();
+            for o in house.objects.iter().filter(|o| o.region == room) {
+                *held.entry(o.category.as_str()).or_insert(0) += 1;
+            }
+            let expected: &[&[(&str, u64)]] = match region.label.as_str() {
+                "kitchen" => &[&[("counter", 1), ("sink", 2)]],
+                "bedroom" => &[&[("bed", 1)]],
+                // a class no real region has: a region of no class, a chair or nothing
+                _ => &[&[("chair", 1)], &[]],
+            };
+            let held: Vec<(&str, u64)> = held.into_iter().collect();
+            assert!(expected.iter().any(|e| *e == held.as_slice()), "{} room {room} ({}) holds {held:?}", house.name, region.label);
+        }
+    }
+    assert!(room_counts.iter().all(|n| [8, 24].contains(n)) && room_counts.len() == 2, "{room_counts:?}");
+    assert!(generate_house_with_contents(&priors, 1, LayoutKind::Home, &RealContents::of(&[])).is_none());
+}

@@ -311,6 +311,20 @@ pub struct Generate {
     /// Folder for the scene files (created if missing).
     #[arg(long)]
     out_dir: PathBuf,
+    /// A homes file (`srgnav import-hm3dsem`): each room takes the objects of a real region of
+    /// its class from the homes of `--contents-part`, and each house the room count of one of
+    /// them (within the layout's range); --min-rooms and --max-rooms are then not used. The
+    /// houses are named <layout>_<seed>_real.
+    #[arg(long)]
+    contents: Option<PathBuf>,
+    /// Which homes of the seeded split give the contents: train, held-out or all.
+    #[arg(long, default_value = "held-out", requires = "contents")]
+    contents_part: String,
+    /// The split's seed and held-out share (the rule: srgnav::scene::hm3dsem::homes_in).
+    #[arg(long, default_value_t = 1, requires = "contents")]
+    split_seed: u64,
+    #[arg(long, default_value_t = 0.2, requires = "contents")]
+    held_out_share: f64,
 }
 
 impl Generate {
@@ -320,7 +334,17 @@ impl Generate {
             None => HousePriors::builtin(),
         };
         std::fs::create_dir_all(&self.out_dir).with_context(|| format!("creating {}", self.out_dir.display()))?;
-        let houses = generator::generate_corpus(&priors, self.seed, self.count, (self.min_rooms, self.max_rooms), self.layout)?;
+        let houses = match &self.contents {
+            None => generator::generate_corpus(&priors, self.seed, self.count, (self.min_rooms, self.max_rooms), self.layout)?,
+            Some(path) => {
+                let homes = load_homes_part(path, &self.contents_part, self.split_seed, self.held_out_share)?;
+                let real = generator::RealContents::of(homes.iter());
+                (0..self.count as u64)
+                    .map(|i| generator::generate_house_with_contents(&priors, self.seed + i, self.layout, &real))
+                    .collect::<Option<Vec<_>>>()
+                    .with_context(|| format!("{}: no homes in the `{}` part", path.display(), self.contents_part))?
+            }
+        };
         let (mut rooms, mut objects) = (0, 0);
         for house in &houses {
             save_scene(house, &self.out_dir.join(format!("{}.json", house.name)))?;
@@ -411,20 +435,8 @@ impl LearnSrg {
         let scenes = if self.scenes.is_empty() { Vec::new() } else { load_scenes(&self.scenes)? };
         let mut srg = Srg::from_scenes(&scenes);
         if let Some(path) = &self.homes {
-            use srgnav::scene::hm3dsem::{HomesFile, HomesPart, homes_in};
-            let part: HomesPart = serde_yaml_ng::from_str(&self.homes_part)
-                .with_context(|| format!("--homes-part is `{}`: give train, held-out or all", self.homes_part))?;
-            let file = HomesFile::load(path)?;
-            let homes = homes_in(&file.statistics.homes, self.split_seed, self.held_out_share, part);
-            println!(
-                "{} of {} homes ({}, seed {}, {:.0}% held out)",
-                homes.len(),
-                file.statistics.homes.len(),
-                self.homes_part,
-                self.split_seed,
-                100.0 * self.held_out_share
-            );
-            srg.add_homes(homes);
+            let homes = load_homes_part(path, &self.homes_part, self.split_seed, self.held_out_share)?;
+            srg.add_homes(&homes);
         }
         if let Some(path) = &self.trajectories {
             srg.add_trajectories(&read_jsonl(path)?);
@@ -446,6 +458,23 @@ impl LearnSrg {
         );
         Ok(())
     }
+}
+
+/// The homes of one part of a homes file's seeded split, saying how many of how many.
+fn load_homes_part(path: &Path, part: &str, seed: u64, held_out_share: f64) -> anyhow::Result<Vec<srgnav::scene::hm3dsem::Home>> {
+    use srgnav::scene::hm3dsem::{HomesFile, HomesPart, homes_in};
+    let which: HomesPart =
+        serde_yaml_ng::from_str(part).map_err(|_| anyhow::anyhow!("homes part `{part}`: give train, held-out or all"))?;
+    let file = HomesFile::load(path)?;
+    let homes: Vec<_> = homes_in(&file.statistics.homes, seed, held_out_share, which).into_iter().cloned().collect();
+    println!(
+        "{} of {} homes of {} ({part}, split seed {seed}, {:.0}% held out)",
+        homes.len(),
+        file.statistics.homes.len(),
+        path.display(),
+        100.0 * held_out_share
+    );
+    Ok(homes)
 }
 
 fn save_scene(scene: &Scene, path: &Path) -> anyhow::Result<()> {

@@ -17,7 +17,7 @@ mod visibility;
 pub use derived_walls::{DERIVED_DOOR_WIDTH, walls_from_floors};
 pub use footprint::Footprint;
 pub use format::{SCENE_FORMAT, SCENE_FORMAT_VERSION, SceneLoadError, load_scenes};
-pub use generator::{HousePriors, LayoutKind, generate_corpus, generate_house};
+pub use generator::{HousePriors, LayoutKind, RealContents, generate_corpus, generate_house, generate_house_with_contents};
 pub use geodesic::{GeodesicPath, Geodesics, ShortestPaths};
 pub use visibility::{WallMap, objects_in_sight, objects_in_sight_among, objects_in_sight_from};
 

@@ -270,21 +270,90 @@ pub fn generate_house(priors: &HousePriors, seed: u64, rooms: (usize, usize), la
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let room_count = rng.random_range(min..=max);
-    // hub houses keep the names and sources they always had, so earlier results reproduce
-    let (name, source, rooms) = match layout {
-        LayoutKind::Hub => {
-            let plan = hub::plan_rooms(priors, room_count, &mut rng);
-            (format!("house_{seed:06}"), format!("generated:seed={seed}"), hub::lay_out(priors, &plan, &mut rng))
-        }
-        LayoutKind::Home => {
-            (format!("home_{seed:06}"), format!("generated:layout=home,seed={seed}"), home::lay_out(priors, room_count, &mut rng))
-        }
-    };
-    let layout = rooms;
-    let mut scene = Scene { name, source, regions: layout.regions(), objects: Vec::new(), nav: layout.nav_graph(), walls: layout.walls() };
-    scene.objects = place_objects(priors, &layout, &mut rng);
+    let (mut scene, plan) = lay_out_house(priors, seed, room_count, layout, &mut rng);
+    scene.objects = place_objects(priors, &plan, &mut rng);
     debug_assert!(scene.validate().is_ok());
     Ok(scene)
+}
+
+/// What scanned homes' regions hold, by region class, for houses with real contents.
+#[derive(Clone, Debug, Default)]
+pub struct RealContents {
+    /// Region class -> the contents (class -> instances) of every region of it.
+    by_class: BTreeMap<String, Vec<BTreeMap<String, u64>>>,
+    /// The contents of the regions with no class (unknown rooms, ties).
+    unlabelled: Vec<BTreeMap<String, u64>>,
+    /// Each home's number of regions: the room counts houses follow.
+    room_counts: Vec<usize>,
+}
+
+impl RealContents {
+    /// The regions of `homes`.
+    pub fn of<'a>(homes: impl IntoIterator<Item = &'a super::hm3dsem::Home>) -> RealContents {
+        let mut contents = RealContents::default();
+        for home in homes {
+            contents.room_counts.push(home.regions.len());
+            for region in &home.regions {
+                match &region.proposal {
+                    Some(class) => contents.by_class.entry(class.clone()).or_default().push(region.objects.clone()),
+                    None => contents.unlabelled.push(region.objects.clone()),
+                }
+            }
+        }
+        contents
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.room_counts.is_empty()
+    }
+}
+
+/// Generates one house from `seed` in `layout` whose rooms hold what real regions hold: its
+/// room count is a home's of `real` (drawn by the seed, within the layout's range), and each
+/// room takes the objects, classes and counts, of a real region of its class drawn by the seed
+/// (a room of a class no real region has, of a region with no class), placed by the
+/// generator's rules. Named `<layout name>_<seed>_real`. `None` when `real` is empty.
+pub fn generate_house_with_contents(priors: &HousePriors, seed: u64, layout: LayoutKind, real: &RealContents) -> Option<Scene> {
+    if real.is_empty() {
+        return None;
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (lo, hi) = layout.room_range();
+    let room_count = real.room_counts[rng.random_range(0..real.room_counts.len())].clamp(lo, hi);
+    let (mut scene, plan) = lay_out_house(priors, seed, room_count, layout, &mut rng);
+    let mut objects = Vec::new();
+    for (room, (rect, label)) in plan.rects.iter().zip(&plan.labels).enumerate() {
+        let pool = real.by_class.get(label).filter(|p| !p.is_empty()).unwrap_or(&real.unlabelled);
+        let Some(contents) = (!pool.is_empty()).then(|| &pool[rng.random_range(0..pool.len())]) else { continue };
+        for (category, &count) in contents {
+            // a class the priors give no size has no box to place (the name map keeps only sized ones)
+            let Some(&size) = priors.object_sizes.get(category) else { continue };
+            for _ in 0..count {
+                place_one(category, size, rect, room, &mut rng, &mut objects);
+            }
+        }
+    }
+    scene.objects = objects;
+    scene.name = format!("{}_real", scene.name);
+    scene.source = format!("{},contents=real-regions", scene.source);
+    debug_assert!(scene.validate().is_ok());
+    Some(scene)
+}
+
+/// The rooms of a house of `room_count` rooms, with no objects yet, and its plan.
+fn lay_out_house<R: Rng>(priors: &HousePriors, seed: u64, room_count: usize, layout: LayoutKind, rng: &mut R) -> (Scene, Layout) {
+    // hub houses keep the names and sources they always had, so earlier results reproduce
+    let (name, source, plan) = match layout {
+        LayoutKind::Hub => {
+            let plan = hub::plan_rooms(priors, room_count, rng);
+            (format!("house_{seed:06}"), format!("generated:seed={seed}"), hub::lay_out(priors, &plan, rng))
+        }
+        LayoutKind::Home => {
+            (format!("home_{seed:06}"), format!("generated:layout=home,seed={seed}"), home::lay_out(priors, room_count, rng))
+        }
+    };
+    let scene = Scene { name, source, regions: plan.regions(), objects: Vec::new(), nav: plan.nav_graph(), walls: plan.walls() };
+    (scene, plan)
 }
 
 pub(super) fn pick_weighted<'a, R: Rng>(rng: &mut R, options: &[(&'a str, f64)]) -> Option<&'a str> {
@@ -475,24 +544,30 @@ fn place_objects<R: Rng>(priors: &HousePriors, layout: &Layout, rng: &mut R) -> 
             let count = rng.random_range(prior.count[0]..=prior.count[1]);
             let size = priors.object_sizes[&prior.category];
             for _ in 0..count {
-                let margin = 0.1 + size[0].max(size[1]) / 2.0;
-                let along = |lo: f64, hi: f64, rng: &mut R| {
-                    if hi - lo > 2.0 * margin { rng.random_range(lo + margin..hi - margin) } else { (lo + hi) / 2.0 }
-                };
-                let x = along(rect.x0, rect.x1, rng);
-                let y = along(rect.y0, rect.y1, rng);
-                objects.push(Object {
-                    id: objects.len(),
-                    category: prior.category.clone(),
-                    position: Point::new(x, y, size[2] / 2.0),
-                    size,
-                    region: room,
-                    yaw: 0.0,
-                });
+                place_one(&prior.category, size, rect, room, rng, &mut objects);
             }
         }
     }
     objects
+}
+
+/// Places one object of `category` at a random spot of room `room` (`rect`), clear of its
+/// walls by half its size and 0.1 m.
+fn place_one<R: Rng>(category: &str, size: [f64; 3], rect: &Rect, room: usize, rng: &mut R, objects: &mut Vec<Object>) {
+    let margin = 0.1 + size[0].max(size[1]) / 2.0;
+    let along = |lo: f64, hi: f64, rng: &mut R| {
+        if hi - lo > 2.0 * margin { rng.random_range(lo + margin..hi - margin) } else { (lo + hi) / 2.0 }
+    };
+    let x = along(rect.x0, rect.x1, rng);
+    let y = along(rect.y0, rect.y1, rng);
+    objects.push(Object {
+        id: objects.len(),
+        category: category.to_owned(),
+        position: Point::new(x, y, size[2] / 2.0),
+        size,
+        region: room,
+        yaw: 0.0,
+    });
 }
 
 /// Generates `count` houses with seeds `first_seed`, `first_seed + 1`, ...
