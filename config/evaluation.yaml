@@ -9,6 +9,9 @@ also_under: [exact]
 models:
   generated: runs/results/model_generated.json
   generated+17DRP5sb8fy: runs/results/model_generated_mp3d.json
+  # the generated houses' counts and paths plus the includes and co-occurrence of HM3DSem's
+  # 145 training homes (launch_scripts/results.sh)
+  generated+hm3d: runs/results/model_generated_hm3d.json
 rcn:
   generated: runs/results/rcn_generated.json
   generated+17DRP5sb8fy: runs/results/rcn_generated_mp3d.json
@@ -23,13 +26,21 @@ splits:
   - name: held-out hub houses (the earlier generator)
     scenes: [runs/results/test_hub_houses]
     models: [generated]
+  # generated layouts whose rooms hold what the 36 held-out HM3DSem homes' regions hold
+  # (srgnav generate --contents): real in what they hold, unseen by training
+  - name: held-out houses with HM3D contents
+    scenes: [runs/results/test_real_houses]
+    models: [generated, generated+hm3d]
+    aims:  # issue 22's: at least nearest-frontier's SPL + 0.03, paired
+      - { versus: nearest-frontier, min_gain: 0.03 }
   - name: Matterport3D 17DRP5sb8fy
     scenes: [runs/results/mp3d/17DRP5sb8fy.json]
-    models: [generated, generated+17DRP5sb8fy]
+    models: [generated, generated+17DRP5sb8fy, generated+hm3d]
     seen_in_training: [generated+17DRP5sb8fy]
-    aims:  # issue 21's: not worse than the best semantics-blind policy
+    aims:  # issue 21's: not worse than the best semantics-blind policy; issue 22's: + 0.03
       - { versus: nearest-frontier, not_worse: true }
       - { versus: frontier, not_worse: true }
+      - { versus: nearest-frontier, min_gain: 0.03 }
     paper:
       label: "paper, SRG (Matterport3D simulator, not ours)"
       success: 0.864
@@ -48,3 +59,9 @@ estimation_cost:
   test_scenes: [runs/results/test_houses]
   quality_sets:
     Matterport3D 17DRP5sb8fy: [runs/results/mp3d/17DRP5sb8fy.json]
+# estimation on the regions of the 36 HM3DSem homes the seeded split holds out
+home_regions:
+  homes: runs/hm3d/homes.json
+  split_seed: 1
+  held_out_share: 0.2
+  models: [generated, generated+hm3d]

@@ -6,6 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 out=runs/results
 mp3d=${SRGNAV_MP3D_DIR:-../shared/data/mp3d}
+hm3d=${SRGNAV_HM3DSEM_DIR:-../shared/data/hm3dsem}
 mkdir -p "$out"
 cargo build --release --quiet
 srgnav=target/release/srgnav
@@ -35,7 +36,21 @@ tune_all "$out/model_generated.json" generated
 $srgnav train-rcn --quiet --scenes "$out/train_houses" -o "$out/rcn_generated.json"
 
 plan=config/evaluation_generated.yaml
-if [ -f "$mp3d/17DRP5sb8fy.house" ]; then
+if [ -f "$mp3d/17DRP5sb8fy.house" ] && [ -f "$hm3d/HM3DSem-v0.2-statistics.zip" ]; then
+  # HM3DSem's scanned homes (names mapped over the category mapping 17DRP5sb8fy.house lists):
+  # test houses holding what the held-out homes' regions hold, and a model that also counts
+  # the training homes
+  mkdir -p runs/hm3d
+  $srgnav import-hm3dsem --statistics "$hm3d/HM3DSem-v0.2-statistics.zip" --category-mapping "$mp3d/17DRP5sb8fy.house" \
+    -o runs/hm3d/homes.json
+  rm -rf "$out/test_real_houses"
+  $srgnav generate --seed 100000 --count 10 --contents runs/hm3d/homes.json --contents-part held-out --out-dir "$out/test_real_houses"
+  $srgnav srg --scenes "$out/train_houses" --trajectories "$out/train_trajectories.jsonl" \
+    --homes runs/hm3d/homes.json --homes-part train -o "$out/srg_generated_hm3d.json"
+  $srgnav train --quiet --srg "$out/srg_generated_hm3d.json" --trajectories "$out/train_trajectories.jsonl" \
+    -o "$out/model_generated_hm3d.json"
+  tune_all "$out/model_generated_hm3d.json" generated_hm3d
+
   mkdir -p "$out/mp3d"
   $srgnav import-mp3d --house "$mp3d/17DRP5sb8fy.house" --connectivity "$mp3d/17DRP5sb8fy_connectivity.json" \
     -o "$out/mp3d/17DRP5sb8fy.json"
@@ -49,6 +64,6 @@ if [ -f "$mp3d/17DRP5sb8fy.house" ]; then
   $srgnav train-rcn --quiet --scenes "$out/train_houses" "$out/mp3d/17DRP5sb8fy.json" -o "$out/rcn_generated_mp3d.json"
   plan=config/evaluation.yaml
 else
-  echo "no Matterport3D data at $mp3d: evaluating on generated houses only"
+  echo "no Matterport3D data at $mp3d or no HM3DSem statistics at $hm3d: evaluating on generated houses only"
 fi
 $srgnav eval --plan "$plan" --report docs/results.md --figures docs/results --work-dir "$out/eval"

@@ -372,3 +372,16 @@ fn the_approach_to_a_bed_ends_at_a_viewpoint_within_reach_and_the_stop_there_suc
     let edge = scene.objects[0].footprint().distance_to([end[0], end[1]]);
     assert!((0.18..=1.0).contains(&edge), "stopped {edge:.2} m from the box, at {end:?}");
 }
+
+#[test]
+fn the_shipped_evaluation_plans_parse_and_name_only_known_models() {
+    use srgnav::evaluation::report::Plan;
+    for file in ["config/evaluation.yaml", "config/evaluation_generated.yaml"] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
+        let plan: Plan = serde_yaml_ng::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let named = plan.splits.iter().flat_map(|s| &s.models).chain(plan.home_regions.iter().flat_map(|h| &h.models));
+        for model in named {
+            assert!(plan.models.contains_key(model), "{file} names model `{model}` it does not list");
+        }
+    }
+}

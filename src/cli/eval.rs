@@ -8,8 +8,9 @@ use srgnav::decision::per_detection;
 use srgnav::decision::{Detection, EstimatorParams, NaiveBayes, Rcn, RcnLabeler, RegionEstimator, RoomEstimator, RoomModel, RoomParams};
 use srgnav::evaluation::metrics::{spl, success_within};
 use srgnav::evaluation::report::{
-    AblationRow, AimCheck, Bootstrap, CostPlan, CostRow, GoalRow, HeadroomRow, Plan, QualityRow, Row, SplitPlan, ablation_table,
-    aims_table, cost_table, effort_table, goal_table, headroom_table, metrics_table, paired_comparisons, quality_table, stops_table,
+    AblationRow, AimCheck, Bootstrap, CostPlan, CostRow, GoalRow, HeadroomRow, HomeRegionRow, HomeRegionsPlan, Plan, QualityRow, Row,
+    SplitPlan, ablation_table, aims_table, cost_table, effort_table, goal_table, headroom_table, home_region_table, metrics_table,
+    paired_comparisons, quality_table, stops_table,
 };
 use srgnav::evaluation::{
     DetectorPreset, Episode, EpisodeResult, EvalConfig, Knowledge, Policy, Summary, World, evaluate, make_episodes, read_episodes,
@@ -140,6 +141,9 @@ impl Eval {
         }
         if let Some(cost) = &plan.estimation_cost {
             self.estimation_cost(cost, &models, &config, &mut report)?;
+        }
+        if let Some(homes) = &plan.home_regions {
+            home_regions_section(homes, &models, &mut report)?;
         }
         if let Some(first) = runs.first() {
             self.figures_for(first, &plan, &models, &config, &mut report)?;
@@ -507,6 +511,73 @@ impl Eval {
         )?;
         Ok(())
     }
+}
+
+/// How each model's estimates read the regions of held-out scanned homes: room top-1 against
+/// HM3DSem's proposals, and the AUC of "the region holds the target" from its other objects.
+fn home_regions_section(plan: &HomeRegionsPlan, models: &Models, report: &mut String) -> anyhow::Result<()> {
+    use srgnav::decision::{NaiveBayes, RoomEstimator, RoomModel, RoomParams};
+    use srgnav::evaluation::{HoldsScore, OBJECTNAV_CATEGORIES, holds_target_auc, proposal_top1};
+    use srgnav::navigator::UtilityChooser;
+    use srgnav::scene::hm3dsem::{HomesFile, HomesPart, homes_in};
+    let file = HomesFile::load(&plan.homes)?;
+    let held_out = homes_in(&file.statistics.homes, plan.split_seed, plan.held_out_share, HomesPart::HeldOut);
+    let regions: Vec<_> = held_out.iter().flat_map(|h| &h.regions).collect();
+    let mut rows = Vec::new();
+    for name in &plan.models {
+        let model = models.models.get(name).with_context(|| format!("home_regions names unknown model `{name}`"))?;
+        let srg = &model.srg;
+        let rooms = RoomEstimator::new(srg, RoomParams::default()).map_err(anyhow::Error::msg)?;
+        let naive = NaiveBayes::new(srg).map_err(anyhow::Error::msg)?;
+        let targets: Vec<&str> = OBJECTNAV_CATEGORIES.iter().copied().filter(|c| model.object_labels.iter().any(|l| l == c)).collect();
+        let labels = RoomModel::region_labels(&rooms).to_vec();
+        let includes = |room: &dyn RoomModel, others: &[&str], target: &str| -> f64 {
+            room.posterior(others).iter().zip(room.region_labels()).map(|(p, r)| p * srg.includes_weight(r, target)).sum()
+        };
+        let by_rooms = |others: &[&str], target: &str| includes(&rooms, others, target);
+        let by_naive = |others: &[&str], target: &str| includes(&naive, others, target);
+        let choosers: BTreeMap<&str, UtilityChooser> =
+            targets.iter().map(|t| (*t, UtilityChooser::from_model(model, &labels, t, false))).collect();
+        let by_gcn = |others: &[&str], target: &str| choosers[target].gain(Some(&rooms.posterior(others)));
+        let co = &srg.co_occurrence;
+        let by_co = |others: &[&str], target: &str| {
+            let mut distinct: Vec<&str> = others.to_vec();
+            distinct.dedup();
+            if distinct.is_empty() {
+                return co.containing.get(target).map_or(0.0, |n| *n as f64 / co.regions.max(1) as f64);
+            }
+            distinct.iter().map(|o| co.weight(o, target)).sum::<f64>() / distinct.len() as f64
+        };
+        let mut scorers: Vec<(&str, Option<(usize, f64)>, &HoldsScore)> = vec![
+            ("room posterior × includes (srgnav's rooms)", Some(proposal_top1(&rooms, &regions)), &by_rooms),
+            ("naive Bayes × includes (yardstick)", Some(proposal_top1(&naive, &regions)), &by_naive),
+            ("GCN similarity over the room posterior (srgnav's gain)", None, &by_gcn),
+        ];
+        if !co.is_empty() {
+            scorers.push(("co-occurrence: mean over the other classes of p(target in a region given the class in it)", None, &by_co));
+        }
+        for (scorer, top1, score) in scorers {
+            rows.push(HomeRegionRow { model: name.clone(), scorer: scorer.into(), top1, auc: holds_target_auc(&regions, &targets, score) });
+        }
+    }
+    let table = home_region_table(&rows);
+    println!("held-out home regions:\n{table}");
+    writeln!(
+        report,
+        "## Estimation on held-out scanned homes (HM3DSem v0.2)\n\n\
+         The {} regions of the {} homes held out of {} by the seeded split (seed {}, {:.0}% held out; `srgnav::scene::hm3dsem::homes_in`), \
+         from {}. They have no geometry: each region is the bag of its objects. Room top-1 is against HM3DSem's room proposals, \
+         which it **voted from the same object names**, so it partly measures agreement with that vote; regions voted unknown or tied are not \
+         counted. The AUC asks, for each ObjectNav target the model knows, whether the region's other objects (the target's own left out) rank \
+         the regions holding it above the rest: no room label is involved. The mean over targets is shown.\n\n{table}",
+        regions.len(),
+        held_out.len(),
+        file.statistics.homes.len(),
+        plan.split_seed,
+        100.0 * plan.held_out_share,
+        plan.homes.display()
+    )?;
+    Ok(())
 }
 
 /// What a perfect prior could gain on each split, and how much of it srgnav takes.

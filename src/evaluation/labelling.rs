@@ -5,6 +5,7 @@
 use crate::decision::frames::Frame;
 use crate::decision::rooms::per_detection;
 use crate::decision::{RoomEstimator, RoomModel, RoomParams};
+use crate::scene::hm3dsem::RegionContents;
 use std::collections::BTreeMap;
 
 /// Bins of top-1 confidence for the calibration error.
@@ -106,6 +107,73 @@ pub fn fit_room_params(rooms: &RoomEstimator, frames: &[Frame], blocked: impl Fn
     best.1
 }
 
+/// A scorer of "this region holds a `target`" from the classes of its other objects (each
+/// class once per instance).
+pub type HoldsScore<'a> = dyn Fn(&[&str], &str) -> f64 + 'a;
+
+/// Share of `regions` with a proposal among `model`'s classes whose posterior, from all of the
+/// region's objects, puts the proposal first; and how many such regions there were. The
+/// proposals are HM3DSem's votes from object names, so this partly measures agreement with
+/// that vote.
+pub fn proposal_top1(model: &dyn RoomModel, regions: &[&RegionContents]) -> (usize, f64) {
+    let labels = model.region_labels();
+    let (mut counted, mut right) = (0usize, 0usize);
+    for region in regions {
+        let Some(truth) = region.proposal.as_deref().and_then(|p| labels.iter().position(|l| l == p)) else { continue };
+        let classes = instances(region, None);
+        counted += 1;
+        right += usize::from(argmax(&model.posterior(&classes)) == truth);
+    }
+    (counted, if counted == 0 { f64::NAN } else { right as f64 / counted as f64 })
+}
+
+/// The area under the ROC curve of `score` telling the regions that hold a `target` from those
+/// that do not, from each region's other objects (the target's own instances left out), for
+/// every target of `targets` with at least one region of each kind; their mean, and how many
+/// targets counted. Ties count one half (Mann-Whitney).
+pub fn holds_target_auc(regions: &[&RegionContents], targets: &[&str], score: &HoldsScore) -> (usize, f64) {
+    let mut aucs = Vec::new();
+    for &target in targets {
+        let (mut yes, mut no) = (Vec::new(), Vec::new());
+        for region in regions {
+            let s = score(&instances(region, Some(target)), target);
+            if region.objects.get(target).is_some_and(|n| *n > 0) { yes.push(s) } else { no.push(s) }
+        }
+        if yes.is_empty() || no.is_empty() {
+            continue;
+        }
+        let wins: f64 = yes
+            .iter()
+            .map(|y| {
+                no.iter()
+                    .map(|n| {
+                        if y > n {
+                            1.0
+                        } else if y == n {
+                            0.5
+                        } else {
+                            0.0
+                        }
+                    })
+                    .sum::<f64>()
+            })
+            .sum();
+        aucs.push(wins / (yes.len() * no.len()) as f64);
+    }
+    let mean = if aucs.is_empty() { f64::NAN } else { aucs.iter().sum::<f64>() / aucs.len() as f64 };
+    (aucs.len(), mean)
+}
+
+/// A region's object classes, one per instance, in class order, without `leave_out`'s.
+fn instances<'a>(region: &'a RegionContents, leave_out: Option<&str>) -> Vec<&'a str> {
+    region
+        .objects
+        .iter()
+        .filter(|(class, _)| Some(class.as_str()) != leave_out)
+        .flat_map(|(class, n)| std::iter::repeat_n(class.as_str(), *n as usize))
+        .collect()
+}
+
 fn argmax(p: &[f64]) -> usize {
     (0..p.len()).fold(0, |best, i| if p[i] > p[best] { i } else { best })
 }
@@ -121,6 +189,35 @@ mod tests {
             regions: regions.iter().map(|r| r.to_string()).collect(),
             region_ids: ids.to_vec(),
         }
+    }
+
+    fn region(proposal: Option<&str>, objects: &[(&str, u64)]) -> RegionContents {
+        RegionContents {
+            region: 0,
+            proposal: proposal.map(str::to_owned),
+            objects: objects.iter().map(|(c, n)| (c.to_string(), *n)).collect(),
+        }
+    }
+
+    #[test]
+    fn the_auc_ranks_regions_holding_the_target_above_the_others_from_their_other_objects() {
+        let regions = [
+            region(None, &[("sink", 1), ("toilet", 1)]),
+            region(None, &[("sink", 2), ("towel", 1)]),
+            region(None, &[("bed", 1), ("towel", 1)]),
+            region(None, &[("bed", 1)]),
+        ];
+        let refs: Vec<&RegionContents> = regions.iter().collect();
+        // a score that counts towels and toilets: both sink regions hold one, one of the two
+        // others does too (a tie with the second sink region)
+        let score = |others: &[&str], _: &str| others.iter().filter(|c| **c == "towel" || **c == "toilet").count() as f64;
+        let (targets, auc) = holds_target_auc(&refs, &["sink", "tv_monitor"], &score);
+        assert_eq!(targets, 1, "no region holds a tv_monitor: not counted");
+        // pairs (yes, no): (1, 1) tie, (1, 0) win, (1, 1) tie, (1, 0) win: 3 of 4
+        assert!((auc - 0.75).abs() < 1e-12, "{auc}");
+        // the target's own instances are left out of what the score sees
+        let sees_sink = |others: &[&str], _: &str| f64::from(u8::from(others.contains(&"sink")));
+        assert_eq!(holds_target_auc(&refs, &["sink"], &sees_sink).1, 0.5);
     }
 
     #[test]

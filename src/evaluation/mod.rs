@@ -21,7 +21,7 @@ pub use detector::{
 };
 pub use episodes::{Episode, OBJECTNAV_CATEGORIES, RecordFileError, make_episodes, read_episodes, write_episodes};
 pub use ground_truth::GroundTruthLabeler;
-pub use labelling::{fit_room_params, label_quality};
+pub use labelling::{HoldsScore, fit_room_params, holds_target_auc, label_quality, proposal_top1};
 pub use metrics::{EndReason, EpisodeOutcome, Estimate, GoalCounts, Summary};
 pub use perfect::TrueGains;
 pub use simulator::{Command, EpisodeRun, EpisodeSim, Frame, SimError, Trace, run_navigator, run_oracle, run_random_actions};

@@ -26,6 +26,9 @@ pub struct Plan {
     pub ablation: Option<AblationPlan>,
     #[serde(default)]
     pub estimation_cost: Option<CostPlan>,
+    /// Estimation on the regions of held-out scanned homes (no geometry).
+    #[serde(default)]
+    pub home_regions: Option<HomeRegionsPlan>,
     /// Step budgets for the success-versus-budget plot.
     #[serde(default = "default_budgets")]
     pub budgets: Vec<u32>,
@@ -156,6 +159,57 @@ pub struct CostPlan {
     /// Further test sets for the estimation quality table, by name (e.g. a real scene).
     #[serde(default)]
     pub quality_sets: std::collections::BTreeMap<String, Vec<PathBuf>>,
+}
+
+/// The regions of a part of the HM3DSem homes, and the models whose estimates are measured on
+/// them.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HomeRegionsPlan {
+    /// A homes file (`srgnav import-hm3dsem`).
+    pub homes: PathBuf,
+    /// The seeded split (srgnav::scene::hm3dsem::homes_in); the held-out part is measured.
+    #[serde(default = "default_split_seed")]
+    pub split_seed: u64,
+    #[serde(default = "default_held_out_share")]
+    pub held_out_share: f64,
+    /// Names from `models`.
+    pub models: Vec<String>,
+}
+
+fn default_split_seed() -> u64 {
+    1
+}
+
+fn default_held_out_share() -> f64 {
+    0.2
+}
+
+/// One scorer's quality on the held-out homes' regions.
+pub struct HomeRegionRow {
+    pub model: String,
+    pub scorer: String,
+    /// Regions with a proposal among the model's classes, and the share the scorer's room
+    /// posterior puts first (`None`: the scorer has no room posterior).
+    pub top1: Option<(usize, f64)>,
+    /// Targets counted, and the mean AUC of "the region holds the target".
+    pub auc: (usize, f64),
+}
+
+/// The estimation table on held-out scanned homes' regions.
+pub fn home_region_table(rows: &[HomeRegionRow]) -> String {
+    let mut out = String::from(
+        "| model | scorer | regions with a proposal | room top-1 against the proposal | targets | AUC: the region holds the target |\n\
+         |---|---|---:|---:|---:|---:|\n",
+    );
+    for r in rows {
+        let (regions, top1) = match r.top1 {
+            Some((n, share)) => (n.to_string(), format!("{share:.3}")),
+            None => ("—".into(), "—".into()),
+        };
+        out += &format!("| {} | {} | {regions} | {top1} | {} | {:.3} |\n", r.model, r.scorer, r.auc.0, r.auc.1);
+    }
+    out
 }
 
 /// One estimator's quality on one test set.
