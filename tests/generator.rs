@@ -269,7 +269,7 @@ fn a_house_with_real_contents_holds_in_each_room_what_a_real_region_of_its_class
                 _ => &[&[("chair", 1)], &[]],
             };
             let held: Vec<(&str, u64)> = held.into_iter().collect();
-            assert!(expected.iter().any(|e| *e == held.as_slice()), "{} room {room} ({}) holds {held:?}", house.name, region.label);
+            assert!(expected.contains(&held.as_slice()), "{} room {room} ({}) holds {held:?}", house.name, region.label);
         }
     }
     assert!(room_counts.iter().all(|n| [8, 24].contains(n)) && room_counts.len() == 2, "{room_counts:?}");

@@ -548,7 +548,9 @@ fn home_regions_section(plan: &HomeRegionsPlan, models: &Models, report: &mut St
             }
             distinct.iter().map(|o| co.weight(o, target)).sum::<f64>() / distinct.len() as f64
         };
-        let mut scorers: Vec<(&str, Option<(usize, f64)>, &HoldsScore)> = vec![
+        // (name, room top-1 against the proposals if it has a room posterior, score)
+        type Scorer<'a> = (&'a str, Option<(usize, f64)>, &'a HoldsScore<'a>);
+        let mut scorers: Vec<Scorer> = vec![
             ("room posterior × includes (srgnav's rooms)", Some(proposal_top1(&rooms, &regions)), &by_rooms),
             ("naive Bayes × includes (yardstick)", Some(proposal_top1(&naive, &regions)), &by_naive),
             ("GCN similarity over the room posterior (srgnav's gain)", None, &by_gcn),

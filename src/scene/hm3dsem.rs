@@ -250,7 +250,7 @@ pub enum HomesPart {
 /// The rule that splits homes: each home's key is the SHA-256 of the seed (8 bytes, little
 /// endian) followed by its name; the `held_out_share` of the homes with the smallest keys,
 /// rounded to the nearest whole home, are held out. Returns the homes of `part`, in file order.
-pub fn homes_in<'a>(homes: &'a [Home], seed: u64, held_out_share: f64, part: HomesPart) -> Vec<&'a Home> {
+pub fn homes_in(homes: &[Home], seed: u64, held_out_share: f64, part: HomesPart) -> Vec<&Home> {
     use sha2::{Digest, Sha256};
     let key = |name: &str| {
         let mut hash = Sha256::new();
