@@ -30,7 +30,8 @@ splits:
   # (srgnav generate --contents): real in what they hold, unseen by training
   - name: held-out houses with HM3D contents
     scenes: [runs/results/test_real_houses]
-    models: [generated, generated+hm3d]
+    # the model that counts real homes first: the aims and the headroom judge it
+    models: [generated+hm3d, generated]
     aims:  # issue 22's: at least nearest-frontier's SPL + 0.03, paired
       - { versus: nearest-frontier, min_gain: 0.03 }
   - name: Matterport3D 17DRP5sb8fy

@@ -1,6 +1,8 @@
 //! `srgnav import-hm3dsem`: HM3DSem's statistics imported with one command, bad rows named and
 //! skipped, and a summary; then counted into an SRG.
 
+mod common;
+
 use srgnav::scene::hm3dsem::HomesFile;
 use srgnav::srg::Srg;
 use std::path::PathBuf;
@@ -84,12 +86,34 @@ fn one_command_imports_the_statistics_names_the_row_it_skips_and_ends_with_a_sum
 }
 
 #[test]
-fn a_missing_statistics_file_or_a_bad_part_is_an_error_naming_it() {
+fn a_missing_statistics_file_a_bad_part_or_a_bad_share_is_an_error_naming_it() {
     let dir = tempfile::tempdir().unwrap();
     let run = srgnav().args(["import-hm3dsem", "--statistics"]).arg(dir.path()).arg("-o").arg(dir.path().join("h.json")).output().unwrap();
     assert!(!run.status.success());
     let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(stderr.contains("Per_Scene_Region_Votes.csv") || stderr.contains("Per_Scene_Region_Neighborhoods.csv"), "{stderr}");
+    // the region objects are read first
+    assert!(stderr.contains("Per_Scene_Region_Neighborhoods.csv") && stderr.contains("No such file"), "{stderr}");
+    statistics(dir.path());
+    let homes = dir.path().join("homes.json");
+    let names = root().join("config/hm3dsem_names.yaml");
+    let import = srgnav()
+        .args(["import-hm3dsem", "--statistics"])
+        .arg(dir.path())
+        .arg("--names")
+        .arg(&names)
+        .arg("-o")
+        .arg(&homes)
+        .output()
+        .unwrap();
+    assert!(import.status.success());
+    let srg = |extra: &[&str]| {
+        let run = srgnav().args(["srg", "--homes"]).arg(&homes).args(extra).arg("-o").arg(dir.path().join("s.json")).output().unwrap();
+        (run.status.success(), String::from_utf8_lossy(&run.stderr).into_owned())
+    };
+    let (ok, stderr) = srg(&["--homes-part", "tested"]);
+    assert!(!ok && stderr.contains("unknown part `tested` of the homes"), "{stderr}");
+    let (ok, stderr) = srg(&["--held-out-share", "1.5"]);
+    assert!(!ok && stderr.contains("held_out_share") && stderr.contains("1.5"), "{stderr}");
 }
 
 /// `../shared/data/hm3dsem` beside the checkout, or `$SRGNAV_HM3DSEM_DIR`; `None` when absent
@@ -110,13 +134,19 @@ fn the_published_statistics_import_whole_with_the_figures_their_readme_gives() {
     let Some(zip) = hm3dsem_zip() else { return };
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("homes.json");
-    let house = zip.parent().unwrap().join("../mp3d/17DRP5sb8fy.house");
-    let mut command = srgnav();
-    command.args(["import-hm3dsem", "--statistics"]).arg(&zip).arg("--names").arg(root().join("config/hm3dsem_names.yaml"));
-    if house.exists() {
-        command.arg("--category-mapping").arg(&house);
-    }
-    let run = command.arg("-o").arg(&out).output().unwrap();
+    // the names of most classes come from Matterport's category mapping, which a .house lists
+    let Some(mp3d) = common::mp3d_dir() else { return };
+    let run = srgnav()
+        .args(["import-hm3dsem", "--statistics"])
+        .arg(&zip)
+        .arg("--names")
+        .arg(root().join("config/hm3dsem_names.yaml"))
+        .arg("--category-mapping")
+        .arg(mp3d.join("17DRP5sb8fy.house"))
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
     let stdout = String::from_utf8_lossy(&run.stdout);
     assert!(run.status.success(), "{stdout}{}", String::from_utf8_lossy(&run.stderr));
     let file = HomesFile::load(&out).unwrap();

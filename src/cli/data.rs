@@ -3,6 +3,7 @@
 use anyhow::{Context, bail};
 use clap::Args;
 use srgnav::scene::generator::{self, HousePriors};
+use srgnav::scene::hm3dsem::HomesPart;
 use srgnav::scene::{Scene, load_scenes, mp3d};
 use srgnav::srg::Srg;
 use srgnav::trajectory::{TrajectoryOptions, read_jsonl, valid_trajectories, write_jsonl};
@@ -319,11 +320,19 @@ pub struct Generate {
     contents: Option<PathBuf>,
     /// Which homes of the seeded split give the contents: train, held-out or all.
     #[arg(long, default_value = "held-out", requires = "contents")]
-    contents_part: String,
-    /// The split's seed and held-out share (the rule: srgnav::scene::hm3dsem::homes_in).
-    #[arg(long, default_value_t = 1, requires = "contents")]
+    contents_part: HomesPart,
+    #[command(flatten)]
+    split: HomesSplitArgs,
+}
+
+/// The seeded split of a homes file (the rule: srgnav::scene::hm3dsem::homes_in).
+#[derive(Args, Debug)]
+pub struct HomesSplitArgs {
+    /// The split's seed.
+    #[arg(long, default_value_t = 1)]
     split_seed: u64,
-    #[arg(long, default_value_t = 0.2, requires = "contents")]
+    /// The share of homes held out, 0 to 1.
+    #[arg(long, default_value_t = 0.2)]
     held_out_share: f64,
 }
 
@@ -337,12 +346,15 @@ impl Generate {
         let houses = match &self.contents {
             None => generator::generate_corpus(&priors, self.seed, self.count, (self.min_rooms, self.max_rooms), self.layout)?,
             Some(path) => {
-                let homes = load_homes_part(path, &self.contents_part, self.split_seed, self.held_out_share)?;
+                let homes = load_homes_part(path, self.contents_part, &self.split)?;
                 let real = generator::RealContents::of(homes.iter());
-                (0..self.count as u64)
-                    .map(|i| generator::generate_house_with_contents(&priors, self.seed + i, self.layout, &real))
-                    .collect::<Option<Vec<_>>>()
-                    .with_context(|| format!("{}: no homes in the `{}` part", path.display(), self.contents_part))?
+                let mut houses = Vec::with_capacity(self.count);
+                for i in 0..self.count as u64 {
+                    let seed = self.seed.checked_add(i).with_context(|| format!("--seed {} + {i} is past the largest seed", self.seed))?;
+                    let house = generator::generate_house_with_contents(&priors, seed, self.layout, &real);
+                    houses.push(house.with_context(|| format!("{}: no homes in the `{:?}` part", path.display(), self.contents_part))?);
+                }
+                houses
             }
         };
         let (mut rooms, mut objects) = (0, 0);
@@ -413,12 +425,9 @@ pub struct LearnSrg {
     homes: Option<PathBuf>,
     /// Which homes of the seeded split count: train, held-out or all.
     #[arg(long, default_value = "train", requires = "homes")]
-    homes_part: String,
-    /// The split's seed and held-out share (the rule: srgnav::scene::hm3dsem::homes_in).
-    #[arg(long, default_value_t = 1, requires = "homes")]
-    split_seed: u64,
-    #[arg(long, default_value_t = 0.2, requires = "homes")]
-    held_out_share: f64,
+    homes_part: HomesPart,
+    #[command(flatten)]
+    split: HomesSplitArgs,
     /// Valid trajectories (JSON lines) for the `adjacent` edges.
     #[arg(long)]
     trajectories: Option<PathBuf>,
@@ -435,7 +444,7 @@ impl LearnSrg {
         let scenes = if self.scenes.is_empty() { Vec::new() } else { load_scenes(&self.scenes)? };
         let mut srg = Srg::from_scenes(&scenes);
         if let Some(path) = &self.homes {
-            let homes = load_homes_part(path, &self.homes_part, self.split_seed, self.held_out_share)?;
+            let homes = load_homes_part(path, self.homes_part, &self.split)?;
             srg.add_homes(&homes);
         }
         if let Some(path) = &self.trajectories {
@@ -461,18 +470,18 @@ impl LearnSrg {
 }
 
 /// The homes of one part of a homes file's seeded split, saying how many of how many.
-fn load_homes_part(path: &Path, part: &str, seed: u64, held_out_share: f64) -> anyhow::Result<Vec<srgnav::scene::hm3dsem::Home>> {
-    use srgnav::scene::hm3dsem::{HomesFile, HomesPart, homes_in};
-    let which: HomesPart =
-        serde_yaml_ng::from_str(part).map_err(|_| anyhow::anyhow!("homes part `{part}`: give train, held-out or all"))?;
+fn load_homes_part(path: &Path, part: HomesPart, split: &HomesSplitArgs) -> anyhow::Result<Vec<srgnav::scene::hm3dsem::Home>> {
+    use srgnav::scene::hm3dsem::{HomesFile, check_held_out_share, homes_in};
+    check_held_out_share(split.held_out_share)?;
     let file = HomesFile::load(path)?;
-    let homes: Vec<_> = homes_in(&file.statistics.homes, seed, held_out_share, which).into_iter().cloned().collect();
+    let homes: Vec<_> = homes_in(&file.statistics.homes, split.split_seed, split.held_out_share, part).into_iter().cloned().collect();
     println!(
-        "{} of {} homes of {} ({part}, split seed {seed}, {:.0}% held out)",
+        "{} of {} homes of {} ({part:?}, split seed {}, {:.0}% held out)",
         homes.len(),
         file.statistics.homes.len(),
         path.display(),
-        100.0 * held_out_share
+        split.split_seed,
+        100.0 * split.held_out_share
     );
     Ok(homes)
 }

@@ -520,6 +520,7 @@ fn home_regions_section(plan: &HomeRegionsPlan, models: &Models, report: &mut St
     use srgnav::evaluation::{HoldsScore, OBJECTNAV_CATEGORIES, holds_target_auc, proposal_top1};
     use srgnav::navigator::UtilityChooser;
     use srgnav::scene::hm3dsem::{HomesFile, HomesPart, homes_in};
+    srgnav::scene::hm3dsem::check_held_out_share(plan.held_out_share).context("home_regions")?;
     let file = HomesFile::load(&plan.homes)?;
     let held_out = homes_in(&file.statistics.homes, plan.split_seed, plan.held_out_share, HomesPart::HeldOut);
     let regions: Vec<_> = held_out.iter().flat_map(|h| &h.regions).collect();
@@ -571,7 +572,8 @@ fn home_regions_section(plan: &HomeRegionsPlan, models: &Models, report: &mut St
          from {}. They have no geometry: each region is the bag of its objects. Room top-1 is against HM3DSem's room proposals, \
          which it **voted from the same object names**, so it partly measures agreement with that vote; regions voted unknown or tied are not \
          counted. The AUC asks, for each ObjectNav target the model knows, whether the region's other objects (the target's own left out) rank \
-         the regions holding it above the rest: no room label is involved. The mean over targets is shown.\n\n{table}",
+         the regions holding it above the rest: no room label is involved. The mean over targets is shown. A model counts only the regions \
+         whose proposal is one of its classes (the generated houses have no rec room), so the region counts of two models may differ.\n\n{table}",
         regions.len(),
         held_out.len(),
         file.statistics.homes.len(),
@@ -599,7 +601,8 @@ fn headroom_section(runs: &[SplitRun], bootstrap: &Bootstrap, report: &mut Strin
         "## Headroom\n\n\
          Paired SPL differences over nearest-frontier (srgnav's explorer blind to semantics), mean [95% interval], on the same episodes. \
          `perfect-prior` is srgnav's choice with each goal's gain the truth (1 when a target instance lies in the unknown space reached \
-         through the frontier, else 0): the ceiling for any prior. `perfect-labels` is srgnav's choice with the true room class of every \
+         through the frontier first, else 0; docs/evaluation.md says what it cannot see): the ceiling for a prior that knows where the unseen \
+         targets are. `perfect-labels` is srgnav's choice with the true room class of every \
          seen object: the ceiling for estimation alone. A share is the policy's gain over the headroom's, \
          (policy − nearest-frontier) / (perfect-prior − nearest-frontier).\n\n{table}"
     )?;

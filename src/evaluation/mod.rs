@@ -59,8 +59,8 @@ pub enum Policy {
     Paper,
 
     /// srgnav's choice with each goal's gain the truth: 1 when a target instance lies in the
-    /// unknown space reached through a frontier (or in a region), else 0 ([`TrueGains`]). The
-    /// ceiling for any prior.
+    /// unknown space reached through a frontier (or in a region), else 0 ([`TrueGains`]): the
+    /// ceiling for a prior that knows where the unseen targets are.
     PerfectPrior,
     /// srgnav's choice with the true region class of every seen object in place of the
     /// estimate: the ceiling for estimation alone.
@@ -99,6 +99,11 @@ impl Policy {
         Policy::RandomActions,
         Policy::Oracle,
     ];
+
+    /// The headroom's bounds, which read the truth: perfect-prior and perfect-labels.
+    pub fn is_bound(self) -> bool {
+        matches!(self, Policy::PerfectPrior | Policy::PerfectLabels)
+    }
 
     pub fn name(self) -> &'static str {
         match self {

@@ -3,18 +3,23 @@
 //! occupancy and objects, which a robot never has.
 //!
 //! - A frontier leads to the target when an instance lies in the unknown space reached through
-//!   it: the truly free, still unknown cells nearer (walking through the unknown, 4-connected)
-//!   to its cells than to any other frontier's. The unknown beyond every door of a house is
-//!   one connected space, so "connected to it" would tell no frontier from another; "nearest
-//!   through it" is where walking on through it first gets to. It leads when some cell a stop
-//!   at succeeds is among them.
+//!   it: the truly free, still unknown cells that the robot's walk (its path to the frontier,
+//!   then on through the unknown, 4-connected) gets to through this frontier before any other.
+//!   The unknown beyond every door of a house is one connected space, so "connected to it"
+//!   would tell no frontier from another. It leads when some cell a stop at succeeds is among
+//!   them.
 //! - A region holds the target when an instance of it lies in the true region its centre is in.
+//!
+//! What it cannot see: a target whose stop cells the robot has already mapped as free, but
+//! that the detector has not yet reported (out of view, missed): then no frontier leads to it,
+//! and the choice falls back as srgnav's does when nothing tells the goals apart.
 
 use super::world::World;
 use crate::exploration::{Cell, CellState, OccupancyGrid, frontier_cells};
 use crate::navigator::{GainOracle, GoalKind, Offer};
 use crate::scene::point_in_polygon;
-use std::collections::VecDeque;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 
 /// The truth about one target in one scene, and the buffer of its searches.
 pub struct TrueGains {
@@ -24,9 +29,9 @@ pub struct TrueGains {
     success: Vec<bool>,
     /// Each region's floor outline, and whether it holds an instance of the target.
     regions: Vec<(Vec<[f64; 2]>, bool)>,
-    /// Per cell of the robot's grid, the decision whose search last reached it (0: none yet)
-    /// and the frontier it was reached through.
-    reached: Vec<(u32, u32)>,
+    /// Per cell of the robot's grid, the decision whose search last reached it (0: none yet),
+    /// the frontier it was reached through and the steps it took.
+    reached: Vec<(u32, u32, u32)>,
     decision: u32,
 }
 
@@ -57,42 +62,52 @@ impl TrueGains {
     }
 
     /// Per frontier of the offer, whether the target lies in the unknown space reached through
-    /// it: one breadth-first search from every frontier's cells at once, over the unknown,
-    /// truly free cells of the offer's grid, each cell going to the frontier that gets to it
-    /// first.
+    /// it: one search from every frontier's cells at once (Dijkstra over cells, a step a cell),
+    /// each frontier's cells starting at the robot's path length to it, over the unknown, truly
+    /// free cells of the offer's grid; each cell goes to the frontier through which the robot's
+    /// walk gets to it first.
     fn frontiers_leading(&mut self, offer: &Offer) -> Vec<bool> {
         let mut leads = vec![false; offer.frontiers.len()];
         let Some((grid, thresholds)) = offer.grid else { return leads };
-        self.reached.resize(grid.data.len(), (0, 0));
+        self.reached.resize(grid.data.len(), (0, 0, 0));
         // a new decision: every cell is unreached again (0 is "never")
         self.decision = self.decision.wrapping_add(1).max(1);
         let unknown = |c: Cell| grid.state(c, thresholds) == CellState::Unknown;
-        let mut queue = VecDeque::new();
+        let regions = offer.candidates.len();
+        let mut queue = BinaryHeap::new();
         for (f, frontier) in offer.frontiers.iter().enumerate() {
-            let Some(seed) = grid.cell_at(frontier.nearest[0], frontier.nearest[1]) else { continue };
+            let path = offer.cost(regions + f);
+            let Some(seed) = grid.cell_at(frontier.nearest[0], frontier.nearest[1]).filter(|_| path.is_finite()) else { continue };
+            // the path length in cells, saturating: a float-to-int cast does
+            let start = (path.max(0.0) / grid.resolution()).round() as u32;
             for cell in frontier_cells(grid, thresholds, seed) {
-                let i = grid.index(cell);
-                if self.reached[i].0 != self.decision {
-                    self.reached[i] = (self.decision, f as u32);
-                    queue.push_back(cell);
-                }
+                self.reach(grid, cell, f as u32, start, &mut queue);
             }
         }
-        while let Some(cell) = queue.pop_front() {
-            let through = self.reached[grid.index(cell)].1;
+        while let Some(Reverse((steps, through, cell))) = queue.pop() {
+            let (when, owner, best) = self.reached[grid.index(cell)];
+            if (when, owner, best) != (self.decision, through, steps) {
+                continue; // reached sooner through another frontier since
+            }
             match self.truth_at(grid.center(cell)) {
                 Some((true, success)) => leads[through as usize] |= success,
                 _ => continue,
             }
-            for next in grid.neighbours(cell, false) {
-                let i = grid.index(next);
-                if self.reached[i].0 != self.decision && unknown(next) {
-                    self.reached[i] = (self.decision, through);
-                    queue.push_back(next);
-                }
+            for next in grid.neighbours(cell, false).filter(|c| unknown(*c)) {
+                self.reach(grid, next, through, steps.saturating_add(1), &mut queue);
             }
         }
         leads
+    }
+
+    /// Records that `cell` is reached through frontier `through` after `steps`, unless it was
+    /// reached in as few steps already this decision.
+    fn reach(&mut self, grid: &OccupancyGrid, cell: Cell, through: u32, steps: u32, queue: &mut BinaryHeap<Reverse<(u32, u32, Cell)>>) {
+        let slot = &mut self.reached[grid.index(cell)];
+        if slot.0 != self.decision || steps < slot.2 {
+            *slot = (self.decision, through, steps);
+            queue.push(Reverse((steps, through, cell)));
+        }
     }
 }
 
@@ -152,7 +167,8 @@ mod tests {
         let west = frontiers.iter().position(|f| f.centroid[0] < robot[0]).expect("a frontier towards the sink");
         let east = frontiers.iter().position(|f| f.centroid[0] > robot[0]).expect("a frontier away from it");
         let candidates = [];
-        let offer = Offer::new([robot[0], robot[1], 0.0], &candidates, &frontiers, Vec::new, Vec::new).on_grid(&seen, &thresholds);
+        let costs = || frontiers.iter().map(|f| f.distance).collect();
+        let offer = Offer::new([robot[0], robot[1], 0.0], &candidates, &frontiers, costs, Vec::new).on_grid(&seen, &thresholds);
         let mut oracle = TrueGains::new(&world, "sink");
         let gains = oracle.gains(&offer);
         assert_eq!(gains.len(), frontiers.len());
@@ -162,12 +178,12 @@ mod tests {
         // a target the scene lacks: nothing leads to it
         assert!(TrueGains::new(&world, "bed").gains(&offer).iter().all(|g| *g == 0.0));
         // with no grid there is no frontier to follow
-        let blind = Offer::new([robot[0], robot[1], 0.0], &candidates, &frontiers, Vec::new, Vec::new);
+        let blind = Offer::new([robot[0], robot[1], 0.0], &candidates, &frontiers, costs, Vec::new);
         assert!(oracle.gains(&blind).iter().all(|g| *g == 0.0));
     }
 
     #[test]
-    fn of_two_doors_into_one_unknown_ring_the_one_nearer_the_target_leads_to_it() {
+    fn of_two_doors_into_one_unknown_ring_the_one_the_robots_walk_reaches_the_target_through_first_leads() {
         // the robot's room (row 1, columns 2 to 6) opens west and east into a ring corridor it
         // has not seen; the target's stop cell is at (2, 3), 3 cells from the west door and 7
         // from the east one
@@ -179,10 +195,20 @@ mod tests {
         let thresholds = GridThresholds::default();
         let frontiers = find_frontiers(&seen, &thresholds, &FrontierParams::default(), [4.5, 1.5]).unwrap();
         assert_eq!(frontiers.len(), 2, "{frontiers:?}");
-        let offer = Offer::new([4.5, 1.5, 0.0], &[], &frontiers, Vec::new, Vec::new).on_grid(&seen, &thresholds);
         let west = frontiers.iter().position(|f| f.centroid[0] < 4.5).unwrap();
-        let gains = oracle.gains(&offer);
+        // the robot's path to each door: 3 m both ways, or 20 m to the west one
+        let ways = |west_path: f64| {
+            let costs = move || (0..2).map(|f| if f == west { west_path } else { 3.0 }).collect();
+            Offer::new([4.5, 1.5, 0.0], &[], &frontiers, costs, Vec::new).on_grid(&seen, &thresholds)
+        };
+        let gains = oracle.gains(&ways(3.0));
         assert_eq!((gains[west], gains[1 - west]), (1.0, 0.0));
+        // 20 + 3 cells through the west door against 3 + 7 through the east one
+        let gains = oracle.gains(&ways(20.0));
+        assert_eq!((gains[west], gains[1 - west]), (0.0, 1.0), "the robot's walk counts, not the frontier alone");
+        // a door with no known path is no way in
+        let gains = oracle.gains(&ways(f64::INFINITY));
+        assert_eq!((gains[west], gains[1 - west]), (0.0, 1.0));
     }
 
     #[test]

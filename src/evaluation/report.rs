@@ -543,7 +543,8 @@ pub fn paired_comparisons(
         let Some(theirs) = results.get(&(reference, model.to_string())) else { continue };
         let mut lines = Vec::new();
         for ((policy, m), ours) in results {
-            if m != model || *policy == reference {
+            // the headroom's bounds are no competitors: the headroom table reads them
+            if m != model || *policy == reference || policy.is_bound() {
                 continue;
             }
             lines.push(match reference {

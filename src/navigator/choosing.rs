@@ -233,7 +233,7 @@ pub struct UtilityChooser {
 
 /// The true gain of every option of an offer, known only to an evaluation that has the
 /// scene: 1 when the target is found through the goal, 0 when not. With it in place of the
-/// learned gains, srgnav's choice is the ceiling any prior could reach (`perfect-prior`).
+/// learned gains, srgnav's choice is the ceiling for a prior (`perfect-prior`).
 pub trait GainOracle: Send {
     /// One gain per option of the offer.
     fn gains(&mut self, offer: &Offer) -> Vec<f64>;
@@ -310,8 +310,13 @@ impl RegionChooser for UtilityChooser {
         let apart = hi - lo > 1e-9;
         let frontiers = offer.options.iter().any(|kind| matches!(kind, GoalKind::Frontier(_)));
         // equal gains know nothing: explore_lite's order chooses among the frontiers (the
-        // regions, if goals, go by path length only once none is left)
-        if !self.blind && !apart && frontiers {
+        // regions, if goals, go by path length only once none is left); true gains that are
+        // all 1 know where to go, and go by path length
+        let knows_nothing = match self.oracle {
+            Some(_) => hi <= 0.0,
+            None => !apart,
+        };
+        if !self.blind && knows_nothing && frontiers {
             return vec![f64::NEG_INFINITY; offer.options.len()];
         }
         let score = |(i, (kind, gain)): (usize, (&GoalKind, f64))| {
@@ -427,7 +432,10 @@ mod tests {
         let truth = scores(&mut told, &[], &[(1.0, likely.clone()), (6.0, unlikely.clone())]);
         assert_eq!(truth, vec![0.0, 1.0 / 7.0]);
         assert_eq!(told.name(), "utility with the true gains");
-        // nothing leads anywhere: equal gains tell nothing, and explore_lite's order chooses
+        // both lead to it: the nearer, by path length
+        let mut both = chooser(ChoiceParams { sharpness: 1.0, standoff: 1.0 }).with_true_gains(Box::new(Told(vec![1.0, 1.0])));
+        assert_eq!(scores(&mut both, &[], &[(1.0, likely.clone()), (6.0, unlikely.clone())]), vec![0.5, 1.0 / 7.0]);
+        // nothing leads anywhere: the gains tell nothing, and explore_lite's order chooses
         let mut none = chooser(ChoiceParams::default()).with_true_gains(Box::new(Told(vec![0.0, 0.0])));
         assert!(scores(&mut none, &[], &[(1.0, likely), (6.0, unlikely)]).iter().all(|s| *s == f64::NEG_INFINITY));
     }

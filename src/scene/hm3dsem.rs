@@ -247,6 +247,28 @@ pub enum HomesPart {
     All,
 }
 
+impl std::str::FromStr for HomesPart {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "train" => Ok(HomesPart::Train),
+            "held-out" => Ok(HomesPart::HeldOut),
+            "all" => Ok(HomesPart::All),
+            _ => Err(format!("unknown part `{s}` of the homes (expected train, held-out or all)")),
+        }
+    }
+}
+
+/// A held-out share outside 0..=1 (or NaN) is refused, naming it.
+pub fn check_held_out_share(share: f64) -> Result<(), crate::error::ParamError> {
+    if (0.0..=1.0).contains(&share) {
+        Ok(())
+    } else {
+        Err(crate::error::ParamError::new("held_out_share", format!("must be within 0..=1, got {share}")))
+    }
+}
+
 /// The rule that splits homes: each home's key is the SHA-256 of the seed (8 bytes, little
 /// endian) followed by its name; the `held_out_share` of the homes with the smallest keys,
 /// rounded to the nearest whole home, are held out. Returns the homes of `part`, in file order.
