@@ -16,6 +16,25 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// Runs `srgnav import-hm3dsem` with the shipped name map; its standard output, after
+/// checking it succeeded.
+fn import(statistics: &std::path::Path, house: &std::path::Path, out: &std::path::Path) -> String {
+    let run = srgnav()
+        .args(["import-hm3dsem", "--statistics"])
+        .arg(statistics)
+        .arg("--names")
+        .arg(root().join("config/hm3dsem_names.yaml"))
+        .arg("--category-mapping")
+        .arg(house)
+        .arg("-o")
+        .arg(out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&run.stdout).into_owned();
+    assert!(run.status.success(), "{stdout}{}", String::from_utf8_lossy(&run.stderr));
+    stdout
+}
+
 /// A folder of the three CSV files: two homes, one row of them unreadable.
 fn statistics(dir: &std::path::Path) {
     std::fs::write(
@@ -48,19 +67,7 @@ fn one_command_imports_the_statistics_names_the_row_it_skips_and_ends_with_a_sum
                  C  3  4 toilet  39 objects  0 0 0 0 0\n";
     std::fs::write(&house, format!("ASCII 1.1\n{lines}")).unwrap();
     let out = dir.path().join("homes.json");
-    let run = srgnav()
-        .args(["import-hm3dsem", "--statistics"])
-        .arg(dir.path())
-        .arg("--names")
-        .arg(root().join("config/hm3dsem_names.yaml"))
-        .arg("--category-mapping")
-        .arg(&house)
-        .arg("-o")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&run.stdout);
-    assert!(run.status.success(), "{stdout}{}", String::from_utf8_lossy(&run.stderr));
+    let stdout = import(dir.path(), &house, &out);
     assert!(stdout.contains("rows skipped: 1"), "{stdout}");
     assert!(stdout.contains("Per_Scene_Region_Neighborhoods.csv line 4: region number `x` is not a whole number"), "{stdout}");
     assert!(stdout.contains("2 homes, 3 regions (3 with a room class"), "{stdout}");
@@ -136,19 +143,7 @@ fn the_published_statistics_import_whole_with_the_figures_their_readme_gives() {
     let out = dir.path().join("homes.json");
     // the names of most classes come from Matterport's category mapping, which a .house lists
     let Some(mp3d) = common::mp3d_dir() else { return };
-    let run = srgnav()
-        .args(["import-hm3dsem", "--statistics"])
-        .arg(&zip)
-        .arg("--names")
-        .arg(root().join("config/hm3dsem_names.yaml"))
-        .arg("--category-mapping")
-        .arg(mp3d.join("17DRP5sb8fy.house"))
-        .arg("-o")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&run.stdout);
-    assert!(run.status.success(), "{stdout}{}", String::from_utf8_lossy(&run.stderr));
+    import(&zip, &mp3d.join("17DRP5sb8fy.house"), &out);
     let file = HomesFile::load(&out).unwrap();
     let stats = &file.statistics;
     let regions: Vec<_> = stats.homes.iter().flat_map(|h| &h.regions).collect();
