@@ -371,3 +371,51 @@ fn add_counts(into: &mut BTreeMap<String, u64>, from: &BTreeMap<String, u64>) {
         *into.entry(key.clone()).or_insert(0) += count;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::hm3dsem::RegionContents;
+
+    fn region(proposal: Option<&str>, objects: &[(&str, u64)]) -> RegionContents {
+        RegionContents {
+            region: 0,
+            proposal: proposal.map(str::to_owned),
+            objects: objects.iter().map(|(c, n)| (c.to_string(), *n)).collect(),
+        }
+    }
+
+    #[test]
+    fn includes_count_the_labelled_regions_of_homes_and_co_occurrence_every_region() {
+        // a bathroom (two sinks, a toilet), a kitchen (a sink, an appliance), and a region of
+        // no class (a toilet, a sink)
+        let regions = vec![
+            region(Some("bathroom"), &[("sink", 2), ("toilet", 1)]),
+            region(Some("kitchen"), &[("sink", 1), ("appliances", 1)]),
+            region(None, &[("toilet", 1), ("sink", 1)]),
+        ];
+        let mut srg = Srg::default();
+        srg.add_homes(&[Home { name: "h".into(), regions, rooms: BTreeMap::new() }]);
+        assert_eq!(srg.scenes, 1);
+        // includes: the bathroom and the kitchen only
+        assert_eq!(srg.region_instances, BTreeMap::from([("bathroom".to_string(), 1), ("kitchen".to_string(), 1)]));
+        assert_eq!(srg.includes_weight("bathroom", "sink"), 1.0);
+        assert_eq!(srg.includes_weight("kitchen", "toilet"), 0.0);
+        assert_eq!(srg.object_instances["bathroom"]["sink"], 2);
+        // co-occurrence: all three regions hold a sink, two of them a toilet too
+        let c = &srg.co_occurrence;
+        assert_eq!((c.regions, c.containing["sink"], c.containing["toilet"]), (3, 3, 2));
+        assert_eq!(c.weight("toilet", "sink"), 1.0, "every region with a toilet has a sink");
+        assert!((c.weight("sink", "toilet") - 2.0 / 3.0).abs() < 1e-12);
+        assert!((c.weight("sink", "appliances") - 1.0 / 3.0).abs() < 1e-12);
+        assert_eq!(c.weight("bed", "sink"), 0.0);
+        assert_eq!(srg.check(), Ok(()));
+        // merged twice, the weights stay and the counts double
+        let mut twice = srg.clone();
+        twice.merge(&srg);
+        assert_eq!((twice.co_occurrence.regions, twice.co_occurrence.weight("sink", "toilet")), (6, c.weight("sink", "toilet")));
+        // counts no regions could give are refused
+        twice.co_occurrence.together.get_mut("sink").unwrap().insert("toilet".into(), 9);
+        assert!(twice.check().unwrap_err().0.starts_with("co_occurrence.together.sink.toilet"));
+    }
+}

@@ -386,7 +386,6 @@ fn for_rows(
 mod tests {
     use super::*;
     use crate::scene::mp3d;
-    use crate::srg::Srg;
 
     /// Three regions of one home: a bathroom (two sinks, a toilet, a wall), a kitchen (a sink,
     /// a fridge-like `refrigerator`, an unmapped `pan`) and a region voted a tie (a toilet and a
@@ -423,27 +422,6 @@ mod tests {
         let proposals: Vec<Option<&str>> = home.regions.iter().map(|r| r.proposal.as_deref()).collect();
         assert_eq!(proposals, vec![Some("bathroom"), Some("kitchen"), None], "a tie has no class");
         assert_eq!(home.rooms, BTreeMap::from([("bathroom".to_string(), 1), ("kitchen".to_string(), 1)]));
-    }
-
-    #[test]
-    fn includes_count_the_labelled_regions_and_co_occurrence_every_region() {
-        let stats = HomeStatistics::import(OBJECTS, VOTES, TOTALS, &names()).unwrap();
-        let mut srg = Srg::default();
-        srg.add_homes(&stats.homes);
-        assert_eq!(srg.scenes, 1);
-        // includes: the bathroom and the kitchen only
-        assert_eq!(srg.region_instances, BTreeMap::from([("bathroom".to_string(), 1), ("kitchen".to_string(), 1)]));
-        assert_eq!(srg.includes_weight("bathroom", "sink"), 1.0);
-        assert_eq!(srg.includes_weight("kitchen", "toilet"), 0.0);
-        assert_eq!(srg.object_instances["bathroom"]["sink"], 2);
-        // co-occurrence: all three regions hold a sink, two of them a toilet too
-        let c = &srg.co_occurrence;
-        assert_eq!((c.regions, c.containing["sink"], c.containing["toilet"]), (3, 3, 2));
-        assert_eq!(c.weight("toilet", "sink"), 1.0, "every region with a toilet has a sink");
-        assert!((c.weight("sink", "toilet") - 2.0 / 3.0).abs() < 1e-12);
-        assert!((c.weight("sink", "appliances") - 1.0 / 3.0).abs() < 1e-12);
-        assert_eq!(c.weight("bed", "sink"), 0.0);
-        assert_eq!(srg.check(), Ok(()));
     }
 
     #[test]
