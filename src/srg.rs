@@ -377,22 +377,14 @@ mod tests {
     use super::*;
     use crate::scene::hm3dsem::RegionContents;
 
-    fn region(proposal: Option<&str>, objects: &[(&str, u64)]) -> RegionContents {
-        RegionContents {
-            region: 0,
-            proposal: proposal.map(str::to_owned),
-            objects: objects.iter().map(|(c, n)| (c.to_string(), *n)).collect(),
-        }
-    }
-
     #[test]
     fn includes_count_the_labelled_regions_of_homes_and_co_occurrence_every_region() {
         // a bathroom (two sinks, a toilet), a kitchen (a sink, an appliance), and a region of
         // no class (a toilet, a sink)
         let regions = vec![
-            region(Some("bathroom"), &[("sink", 2), ("toilet", 1)]),
-            region(Some("kitchen"), &[("sink", 1), ("appliances", 1)]),
-            region(None, &[("toilet", 1), ("sink", 1)]),
+            RegionContents::of(Some("bathroom"), &[("sink", 2), ("toilet", 1)]),
+            RegionContents::of(Some("kitchen"), &[("sink", 1), ("appliances", 1)]),
+            RegionContents::of(None, &[("toilet", 1), ("sink", 1)]),
         ];
         let mut srg = Srg::default();
         srg.add_homes(&[Home { name: "h".into(), regions, rooms: BTreeMap::new() }]);

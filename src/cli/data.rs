@@ -166,9 +166,8 @@ fn import_summary(
     );
     let common: Vec<String> = names.most_unmapped(15).iter().map(|(n, c)| format!("{n} {c}")).collect();
     out += &format!("  most common unmapped: {}\n", common.join(", "));
-    let mut nowhere: Vec<(&String, &u64)> = unknown;
-    nowhere.sort_by(|a, b| b.1.cmp(a.1).then(a.0.cmp(b.0)));
-    let nowhere: Vec<String> = nowhere.iter().take(15).map(|(n, c)| format!("{n} {c}")).collect();
+    let nowhere: Vec<String> =
+        srgnav::scene::hm3dsem::most_common(unknown.into_iter(), 15).iter().map(|(n, c)| format!("{n} {c}")).collect();
     out += &format!("  most common in no mapping: {}\n", nowhere.join(", "));
     out += &format!("rows skipped: {}\n", statistics.skipped.len());
     for s in statistics.skipped.iter().take(10) {

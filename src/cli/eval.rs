@@ -516,7 +516,6 @@ impl Eval {
 /// How each model's estimates read the regions of held-out scanned homes: room top-1 against
 /// HM3DSem's proposals, and the AUC of "the region holds the target" from its other objects.
 fn home_regions_section(plan: &HomeRegionsPlan, models: &Models, report: &mut String) -> anyhow::Result<()> {
-    use srgnav::decision::{NaiveBayes, RoomEstimator, RoomModel, RoomParams};
     use srgnav::evaluation::{HoldsScore, OBJECTNAV_CATEGORIES, holds_target_auc, proposal_top1};
     use srgnav::navigator::UtilityChooser;
     use srgnav::scene::hm3dsem::{HomesFile, HomesPart, homes_in};

@@ -191,21 +191,13 @@ mod tests {
         }
     }
 
-    fn region(proposal: Option<&str>, objects: &[(&str, u64)]) -> RegionContents {
-        RegionContents {
-            region: 0,
-            proposal: proposal.map(str::to_owned),
-            objects: objects.iter().map(|(c, n)| (c.to_string(), *n)).collect(),
-        }
-    }
-
     #[test]
     fn the_auc_ranks_regions_holding_the_target_above_the_others_from_their_other_objects() {
         let regions = [
-            region(None, &[("sink", 1), ("toilet", 1)]),
-            region(None, &[("sink", 2), ("towel", 1)]),
-            region(None, &[("bed", 1), ("towel", 1)]),
-            region(None, &[("bed", 1)]),
+            RegionContents::of(None, &[("sink", 1), ("toilet", 1)]),
+            RegionContents::of(None, &[("sink", 2), ("towel", 1)]),
+            RegionContents::of(None, &[("bed", 1), ("towel", 1)]),
+            RegionContents::of(None, &[("bed", 1)]),
         ];
         let refs: Vec<&RegionContents> = regions.iter().collect();
         // a score that counts towels and toilets: both sink regions hold one, one of the two

@@ -76,6 +76,18 @@ pub struct RegionContents {
     pub objects: BTreeMap<String, u64>,
 }
 
+#[cfg(test)]
+impl RegionContents {
+    /// Region 0 with `proposal` and `objects` (class, instances): for the tests of what reads regions.
+    pub(crate) fn of(proposal: Option<&str>, objects: &[(&str, u64)]) -> RegionContents {
+        RegionContents {
+            region: 0,
+            proposal: proposal.map(str::to_owned),
+            objects: objects.iter().map(|(c, n)| (c.to_string(), *n)).collect(),
+        }
+    }
+}
+
 /// One scanned home.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Home {
@@ -106,11 +118,17 @@ impl NameCounts {
 
     /// The unmapped names with the most instances, most first (ties by name).
     pub fn most_unmapped(&self, count: usize) -> Vec<(&str, u64)> {
-        let mut names: Vec<(&str, u64)> = self.unmapped.iter().map(|(n, c)| (n.as_str(), *c)).collect();
-        names.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(b.0)));
-        names.truncate(count);
-        names
+        most_common(self.unmapped.iter(), count)
     }
+}
+
+/// The `count` names with the most instances of `names` (name, instances), most first (ties
+/// by name).
+pub fn most_common<'a>(names: impl Iterator<Item = (&'a String, &'a u64)>, count: usize) -> Vec<(&'a str, u64)> {
+    let mut names: Vec<(&str, u64)> = names.map(|(n, c)| (n.as_str(), *c)).collect();
+    names.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(b.0)));
+    names.truncate(count);
+    names
 }
 
 /// A row that could not be read, and why.
