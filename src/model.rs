@@ -86,12 +86,43 @@ pub struct ChoiceParams {
     /// Metres added to every goal's path length, so that the nearest goal does not win on
     /// distance alone.
     pub standoff: f64,
+    /// Where a goal's gain comes from (absent in model files tuned before it was a choice:
+    /// the GCN's, as then).
+    #[serde(default)]
+    pub gain: GainSource,
 }
 
 impl Default for ChoiceParams {
     /// Untuned: the GCN's probabilities as they are, and a metre of standoff.
     fn default() -> Self {
-        ChoiceParams { sharpness: 1.0, standoff: 1.0 }
+        ChoiceParams { sharpness: 1.0, standoff: 1.0, gain: GainSource::Gcn }
+    }
+}
+
+/// What tells how likely a goal is to lead to the target; `srgnav tune` chooses by the SPL on
+/// training scenes (docs/method.md, "Choosing a goal").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GainSource {
+    /// The GCN's similarity of the room's class to the target's, over the room posterior.
+    #[default]
+    Gcn,
+    /// The room posterior times the SRG's `includes`: the chance a room of each class holds one.
+    Includes,
+    /// The same-region co-occurrence of the objects seen near the goal with the target: no room
+    /// label involved.
+    CoOccurrence,
+}
+
+impl GainSource {
+    pub const ALL: [GainSource; 3] = [GainSource::Gcn, GainSource::Includes, GainSource::CoOccurrence];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            GainSource::Gcn => "gcn",
+            GainSource::Includes => "includes",
+            GainSource::CoOccurrence => "co-occurrence",
+        }
     }
 }
 
@@ -247,7 +278,7 @@ impl Model {
             return Err(format!("training.parameters.temperature must be a finite number > 0, got {temperature}"));
         }
         if let Some(fit) = &self.choice {
-            let ChoiceParams { sharpness, standoff } = fit.params;
+            let ChoiceParams { sharpness, standoff, .. } = fit.params;
             if !(sharpness.is_finite() && sharpness >= 0.0 && standoff.is_finite() && standoff > 0.0) {
                 return Err(format!("choice: sharpness must be >= 0 and standoff > 0, got {sharpness} and {standoff}"));
             }

@@ -12,7 +12,7 @@
 //! The raw counts are kept, so graphs learnt from different scene sets merge by addition.
 
 use crate::scene::Scene;
-use crate::scene::hm3dsem::Home;
+use crate::scene::hm3dsem::{Home, HomesPart};
 use crate::trajectory::Trajectory;
 use crate::versioned::{check_header, syntax_place};
 use serde::{Deserialize, Serialize};
@@ -22,6 +22,40 @@ use std::path::{Path, PathBuf};
 /// Value of an SRG file's `format` field.
 pub const SRG_FORMAT: &str = "srgnav-srg";
 pub const SRG_FORMAT_VERSION: u32 = 1;
+
+/// What [`CoOccurrence`] says of one target class.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TargetCoOccurrence {
+    target: String,
+    /// The share of regions holding the target.
+    base: f64,
+    /// class -> p(target in the region | the class in it), smoothed.
+    given: BTreeMap<String, f64>,
+}
+
+impl TargetCoOccurrence {
+    /// The chance a region holds the target with nothing else known of it.
+    pub fn base_rate(&self) -> f64 {
+        self.base
+    }
+
+    /// The chance a region holds the target given that it holds the classes `seen`: the mean
+    /// of p(target | class) over the distinct classes seen other than the target (a class never
+    /// counted gives the base rate). With nothing else seen, the base rate.
+    pub fn given(&self, seen: &[impl AsRef<str>]) -> f64 {
+        let mut distinct: Vec<&str> = seen.iter().map(AsRef::as_ref).filter(|c| *c != self.target).collect();
+        distinct.sort_unstable();
+        distinct.dedup();
+        if distinct.is_empty() {
+            return self.base;
+        }
+        distinct.iter().map(|c| self.given.get(*c).copied().unwrap_or(self.base)).sum::<f64>() / distinct.len() as f64
+    }
+}
+
+/// Pseudo-regions at the base rate in [`CoOccurrence::target_given`]'s m-estimate: one, as in
+/// Algorithm 1's default smoothing (`Smoothing::Background(1.0)`, the same m-estimate).
+pub const CO_OCCURRENCE_SMOOTHING: f64 = 1.0;
 
 /// Raw counts behind the SRG's edge weights.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -43,6 +77,48 @@ pub struct Srg {
     /// Which object classes share a region, over every region counted, labelled or not.
     #[serde(default, skip_serializing_if = "CoOccurrence::is_empty")]
     pub co_occurrence: CoOccurrence,
+    /// Where the counts came from, in the order they were added (`srgnav srg` records them;
+    /// absent in files made before it did).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sources: Vec<CountSource>,
+}
+
+/// One input an SRG's counts were taken from.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CountSource {
+    pub kind: SourceKind,
+    /// The file or folder, as given.
+    pub path: String,
+    /// The file's SHA-256 (none for a folder of scenes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sha256: Option<String>,
+    /// How many scenes, homes or trajectories were counted.
+    pub counted: u64,
+    /// For homes, which part of which seeded split.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub split: Option<HomesSplit>,
+}
+
+/// A part of a seeded split of scanned homes (`scene::hm3dsem::homes_in`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HomesSplit {
+    pub part: HomesPart,
+    pub seed: u64,
+    pub held_out_share: f64,
+}
+
+impl Eq for HomesSplit {}
+
+/// What kind of input a [`CountSource`] is, and so which counts it added.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SourceKind {
+    /// Scene graphs: `includes`, the instance counts and co-occurrence.
+    Scenes,
+    /// Scanned homes' per-region statistics: the same, labelled regions only for `includes`.
+    Homes,
+    /// Valid trajectories: `adjacent` and the path counts.
+    Trajectories,
 }
 
 /// Same-region co-occurrence of object classes: what else is found in the room of a sink. It
@@ -79,6 +155,37 @@ impl CoOccurrence {
         let holding = self.containing.get(a).copied().unwrap_or(0);
         let both = self.together.get(a).and_then(|m| m.get(b)).copied().unwrap_or(0);
         if holding == 0 { 0.0 } else { both as f64 / holding as f64 }
+    }
+
+    /// The share of counted regions holding a `target`: the chance a region holds one when
+    /// nothing else is known of it; 0 with nothing counted.
+    pub fn base_rate(&self, target: &str) -> f64 {
+        let holding = self.containing.get(target).copied().unwrap_or(0);
+        if self.regions == 0 { 0.0 } else { holding as f64 / self.regions as f64 }
+    }
+
+    /// The chance a region holds a `target` given that it holds the classes `seen`
+    /// ([`TargetCoOccurrence::given`]).
+    pub fn target_given(&self, seen: &[&str], target: &str) -> f64 {
+        self.for_target(target).given(seen)
+    }
+
+    /// What the counts say of one `target`: its base rate, and p(target | class) for every
+    /// class counted, each an m-estimate with [`CO_OCCURRENCE_SMOOTHING`] pseudo-regions at the
+    /// base rate, so that a class counted in few regions says little.
+    pub fn for_target(&self, target: &str) -> TargetCoOccurrence {
+        let base = self.base_rate(target);
+        let m = CO_OCCURRENCE_SMOOTHING;
+        let given = self
+            .containing
+            .iter()
+            .filter(|(class, _)| *class != target)
+            .map(|(class, &holding)| {
+                let both = self.together.get(class).and_then(|p| p.get(target)).copied().unwrap_or(0) as f64;
+                (class.clone(), (both + m * base) / (holding as f64 + m))
+            })
+            .collect();
+        TargetCoOccurrence { target: target.to_owned(), base, given }
     }
 
     fn merge(&mut self, other: &CoOccurrence) {
@@ -195,6 +302,7 @@ impl Srg {
 
     /// Adds another graph's counts to this one.
     pub fn merge(&mut self, other: &Srg) {
+        self.sources.extend(other.sources.iter().cloned());
         self.scenes += other.scenes;
         self.paths += other.paths;
         self.co_occurrence.merge(&other.co_occurrence);
@@ -409,5 +517,27 @@ mod tests {
         // counts no regions could give are refused
         twice.co_occurrence.together.get_mut("sink").unwrap().insert("toilet".into(), 9);
         assert!(twice.check().unwrap_err().0.starts_with("co_occurrence.together.sink.toilet"));
+    }
+
+    #[test]
+    fn a_target_is_likelier_in_a_region_with_what_it_is_found_with_and_a_rarely_counted_class_says_little() {
+        let mut c = CoOccurrence::default();
+        // four regions: sink+toilet twice, sink+oven, bed alone
+        for classes in [&["sink", "toilet"][..], &["sink", "toilet"], &["sink", "oven"], &["bed"]] {
+            c.add_region(classes.iter().copied());
+        }
+        // base rate of a toilet: 2 of 4 regions
+        assert_eq!(c.base_rate("toilet"), 0.5);
+        assert_eq!(c.target_given(&[], "toilet"), 0.5);
+        assert_eq!(c.target_given(&["toilet"], "toilet"), 0.5, "the target's own class tells nothing of it");
+        // a sink: (2 + 1 * 0.5) / (3 + 1); an oven: (0 + 0.5) / (1 + 1); a bed the same
+        assert!((c.target_given(&["sink"], "toilet") - 2.5 / 4.0).abs() < 1e-12);
+        assert!((c.target_given(&["oven"], "toilet") - 0.25).abs() < 1e-12);
+        // the mean over distinct classes: a sink seen twice counts once
+        let both = (2.5 / 4.0 + 0.25) / 2.0;
+        assert!((c.target_given(&["sink", "oven", "sink"], "toilet") - both).abs() < 1e-12);
+        // a class never counted is the base rate
+        assert_eq!(c.target_given(&["spaceship"], "toilet"), 0.5);
+        assert_eq!(CoOccurrence::default().target_given(&["sink"], "toilet"), 0.0);
     }
 }

@@ -90,6 +90,12 @@ fn one_command_imports_the_statistics_names_the_row_it_skips_and_ends_with_a_sum
     assert_eq!(srg.scenes, 2);
     assert_eq!(srg.includes_weight("kitchen", "cabinet"), 1.0, "`kitchen cabinet lower`, a name of the map's own");
     assert_eq!(srg.co_occurrence.regions, 3);
+    // and says where its counts came from: the homes file, its digest and its part
+    let [source] = &srg.sources[..] else { panic!("one source: {:?}", srg.sources) };
+    assert_eq!((source.kind, source.counted), (srgnav::srg::SourceKind::Homes, 2));
+    assert_eq!(source.sha256.as_deref(), Some(srgnav::model::sha256_file(&out).unwrap().as_str()));
+    let split = source.split.expect("the split");
+    assert_eq!((split.part, split.seed, split.held_out_share), (srgnav::scene::hm3dsem::HomesPart::All, 1, 0.2));
 }
 
 #[test]

@@ -115,11 +115,21 @@ fn a_choice_and_a_temperature_that_make_no_sense_are_refused() {
     m.training.parameters.temperature = f64::NAN;
     assert!(m.check().unwrap_err().to_string().contains("temperature"));
     let mut m = model();
-    m.choice = Some(ChoiceFit { params: ChoiceParams { sharpness: 2.0, standoff: -1.0 }, scenes: 1, episodes: 1, spl: 0.5 });
+    m.choice = Some(ChoiceFit {
+        params: ChoiceParams { sharpness: 2.0, standoff: -1.0, ..ChoiceParams::default() },
+        scenes: 1,
+        episodes: 1,
+        spl: 0.5,
+    });
     assert!(m.check().unwrap_err().to_string().contains("standoff"));
     // a tuned model round-trips, and an untuned one writes no `choice` member
     let mut tuned = model();
-    tuned.choice = Some(ChoiceFit { params: ChoiceParams { sharpness: 8.0, standoff: 2.0 }, scenes: 40, episodes: 800, spl: 0.74 });
+    tuned.choice = Some(ChoiceFit {
+        params: ChoiceParams { sharpness: 8.0, standoff: 2.0, ..ChoiceParams::default() },
+        scenes: 40,
+        episodes: 800,
+        spl: 0.74,
+    });
     let (_dir, path) = saved(&tuned);
     assert_eq!(Model::load(&path).unwrap(), tuned);
     let (_dir, path) = saved(&model());
@@ -150,4 +160,38 @@ fn a_verification_fit_round_trips_and_one_that_makes_no_sense_is_refused() {
     assert!(problem.contains("verification.close_look_decisions"), "{problem}");
     let (_dir, path) = saved(&model());
     assert!(!std::fs::read_to_string(&path).unwrap().contains("\"verification\""), "an unfitted model writes none");
+}
+
+#[test]
+fn the_chooser_reads_the_gain_source_the_tuning_chose() {
+    use srgnav::model::{ChoiceFit, ChoiceParams, GainSource};
+    use srgnav::navigator::{Context, UtilityChooser};
+    let mut m = model();
+    let labels = m.region_labels.clone();
+    let chooser = |m: &Model, gain: GainSource, target: &str| {
+        let mut m = m.clone();
+        let params = ChoiceParams { gain, sharpness: 1.0, standoff: 1.0 };
+        m.choice = Some(ChoiceFit { params, scenes: 1, episodes: 1, spl: 0.5 });
+        UtilityChooser::from_model(&m, &labels, target, false)
+    };
+    // a room surely of the first class: includes gives that class's includes weight, the GCN
+    // its sigmoid(temperature * cosine) with the target, and neither depends on the other
+    let target = m.object_labels[0].clone();
+    let mut sure = vec![0.0; labels.len()];
+    sure[0] = 1.0;
+    let room = Context { rooms: Some(&sure), classes: &[] };
+    assert_eq!(chooser(&m, GainSource::Includes, &target).gain(room), m.srg.includes_weight(&labels[0], &target));
+    let cosine = Ranker::from_model(&m, &labels).target_scores(&target).unwrap()[0];
+    let gcn = 1.0 / (1.0 + (-m.training.parameters.temperature * cosine).exp());
+    assert!((chooser(&m, GainSource::Gcn, &target).gain(room) - gcn).abs() < 1e-9);
+    // co-occurrence reads the classes seen, not the room: of two regions, one holds the target
+    // and a partner; seeing the partner, (1 + 1 * 0.5) / (1 + 1) over a base rate of 0.5
+    let partner = m.object_labels[1].clone();
+    m.srg.co_occurrence = Default::default();
+    m.srg.co_occurrence.add_region([target.as_str(), partner.as_str()]);
+    m.srg.co_occurrence.add_region(["nothing"]);
+    let co = chooser(&m, GainSource::CoOccurrence, &target);
+    let seen = [partner.clone()];
+    assert_eq!(co.gain(Context { rooms: Some(&sure), classes: &[] }), 0.5, "the base rate, whatever the room");
+    assert_eq!(co.gain(Context { rooms: None, classes: &seen }), 0.75);
 }

@@ -335,7 +335,14 @@ fn utility_navigator(target: &str) -> Navigator {
         vec![vec![0.0, 1.0], vec![0.0, 1.0], vec![1.0, 0.0]],
         std::collections::HashMap::from([("sink".to_string(), vec![1.0, 0.0])]),
     );
-    let chooser = UtilityChooser::new(&ranker, target, 5.0, &[1.0, 1.0, 1.0], false, ChoiceParams { sharpness: 8.0, standoff: 1.0 });
+    let chooser = UtilityChooser::new(
+        &ranker,
+        target,
+        5.0,
+        &[1.0, 1.0, 1.0],
+        false,
+        ChoiceParams { sharpness: 8.0, standoff: 1.0, ..ChoiceParams::default() },
+    );
     let params =
         NavigatorParams { frontier: srgnav::exploration::FrontierParams { min_size: 1.0, ..Default::default() }, ..Default::default() };
     Navigator::new(target, Box::new(estimator), Box::new(chooser), params).unwrap()

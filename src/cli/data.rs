@@ -5,7 +5,7 @@ use clap::Args;
 use srgnav::scene::generator::{self, HousePriors};
 use srgnav::scene::hm3dsem::HomesPart;
 use srgnav::scene::{Scene, load_scenes, mp3d};
-use srgnav::srg::Srg;
+use srgnav::srg::{CountSource, HomesSplit, SourceKind, Srg};
 use srgnav::trajectory::{TrajectoryOptions, read_jsonl, valid_trajectories, write_jsonl};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -440,14 +440,24 @@ pub struct LearnSrg {
 
 impl LearnSrg {
     pub fn run(self) -> anyhow::Result<()> {
-        let scenes = if self.scenes.is_empty() { Vec::new() } else { load_scenes(&self.scenes)? };
-        let mut srg = Srg::from_scenes(&scenes);
+        let mut srg = Srg::default();
+        for path in &self.scenes {
+            let scenes = load_scenes(std::slice::from_ref(path))?;
+            scenes.iter().for_each(|scene| srg.add_scene(scene));
+            srg.sources.push(source(SourceKind::Scenes, path, scenes.len())?);
+        }
         if let Some(path) = &self.homes {
             let homes = load_homes_part(path, self.homes_part, &self.split)?;
             srg.add_homes(&homes);
+            let mut counted = source(SourceKind::Homes, path, homes.len())?;
+            counted.split =
+                Some(HomesSplit { part: self.homes_part, seed: self.split.split_seed, held_out_share: self.split.held_out_share });
+            srg.sources.push(counted);
         }
         if let Some(path) = &self.trajectories {
-            srg.add_trajectories(&read_jsonl(path)?);
+            let trajectories: Vec<srgnav::trajectory::Trajectory> = read_jsonl(path)?;
+            srg.add_trajectories(&trajectories);
+            srg.sources.push(source(SourceKind::Trajectories, path, trajectories.len())?);
         }
         for path in &self.merge {
             srg.merge(&Srg::load(path)?);
@@ -466,6 +476,13 @@ impl LearnSrg {
         );
         Ok(())
     }
+}
+
+/// A count source: the path as given, with its digest when it is a file.
+fn source(kind: SourceKind, path: &Path, counted: usize) -> anyhow::Result<CountSource> {
+    let sha256 =
+        if path.is_file() { Some(srgnav::model::sha256_file(path).with_context(|| format!("reading {}", path.display()))?) } else { None };
+    Ok(CountSource { kind, path: path.display().to_string(), sha256, counted: counted as u64, split: None })
 }
 
 /// The homes of one part of a homes file's seeded split, saying how many of how many.

@@ -517,7 +517,8 @@ impl Eval {
 /// HM3DSem's proposals, and the AUC of "the region holds the target" from its other objects.
 fn home_regions_section(plan: &HomeRegionsPlan, models: &Models, report: &mut String) -> anyhow::Result<()> {
     use srgnav::evaluation::{HoldsScore, OBJECTNAV_CATEGORIES, holds_target_auc, proposal_top1};
-    use srgnav::navigator::UtilityChooser;
+    use srgnav::model::{ChoiceFit, ChoiceParams, GainSource};
+    use srgnav::navigator::{Context, UtilityChooser};
     use srgnav::scene::hm3dsem::{HomesFile, HomesPart, homes_in};
     srgnav::scene::hm3dsem::check_held_out_share(plan.held_out_share).context("home_regions")?;
     let file = HomesFile::load(&plan.homes)?;
@@ -527,39 +528,50 @@ fn home_regions_section(plan: &HomeRegionsPlan, models: &Models, report: &mut St
     for name in &plan.models {
         let model = models.models.get(name).with_context(|| format!("home_regions names unknown model `{name}`"))?;
         let srg = &model.srg;
+        check_homes_unseen(name, srg, plan)?;
         let rooms = RoomEstimator::new(srg, RoomParams::default()).map_err(anyhow::Error::msg)?;
         let naive = NaiveBayes::new(srg).map_err(anyhow::Error::msg)?;
         let targets: Vec<&str> = OBJECTNAV_CATEGORIES.iter().copied().filter(|c| model.object_labels.iter().any(|l| l == c)).collect();
         let labels = RoomModel::region_labels(&rooms).to_vec();
-        let includes = |room: &dyn RoomModel, others: &[&str], target: &str| -> f64 {
-            room.posterior(others).iter().zip(room.region_labels()).map(|(p, r)| p * srg.includes_weight(r, target)).sum()
+        let by_naive = |others: &[&str], target: &str| -> f64 {
+            naive.posterior(others).iter().zip(naive.region_labels()).map(|(p, r)| p * srg.includes_weight(r, target)).sum()
         };
-        let by_rooms = |others: &[&str], target: &str| includes(&rooms, others, target);
-        let by_naive = |others: &[&str], target: &str| includes(&naive, others, target);
-        let choosers: BTreeMap<&str, UtilityChooser> =
-            targets.iter().map(|t| (*t, UtilityChooser::from_model(model, &labels, t, false))).collect();
-        let by_gcn = |others: &[&str], target: &str| choosers[target].gain(Some(&rooms.posterior(others)));
-        let co = &srg.co_occurrence;
-        let by_co = |others: &[&str], target: &str| {
-            let mut distinct: Vec<&str> = others.to_vec();
-            distinct.dedup();
-            if distinct.is_empty() {
-                return co.containing.get(target).map_or(0.0, |n| *n as f64 / co.regions.max(1) as f64);
-            }
-            distinct.iter().map(|o| co.weight(o, target)).sum::<f64>() / distinct.len() as f64
+        // each gain source as the navigator reads it, with the model's tuned sharpness: a
+        // region's context is its room posterior and its classes
+        let gains: Vec<(GainSource, BTreeMap<&str, UtilityChooser>)> = GainSource::ALL
+            .into_iter()
+            .filter(|g| *g != GainSource::CoOccurrence || !srg.co_occurrence.is_empty())
+            .map(|gain| {
+                let mut trial = model.clone();
+                let params = ChoiceParams { gain, ..model.choice_params() };
+                trial.choice = Some(ChoiceFit { params, scenes: 0, episodes: 0, spl: f64::NAN });
+                (gain, targets.iter().map(|t| (*t, UtilityChooser::from_model(&trial, &labels, t, false))).collect())
+            })
+            .collect();
+        let by_gain = |choosers: &BTreeMap<&str, UtilityChooser>, others: &[&str], target: &str| {
+            let classes: Vec<String> = others.iter().map(|c| c.to_string()).collect();
+            choosers[target].gain(Context { rooms: Some(&rooms.posterior(others)), classes: &classes })
         };
+        let scorers: Vec<Box<HoldsScore>> =
+            gains.iter().map(|(_, choosers)| Box::new(move |o: &[&str], t: &str| by_gain(choosers, o, t)) as Box<HoldsScore>).collect();
         // (name, room top-1 against the proposals if it has a room posterior, score)
-        type Scorer<'a> = (&'a str, Option<(usize, f64)>, &'a HoldsScore<'a>);
-        let mut scorers: Vec<Scorer> = vec![
-            ("room posterior × includes (srgnav's rooms)", Some(proposal_top1(&rooms, &regions)), &by_rooms),
-            ("naive Bayes × includes (yardstick)", Some(proposal_top1(&naive, &regions)), &by_naive),
-            ("GCN similarity over the room posterior (srgnav's gain)", None, &by_gcn),
-        ];
-        if !co.is_empty() {
-            scorers.push(("co-occurrence: mean over the other classes of p(target in a region given the class in it)", None, &by_co));
-        }
+        type Scorer<'a> = (String, Option<(usize, f64)>, &'a HoldsScore<'a>);
+        let rooms_top1 = proposal_top1(&rooms, &regions);
+        let mut scorers: Vec<Scorer> = gains
+            .iter()
+            .zip(&scorers)
+            .map(|((gain, _), score)| {
+                let (what, top1) = match gain {
+                    GainSource::Gcn => ("GCN similarity over the room posterior", Some(rooms_top1)),
+                    GainSource::Includes => ("room posterior × includes", Some(rooms_top1)),
+                    GainSource::CoOccurrence => ("co-occurrence with the classes seen (no room label)", None),
+                };
+                (format!("gain `{}`: {what}", gain.name()), top1, &**score)
+            })
+            .collect();
+        scorers.push(("naive Bayes × includes (yardstick)".into(), Some(proposal_top1(&naive, &regions)), &by_naive));
         for (scorer, top1, score) in scorers {
-            rows.push(HomeRegionRow { model: name.clone(), scorer: scorer.into(), top1, auc: holds_target_auc(&regions, &targets, score) });
+            rows.push(HomeRegionRow { model: name.clone(), scorer, top1, auc: holds_target_auc(&regions, &targets, score) });
         }
     }
     let table = home_region_table(&rows);
@@ -580,6 +592,27 @@ fn home_regions_section(plan: &HomeRegionsPlan, models: &Models, report: &mut St
         100.0 * plan.held_out_share,
         plan.homes.display()
     )?;
+    Ok(())
+}
+
+/// Refuses a model that counted homes the plan holds out: any part of another split, or more
+/// than the training part of this one.
+fn check_homes_unseen(name: &str, srg: &srgnav::srg::Srg, plan: &HomeRegionsPlan) -> anyhow::Result<()> {
+    use srgnav::scene::hm3dsem::HomesPart;
+    for source in srg.sources.iter().filter(|s| s.kind == srgnav::srg::SourceKind::Homes) {
+        let unseen = source
+            .split
+            .is_some_and(|s| s.part == HomesPart::Train && s.seed == plan.split_seed && s.held_out_share == plan.held_out_share);
+        anyhow::ensure!(
+            unseen,
+            "home_regions: model `{name}` counted homes of {} as {:?}, but the plan holds out {:.0}% by split seed {}: \
+             its figures would be on homes it has seen",
+            source.path,
+            source.split,
+            100.0 * plan.held_out_share,
+            plan.split_seed
+        );
+    }
     Ok(())
 }
 
@@ -647,11 +680,12 @@ fn tuning_summary(plan: &Plan, models: &BTreeMap<String, Model>) -> String {
         let mut tuned = Vec::new();
         match &model.choice {
             Some(c) => tuned.push(format!(
-                "srgnav's choice sharpness {} and standoff {} m (SPL {:.3}, {} candidates)",
+                "srgnav's choice gains by {}, sharpness {} and standoff {} m (SPL {:.3}, {} candidates)",
+                c.params.gain.name(),
                 c.params.sharpness,
                 c.params.standoff,
                 c.spl,
-                srgnav::evaluation::TUNING_BUDGET
+                srgnav::evaluation::choice_grid().len()
             )),
             None => tuned.push("srgnav's choice untuned".into()),
         }

@@ -124,14 +124,24 @@ impl Tune {
             return self.save(&model);
         }
         let (fit, candidates) = tune_choice(&model, &scenes, &episodes, &config)?;
-        println!("| sharpness | standoff (m) | Success | SPL |\n|---:|---:|---|---|");
+        println!("| gain | sharpness | standoff (m) | Success | SPL |\n|---|---:|---:|---|---|");
         for c in &candidates {
-            let (s, p) = (&c.summary.success, &c.summary.spl);
-            println!("| {} | {} | {:.3} ± {:.3} | {:.3} ± {:.3} |", c.params.sharpness, c.params.standoff, s.mean, s.ci95, p.mean, p.ci95);
+            let (s, p, params) = (&c.summary.success, &c.summary.spl, &c.params);
+            let gain = params.gain.name();
+            println!(
+                "| {gain} | {} | {} | {:.3} ± {:.3} | {:.3} ± {:.3} |",
+                params.sharpness, params.standoff, s.mean, s.ci95, p.mean, p.ci95
+            );
         }
         println!(
-            "chose sharpness {} and standoff {} m: SPL {:.3} on {} episodes of {} training scenes",
-            fit.params.sharpness, fit.params.standoff, fit.spl, fit.episodes, fit.scenes
+            "chose gains by {}, sharpness {} and standoff {} m of {} candidates: SPL {:.3} on {} episodes of {} training scenes",
+            fit.params.gain.name(),
+            fit.params.sharpness,
+            fit.params.standoff,
+            candidates.len(),
+            fit.spl,
+            fit.episodes,
+            fit.scenes
         );
         model.choice = Some(fit);
         self.save(&model)

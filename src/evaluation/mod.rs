@@ -25,7 +25,9 @@ pub use labelling::{HoldsScore, fit_room_params, holds_target_auc, label_quality
 pub use metrics::{EndReason, EpisodeOutcome, Estimate, GoalCounts, Summary};
 pub use perfect::TrueGains;
 pub use simulator::{Command, EpisodeRun, EpisodeSim, Frame, SimError, Trace, run_navigator, run_oracle, run_random_actions};
-pub use tune::{Candidate, TUNING_BUDGET, Tuned, baseline_grid, tune_baseline, tune_choice, tune_verification, verification_grid};
+pub use tune::{
+    Candidate, TUNING_BUDGET, Tuned, baseline_grid, choice_grid, tune_baseline, tune_choice, tune_verification, verification_grid,
+};
 pub use world::{DetectorNoise, SimParams, StartProblem, World};
 
 use crate::decision::{EstimatorError, EstimatorParams, Ranker, RcnLabeler, RegionEstimator, RoomEstimator, RoomModel, RoomParams};

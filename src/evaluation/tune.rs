@@ -6,15 +6,19 @@
 use super::metrics::Summary;
 use super::{EvalConfig, EvalError, Policy, evaluate};
 use crate::evaluation::Episode;
-use crate::model::{BaselineFit, BaselineParams, ChoiceFit, ChoiceParams, Model, Verification, VerificationFit};
+use crate::model::{BaselineFit, BaselineParams, ChoiceFit, ChoiceParams, GainSource, Model, Verification, VerificationFit};
 use crate::scene::Scene;
 
-/// The candidates compared: every pair of these sharpnesses and standoffs.
-pub(super) const SHARPNESS: [f64; 7] = [1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0];
-pub(super) const STANDOFF: [f64; 4] = [1.0, 2.0, 4.0, 8.0];
+/// Candidates each tuned policy compares at most: the baselines' grids' size.
+pub const TUNING_BUDGET: usize = 28;
 
-/// Candidates each tuned policy compares: srgnav's grid's size.
-pub const TUNING_BUDGET: usize = SHARPNESS.len() * STANDOFF.len();
+/// srgnav's candidates: every gain source with every pair of these sharpnesses (from the GCN's
+/// probabilities as they are to only the likeliest goal counting, by powers of eight) and
+/// standoffs (a metre to a room's width), 27 within the budget.
+const SHARPNESS: [f64; 3] = [1.0, 8.0, 64.0];
+const CHOICE_STANDOFF: [f64; 3] = [1.0, 2.0, 8.0];
+/// nearest-frontier's standoffs, a metre to a room's width, doubling.
+const STANDOFF: [f64; 4] = [1.0, 2.0, 4.0, 8.0];
 
 /// explore_lite's `potential_scale` around its ROS 2 port's 3.0, doubling-ish either way.
 const POTENTIAL_SCALE: [f64; 7] = [1.0, 2.0, 3.0, 5.0, 8.0, 13.0, 21.0];
@@ -51,8 +55,7 @@ pub fn tune_choice(
     episodes: &[Episode],
     config: &EvalConfig,
 ) -> Result<Tuned<ChoiceFit, ChoiceParams>, EvalError> {
-    let grid: Vec<ChoiceParams> =
-        SHARPNESS.iter().flat_map(|&sharpness| STANDOFF.iter().map(move |&standoff| ChoiceParams { sharpness, standoff })).collect();
+    let grid = choice_grid();
     let mut trial = model.clone();
     let candidates = compare(&grid, |params| {
         trial.choice = Some(ChoiceFit { params, scenes: 0, episodes: 0, spl: f64::NAN });
@@ -61,6 +64,19 @@ pub fn tune_choice(
     let best = best(&candidates);
     let fit = ChoiceFit { params: best.params, scenes: scenes.len(), episodes: episodes.len(), spl: best.summary.spl.mean };
     Ok((fit, candidates))
+}
+
+/// srgnav's candidates: every gain source, sharpness and standoff of the grid.
+pub fn choice_grid() -> Vec<ChoiceParams> {
+    let mut grid = Vec::new();
+    for gain in GainSource::ALL {
+        for sharpness in SHARPNESS {
+            for standoff in CHOICE_STANDOFF {
+                grid.push(ChoiceParams { sharpness, standoff, gain });
+            }
+        }
+    }
+    grid
 }
 
 /// The grid a semantics-blind baseline is tuned over, [`TUNING_BUDGET`] candidates; `None` for
@@ -194,6 +210,11 @@ mod tests {
             assert_eq!(distinct.len(), grid.len(), "{policy:?}: no candidate twice");
         }
         assert!(baseline_grid(Policy::Paper).is_none());
+        // srgnav's grid fits the budget, and holds every gain source
+        let choice = choice_grid();
+        assert!(choice.len() <= TUNING_BUDGET && choice.len() > TUNING_BUDGET - GainSource::ALL.len(), "{}", choice.len());
+        assert!(GainSource::ALL.iter().all(|g| choice.iter().any(|c| c.gain == *g)));
+        assert!(choice.contains(&ChoiceParams::default()), "the untuned choice is a candidate");
         // explore_lite's own parameters are among frontier's candidates
         assert!(baseline_grid(Policy::Frontier).unwrap().contains(&BaselineParams::default()));
     }

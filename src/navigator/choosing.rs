@@ -2,7 +2,8 @@
 
 use super::selector::Offer;
 use crate::decision::{Detection, LiveAlgorithm1, LiveLabeler, LiveRooms, Ranker, RcnLabeler, RegionClass, RegionEstimator};
-use crate::model::{ChoiceParams, Model};
+use crate::model::{ChoiceParams, GainSource, Model};
+use crate::srg::TargetCoOccurrence;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -89,6 +90,8 @@ pub struct Candidate {
     pub confidence: f64,
     /// The members' mean distribution over the labeler's region classes.
     pub distribution: Vec<f64>,
+    /// The members' object classes, one per member.
+    pub classes: Vec<String>,
 }
 
 /// Which goal an option of an [`Offer`] is.
@@ -206,29 +209,52 @@ impl RegionChooser for FrontierOnlyChooser {
     }
 }
 
+/// What is known of the room a goal lies in or opens from.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Context<'a> {
+    /// A distribution over the labeler's region classes; `None` when nothing labelled is there.
+    pub rooms: Option<&'a [f64]>,
+    /// The classes of the remembered objects there, one per object.
+    pub classes: &'a [String],
+}
+
 /// Expected gain per cost over regions and frontiers together: srgnav's own choice.
 ///
-/// The gain of a goal is the probability that the target is found through it. For each region
-/// class it is the GCN's own reading of its embeddings, sigmoid(temperature * cosine(region,
-/// target)): the probability the GCN was trained to give that the class lies on a valid path
-/// to the target (docs/method.md §3). A goal's gain averages that over what is known of its
-/// room (its context distribution); a goal with nothing seen near it gets the average over
-/// the class prior, and is sharpened by the learned [`ChoiceParams::sharpness`]. The cost is
-/// its path length over the known map, plus [`ChoiceParams::standoff`] metres. When every gain is equal (an
-/// unknown target, a model that knows nothing) the choice falls back to frontier exploration.
+/// The gain of a goal is the probability that the target is found through it, from one of the
+/// model's [`GainSource`]s, tuned with the rest of the choice:
+/// - `gcn`: for each region class, the GCN's own reading of its embeddings,
+///   sigmoid(temperature × cosine(region, target)): the probability the GCN was trained to give
+///   that the class lies on a valid path to the target (docs/method.md §3), averaged over the goal's room posterior;
+/// - `includes`: the SRG's `includes` weight of each class for the target, p(target | room
+///   class), averaged the same way;
+/// - `co-occurrence`: the chance a region holding the classes seen there holds the target
+///   ([`TargetCoOccurrence`]), with no room label at all.
+///
+/// A goal with nothing seen near it gets the prior (the average over the class prior, or the
+/// target's base rate). Gains are sharpened by the learned [`ChoiceParams::sharpness`]. The
+/// cost is the path length over the known map, plus [`ChoiceParams::standoff`] metres. When
+/// every gain is equal (nothing seen near any goal, an unknown target) the evidence says
+/// nothing, and the choice is the blind one: the nearest goal by path.
 pub struct UtilityChooser {
-    /// Per region class of the labeler, the probability that the target is found through it.
-    lead: Vec<f64>,
-    /// The lead averaged over the class prior: the gain of a goal with no context.
+    lead: Lead,
+    /// The gain of a goal with no context.
     prior_gain: f64,
     /// Whether candidate regions are goals, or only frontiers (scored by their context).
     regions: bool,
     standoff: f64,
-    /// Semantics ignored: every gain equal, the nearest frontier by path length chosen (an
-    /// ablation, so no fallback to explore_lite's rule).
+    /// Semantics ignored: every gain equal, the nearest frontier by path length chosen.
     blind: bool,
     /// The true gains in place of the learned ones, where an evaluation knows them.
     oracle: Option<Box<dyn GainOracle>>,
+}
+
+/// Where a [`UtilityChooser`]'s gains come from.
+enum Lead {
+    /// Per region class of the labeler, the probability that the target is found through a
+    /// room of it, already sharpened; read through the room posterior.
+    ByRoom(Vec<f64>),
+    /// The target's co-occurrence with the classes seen, sharpened by the power.
+    ByObjects(TargetCoOccurrence, f64),
 }
 
 /// The true gain of every option of an offer, known only to an evaluation that has the
@@ -240,37 +266,60 @@ pub trait GainOracle: Send {
 }
 
 impl UtilityChooser {
-    /// `ranker` aligned with the labeler's region classes, the model's training temperature, and
-    /// the labeler's class prior (region counts; normalised here). An unknown target knows
-    /// nothing: every gain is equal and every choice falls back to frontier exploration.
+    /// The GCN's gains: `ranker` aligned with the labeler's region classes, the model's training
+    /// temperature, and the labeler's class prior (region counts; normalised here). An unknown
+    /// target knows nothing: every gain is equal and every choice is the blind one.
     pub fn new(ranker: &Ranker, target: &str, temperature: f64, class_prior: &[f64], regions: bool, params: ChoiceParams) -> Self {
-        let classes = class_prior.len();
         let lead: Vec<f64> = match ranker.target_scores(target) {
-            Some(cosines) => cosines.iter().map(|c| (1.0 / (1.0 + (-temperature * c).exp())).powf(params.sharpness)).collect(),
-            None => vec![0.5; classes],
+            Some(cosines) => cosines.iter().map(|c| 1.0 / (1.0 + (-temperature * c).exp())).collect(),
+            None => vec![0.5; class_prior.len()],
         };
+        Self::by_room(lead, class_prior, regions, params)
+    }
+
+    /// Gains per region class `lead` (unsharpened), read through the room posterior.
+    fn by_room(lead: Vec<f64>, class_prior: &[f64], regions: bool, params: ChoiceParams) -> Self {
+        let lead: Vec<f64> = lead.into_iter().map(|l| l.powf(params.sharpness)).collect();
         let total: f64 = class_prior.iter().sum();
         let prior_gain = if total > 0.0 {
             lead.iter().zip(class_prior).map(|(l, p)| l * p / total).sum()
         } else {
             lead.iter().sum::<f64>() / lead.len().max(1) as f64
         };
+        UtilityChooser { lead: Lead::ByRoom(lead), prior_gain, regions, standoff: params.standoff, blind: false, oracle: None }
+    }
+
+    /// Gains from what is found with the target (`co`, for the target), sharpened.
+    pub fn by_co_occurrence(co: TargetCoOccurrence, regions: bool, params: ChoiceParams) -> Self {
+        let prior_gain = co.base_rate().powf(params.sharpness);
+        let lead = Lead::ByObjects(co, params.sharpness);
         UtilityChooser { lead, prior_gain, regions, standoff: params.standoff, blind: false, oracle: None }
     }
 
-    /// srgnav's choice for `target` with `model`'s embeddings, class prior (the SRG's region
-    /// counts), training temperature and tuned [`ChoiceParams`], over the labeler's region
-    /// classes `labels`.
+    /// srgnav's choice for `target` with `model`'s tuned [`ChoiceParams`] and the gain source
+    /// they name, over the labeler's region classes `labels`: the GCN's embeddings and
+    /// training temperature, the SRG's `includes`, or its co-occurrence; the class prior is the
+    /// SRG's region counts.
     pub fn from_model(model: &Model, labels: &[String], target: &str, regions: bool) -> Self {
+        let params = model.choice_params();
         let prior: Vec<f64> = labels.iter().map(|l| model.srg.region_instances.get(l).copied().unwrap_or(0) as f64).collect();
-        let ranker = Ranker::from_model(model, labels);
-        UtilityChooser::new(&ranker, target, model.training.parameters.temperature, &prior, regions, model.choice_params())
+        match params.gain {
+            GainSource::Gcn => {
+                let ranker = Ranker::from_model(model, labels);
+                UtilityChooser::new(&ranker, target, model.training.parameters.temperature, &prior, regions, params)
+            }
+            GainSource::Includes => {
+                let lead = labels.iter().map(|l| model.srg.includes_weight(l, target)).collect();
+                UtilityChooser::by_room(lead, &prior, regions, params)
+            }
+            GainSource::CoOccurrence => UtilityChooser::by_co_occurrence(model.srg.co_occurrence.for_target(target), regions, params),
+        }
     }
 
     /// The same choice with semantics ignored: the nearest frontier by path length (plus
     /// `standoff`), goals at their nearest cell. It measures what the semantics add.
     pub fn blind(standoff: f64) -> Self {
-        UtilityChooser { lead: Vec::new(), prior_gain: 1.0, regions: false, standoff, blind: true, oracle: None }
+        UtilityChooser { lead: Lead::ByRoom(Vec::new()), prior_gain: 1.0, regions: false, standoff, blind: true, oracle: None }
     }
 
     /// The same choice with the learned gains replaced by `oracle`'s true ones: what it would
@@ -280,13 +329,17 @@ impl UtilityChooser {
     }
 
     /// The probability that the target is found through a goal of this context.
-    pub fn gain(&self, context: Option<&[f64]>) -> f64 {
+    pub fn gain(&self, context: Context) -> f64 {
         if self.blind {
             return self.prior_gain;
         }
-        match context {
-            Some(q) if !q.is_empty() => q.iter().zip(&self.lead).map(|(p, l)| p * l).sum(),
-            _ => self.prior_gain,
+        match &self.lead {
+            Lead::ByRoom(lead) => match context.rooms {
+                Some(q) if !q.is_empty() => q.iter().zip(lead).map(|(p, l)| p * l).sum(),
+                _ => self.prior_gain,
+            },
+            Lead::ByObjects(_, _) if context.classes.is_empty() => self.prior_gain,
+            Lead::ByObjects(co, sharpness) => co.given(context.classes).powf(*sharpness),
         }
     }
 }
@@ -295,7 +348,7 @@ impl RegionChooser for UtilityChooser {
     fn score(&mut self, offer: &Offer) -> Vec<f64> {
         let selectable = |kind: &GoalKind| self.regions || matches!(kind, GoalKind::Frontier(_));
         // blind, every gain is the same: no context is asked for
-        let gains: Vec<f64> = match &mut self.oracle {
+        let mut gains: Vec<f64> = match &mut self.oracle {
             Some(oracle) => oracle.gains(offer),
             None => (0..offer.options.len()).map(|i| if self.blind { self.prior_gain } else { self.gain(offer.context(i)) }).collect(),
         };
@@ -306,18 +359,15 @@ impl RegionChooser for UtilityChooser {
             .zip(&gains)
             .filter(|(kind, _)| selectable(kind))
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (_, g)| (lo.min(*g), hi.max(*g)));
-        // NaN gains (none here) would count as telling nothing apart
-        let apart = hi - lo > 1e-9;
-        let frontiers = offer.options.iter().any(|kind| matches!(kind, GoalKind::Frontier(_)));
-        // equal gains know nothing: explore_lite's order chooses among the frontiers (the
-        // regions, if goals, go by path length only once none is left); true gains that are
-        // all 1 know where to go, and go by path length
+        // equal gains know nothing, and true gains that are all 0 know of no way to the
+        // target: the choice is the blind one, by path length (true gains that are all 1 know
+        // where to go, and go by path length too)
         let knows_nothing = match self.oracle {
             Some(_) => hi <= 0.0,
-            None => !apart,
+            None => hi - lo <= 1e-9,
         };
-        if !self.blind && knows_nothing && frontiers {
-            return vec![f64::NEG_INFINITY; offer.options.len()];
+        if knows_nothing {
+            gains.fill(1.0);
         }
         let score = |(i, (kind, gain)): (usize, (&GoalKind, f64))| {
             if selectable(kind) { gain / (offer.cost(i).max(0.0) + self.standoff) } else { f64::NEG_INFINITY }
@@ -338,8 +388,9 @@ impl RegionChooser for UtilityChooser {
     fn keeps(&self, kept: f64, best: f64) -> bool {
         kept >= KEEP_SHARE * best
     }
+    /// Room classes are read unless nothing needs them: blind, or frontiers by co-occurrence alone.
     fn reads_regions(&self) -> bool {
-        !self.blind
+        !self.blind && (self.regions || matches!(self.lead, Lead::ByRoom(_)))
     }
 }
 
@@ -350,7 +401,13 @@ const KEEP_SHARE: f64 = 0.8;
 mod tests {
     use super::*;
     use crate::exploration::Frontier;
+    use crate::navigator::FrontierContext;
     use std::collections::HashMap;
+
+    /// A context known by its room posterior alone.
+    fn rooms(q: &[f64]) -> Context<'_> {
+        Context { rooms: Some(q), classes: &[] }
+    }
 
     /// Two region classes, 0 and 1; the target's embedding is class 0's, orthogonal to 1's.
     fn chooser(params: ChoiceParams) -> UtilityChooser {
@@ -370,31 +427,33 @@ mod tests {
                 members: vec![0],
                 confidence: 1.0,
                 distribution: d.clone(),
+                classes: Vec::new(),
             })
             .collect();
         let found: Vec<Frontier> =
             frontiers.iter().map(|_| Frontier { size: 10, centroid: [0.0; 2], nearest: [0.0; 2], distance: 0.0 }).collect();
         let costs: Vec<f64> = regions.iter().map(|r| r.0).chain(frontiers.iter().map(|f| f.0)).collect();
-        let contexts: Vec<Option<Vec<f64>>> = frontiers.iter().map(|f| f.1.clone()).collect();
+        let contexts: Vec<FrontierContext> =
+            frontiers.iter().map(|f| FrontierContext { rooms: f.1.clone(), classes: Vec::new() }).collect();
         c.score(&Offer::new([0.0; 3], &candidates, &found, move || costs, move || contexts))
     }
 
     #[test]
     fn gains_are_the_gcn_probabilities_over_what_is_known_and_the_prior_otherwise() {
-        let c = chooser(ChoiceParams { sharpness: 1.0, standoff: 1.0 });
+        let c = chooser(ChoiceParams { sharpness: 1.0, standoff: 1.0, ..ChoiceParams::default() });
         let lead0 = 1.0 / (1.0 + (-2.0f64).exp());
-        assert!((c.gain(Some(&[1.0, 0.0])) - lead0).abs() < 1e-12);
-        assert!((c.gain(Some(&[0.5, 0.5])) - (0.5 * lead0 + 0.25)).abs() < 1e-12);
+        assert!((c.gain(rooms(&[1.0, 0.0])) - lead0).abs() < 1e-12);
+        assert!((c.gain(rooms(&[0.5, 0.5])) - (0.5 * lead0 + 0.25)).abs() < 1e-12);
         // no context: the prior is 1:3 over the two classes
-        assert!((c.gain(None) - (0.25 * lead0 + 0.75 * 0.5)).abs() < 1e-12);
+        assert!((c.gain(Context::default()) - (0.25 * lead0 + 0.75 * 0.5)).abs() < 1e-12);
         // sharpness 2 squares each class's probability
-        let sharp = chooser(ChoiceParams { sharpness: 2.0, standoff: 1.0 });
-        assert!((sharp.gain(Some(&[0.0, 1.0])) - 0.25).abs() < 1e-12);
+        let sharp = chooser(ChoiceParams { sharpness: 2.0, standoff: 1.0, ..ChoiceParams::default() });
+        assert!((sharp.gain(rooms(&[0.0, 1.0])) - 0.25).abs() < 1e-12);
     }
 
     #[test]
     fn a_near_likely_region_beats_a_far_one_of_equal_likelihood_and_likelihood_can_beat_distance() {
-        let mut c = chooser(ChoiceParams { sharpness: 1.0, standoff: 1.0 });
+        let mut c = chooser(ChoiceParams { sharpness: 1.0, standoff: 1.0, ..ChoiceParams::default() });
         let kitchen = vec![1.0, 0.0];
         let scores = scores(&mut c, &[(9.0, kitchen.clone()), (1.0, kitchen.clone())], &[(1.0, Some(vec![0.0, 1.0]))]);
         let lead0 = 1.0 / (1.0 + (-2.0f64).exp());
@@ -406,7 +465,7 @@ mod tests {
         assert!(scores[1] > scores[2], "{scores:?}");
         // sharper gains let a likely goal 3 m away beat an unlikely one at 1 m:
         // 0.88^8 / 4 = 0.090 against 0.5^8 / 2 = 0.002
-        let mut sharp = chooser(ChoiceParams { sharpness: 8.0, standoff: 1.0 });
+        let mut sharp = chooser(ChoiceParams { sharpness: 8.0, standoff: 1.0, ..ChoiceParams::default() });
         let sharp_scores = super::tests::scores(&mut sharp, &[], &[(3.0, Some(kitchen)), (1.0, Some(vec![0.0, 1.0]))]);
         assert!(sharp_scores[0] > sharp_scores[1], "{sharp_scores:?}");
     }
@@ -428,29 +487,32 @@ mod tests {
         let learned = scores(&mut chooser(ChoiceParams::default()), &[], &[(1.0, likely.clone()), (6.0, unlikely.clone())]);
         assert!(learned[0] > learned[1], "{learned:?}");
         // the truth: the target lies beyond the far one; gain per metre of path plus the standoff
-        let mut told = chooser(ChoiceParams { sharpness: 1.0, standoff: 1.0 }).with_true_gains(Box::new(Told(vec![0.0, 1.0])));
+        let mut told = chooser(ChoiceParams { sharpness: 1.0, standoff: 1.0, ..ChoiceParams::default() })
+            .with_true_gains(Box::new(Told(vec![0.0, 1.0])));
         let truth = scores(&mut told, &[], &[(1.0, likely.clone()), (6.0, unlikely.clone())]);
         assert_eq!(truth, vec![0.0, 1.0 / 7.0]);
         assert_eq!(told.name(), "utility with the true gains");
         // both lead to it: the nearer, by path length
-        let mut both = chooser(ChoiceParams { sharpness: 1.0, standoff: 1.0 }).with_true_gains(Box::new(Told(vec![1.0, 1.0])));
+        let mut both = chooser(ChoiceParams { sharpness: 1.0, standoff: 1.0, ..ChoiceParams::default() })
+            .with_true_gains(Box::new(Told(vec![1.0, 1.0])));
         assert_eq!(scores(&mut both, &[], &[(1.0, likely.clone()), (6.0, unlikely.clone())]), vec![0.5, 1.0 / 7.0]);
-        // nothing leads anywhere: the gains tell nothing, and explore_lite's order chooses
-        let mut none = chooser(ChoiceParams::default()).with_true_gains(Box::new(Told(vec![0.0, 0.0])));
-        assert!(scores(&mut none, &[], &[(1.0, likely), (6.0, unlikely)]).iter().all(|s| *s == f64::NEG_INFINITY));
+        // nothing leads anywhere: the gains tell nothing, and the blind choice goes to the nearer
+        let mut none = chooser(ChoiceParams { sharpness: 1.0, standoff: 1.0, ..ChoiceParams::default() })
+            .with_true_gains(Box::new(Told(vec![0.0, 0.0])));
+        assert_eq!(scores(&mut none, &[], &[(1.0, likely), (6.0, unlikely)]), vec![0.5, 1.0 / 7.0]);
     }
 
     #[test]
-    fn with_every_gain_equal_the_choice_falls_back_to_frontier_exploration() {
-        let none = |s: &[f64]| s.iter().all(|v| *v == f64::NEG_INFINITY);
+    fn with_every_gain_equal_the_choice_is_the_blind_one_nearest_by_path() {
+        let blind = scores(&mut UtilityChooser::blind(1.0), &[], &[(1.0, None), (5.0, None)]);
         let mut c = chooser(ChoiceParams::default());
         let same = Some(vec![0.5, 0.5]);
-        assert!(none(&scores(&mut c, &[], &[(1.0, same.clone()), (5.0, same)])));
+        assert_eq!(scores(&mut c, &[], &[(1.0, same.clone()), (5.0, same)]), blind);
         // an unknown target: every class equally likely to lead to it
         let ranker = Ranker::new(vec![vec![1.0, 0.0], vec![0.0, 1.0]], HashMap::new());
         let mut unknown = UtilityChooser::new(&ranker, "spaceship", 2.0, &[1.0, 3.0], false, ChoiceParams::default());
         let apart = [(1.0, Some(vec![1.0, 0.0])), (5.0, Some(vec![0.0, 1.0]))];
-        assert!(none(&scores(&mut unknown, &[], &apart)));
+        assert_eq!(scores(&mut unknown, &[], &apart), blind);
         // only frontiers are goals: a region that would score differently tells them no more apart
         let mut frontiers_only = UtilityChooser::new(
             &Ranker::new(vec![vec![1.0, 0.0], vec![0.0, 1.0]], HashMap::from([("sink".to_string(), vec![1.0, 0.0])])),
@@ -460,13 +522,40 @@ mod tests {
             false,
             ChoiceParams::default(),
         );
-        assert!(none(&scores(&mut frontiers_only, &[(1.0, vec![1.0, 0.0])], &[(1.0, None), (4.0, None)])));
-        assert!(none(&scores(&mut frontiers_only, &[(1.0, vec![1.0, 0.0])], &[])), "a region is no goal of it");
+        let with_region = scores(&mut frontiers_only, &[(1.0, vec![1.0, 0.0])], &[(1.0, None), (5.0, None)]);
+        assert_eq!(with_region, [&[f64::NEG_INFINITY][..], &blind].concat(), "a region is no goal of it");
         // with no frontier left, regions of equal gain go by path length
         let regions = scores(&mut c, &[(3.0, vec![0.5, 0.5]), (1.0, vec![0.5, 0.5])], &[]);
         assert!(regions[1] > regions[0], "{regions:?}");
-        // blind, by design, never falls back: nearest first
-        let blind = scores(&mut UtilityChooser::blind(1.0), &[], &apart);
-        assert!(blind[0] > blind[1], "{blind:?}");
+        // once the gains differ, they count: the far frontier by the likely room wins
+        let learned = scores(&mut c, &[], &[(1.0, Some(vec![0.0, 1.0])), (1.5, Some(vec![1.0, 0.0]))]);
+        assert!(learned[1] > learned[0], "{learned:?}");
+    }
+
+    /// Four regions: sink and toilet twice, sink and oven, bed alone.
+    fn counted() -> crate::srg::CoOccurrence {
+        let mut c = crate::srg::CoOccurrence::default();
+        for classes in [&["sink", "toilet"][..], &["sink", "toilet"], &["sink", "oven"], &["bed"]] {
+            c.add_region(classes.iter().copied());
+        }
+        c
+    }
+
+    #[test]
+    fn by_co_occurrence_a_frontier_near_what_the_target_is_found_with_gains_most() {
+        let params = ChoiceParams { sharpness: 1.0, standoff: 1.0, gain: GainSource::CoOccurrence };
+        let c = UtilityChooser::by_co_occurrence(counted().for_target("toilet"), false, params);
+        let (sink, oven) = (["sink".to_string()], ["oven".to_string()]);
+        // hand-computed: base 2/4; a sink (2 + 0.5) / (3 + 1); an oven (0 + 0.5) / (1 + 1)
+        assert_eq!(c.gain(Context::default()), 0.5);
+        assert!((c.gain(Context { rooms: None, classes: &sink }) - 0.625).abs() < 1e-12);
+        assert!((c.gain(Context { rooms: None, classes: &oven }) - 0.25).abs() < 1e-12);
+        // no room label is read, and none is needed unless regions are goals
+        assert!(!c.reads_regions());
+        assert!(UtilityChooser::by_co_occurrence(counted().for_target("toilet"), true, params).reads_regions());
+        // the sharpness squares it
+        let sharp = UtilityChooser::by_co_occurrence(counted().for_target("toilet"), false, ChoiceParams { sharpness: 2.0, ..params });
+        assert!((sharp.gain(Context { rooms: None, classes: &sink }) - 0.625f64.powi(2)).abs() < 1e-12);
+        assert_eq!(sharp.gain(Context::default()), 0.25);
     }
 }

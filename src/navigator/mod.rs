@@ -24,11 +24,11 @@ mod steps;
 
 pub use approach::{Evidence, Verification, default_footprint_radii};
 pub use choosing::{
-    Candidate, EmbeddingChooser, FrontierOnlyChooser, GainOracle, GoalKind, NearestChooser, RandomChooser, RegionChooser, RegionLabeler,
-    UtilityChooser,
+    Candidate, Context, EmbeddingChooser, FrontierOnlyChooser, GainOracle, GoalKind, NearestChooser, RandomChooser, RegionChooser,
+    RegionLabeler, UtilityChooser,
 };
 pub use memory::{ObjectMemory, Remembered};
-pub use selector::Offer;
+pub use selector::{FrontierContext, Offer};
 pub use steps::StepModel;
 
 use crate::decision::{Detection, LiveLabeler, ObjectId, RegionClass};
@@ -786,7 +786,8 @@ impl Navigator {
                     distribution.resize(q.len(), 0.0);
                     distribution.iter_mut().zip(q).for_each(|(d, p)| *d += p / n);
                 }
-                candidates.push(Candidate { region: RegionClass(class), centroid, members: cluster, confidence, distribution });
+                let classes = cluster.iter().map(|&m| objects[m].label.clone()).collect();
+                candidates.push(Candidate { region: RegionClass(class), centroid, members: cluster, confidence, distribution, classes });
             }
         }
         candidates
@@ -821,13 +822,18 @@ fn path_costs(
     regions.chain(frontiers.iter().map(|f| cost(f.nearest, frontier_reach, f.distance))).collect()
 }
 
-/// The mean region-class distribution of the remembered objects near `point`; `None` when
-/// none with a belief is that close.
-fn context_near(memory: &ObjectMemory, point: [f64; 2]) -> Option<Vec<f64>> {
+/// What is known near `point`: the classes of the remembered objects within
+/// [`CONTEXT_RADIUS`], and the mean region-class distribution of those with a belief.
+fn context_near(memory: &ObjectMemory, point: [f64; 2]) -> FrontierContext {
     let mut sum: Vec<f64> = Vec::new();
     let mut count = 0usize;
+    let mut classes = Vec::new();
     for o in memory.objects() {
-        if o.region_belief.is_empty() || (o.position[0] - point[0]).hypot(o.position[1] - point[1]) > CONTEXT_RADIUS {
+        if (o.position[0] - point[0]).hypot(o.position[1] - point[1]) > CONTEXT_RADIUS {
+            continue;
+        }
+        classes.push(o.label.clone());
+        if o.region_belief.is_empty() {
             continue;
         }
         let q = normalised(&o.region_belief);
@@ -839,7 +845,8 @@ fn context_near(memory: &ObjectMemory, point: [f64; 2]) -> Option<Vec<f64>> {
             count += 1;
         }
     }
-    (count > 0).then(|| sum.into_iter().map(|s| s / count as f64).collect())
+    let rooms = (count > 0).then(|| sum.into_iter().map(|s| s / count as f64).collect());
+    FrontierContext { rooms, classes }
 }
 
 /// The heading from `robot` to `goal`, when they are apart.

@@ -5,7 +5,7 @@
 //! goals and the progress rule watches one. When the chooser scores no option, explore_lite's
 //! order chooses: the cheapest frontier by its cost, kept while it is there.
 
-use super::choosing::{Candidate, GoalKind, RegionChooser};
+use super::choosing::{Candidate, Context, GoalKind, RegionChooser};
 use super::memory::planar;
 use crate::decision::RegionClass;
 use crate::exploration::{Frontier, GridThresholds, OccupancyGrid};
@@ -28,7 +28,7 @@ pub struct Offer<'a> {
     /// Per option, the path length over the known map, metres.
     costs: Lazy<'a, Vec<f64>>,
     /// Per frontier, what is known of the room it opens from.
-    frontier_contexts: Lazy<'a, Vec<Option<Vec<f64>>>>,
+    frontier_contexts: Lazy<'a, Vec<FrontierContext>>,
     /// The grid the frontiers were found on, with the thresholds it was read by.
     pub grid: Option<(&'a OccupancyGrid, &'a GridThresholds)>,
 }
@@ -41,11 +41,11 @@ impl<'a> Offer<'a> {
         candidates: &'a [Candidate],
         frontiers: &'a [Frontier],
         costs: impl FnOnce() -> Vec<f64> + 'a,
-        frontier_contexts: impl FnOnce() -> Vec<Option<Vec<f64>>> + 'a,
+        frontier_contexts: impl FnOnce() -> Vec<FrontierContext> + 'a,
     ) -> Self {
         let options = (0..candidates.len()).map(GoalKind::Region).chain((0..frontiers.len()).map(GoalKind::Frontier)).collect();
         let costs: Box<dyn FnOnce() -> Vec<f64> + 'a> = Box::new(costs);
-        let frontier_contexts: Box<dyn FnOnce() -> Vec<Option<Vec<f64>>> + 'a> = Box::new(frontier_contexts);
+        let frontier_contexts: Box<dyn FnOnce() -> Vec<FrontierContext> + 'a> = Box::new(frontier_contexts);
         Offer {
             robot,
             options,
@@ -67,12 +67,16 @@ impl<'a> Offer<'a> {
         self.costs.get(i).copied().unwrap_or(f64::INFINITY)
     }
 
-    /// What is known of the room option `i` lies in or opens from: a distribution over the
-    /// labeler's region classes; `None` when nothing is seen near it.
-    pub fn context(&self, i: usize) -> Option<&[f64]> {
+    /// What is known of the room option `i` lies in or opens from.
+    pub fn context(&self, i: usize) -> Context<'_> {
         match self.options[i] {
-            GoalKind::Region(c) => Some(&self.candidates[c].distribution),
-            GoalKind::Frontier(f) => self.frontier_contexts.get(f).and_then(|c| c.as_deref()),
+            GoalKind::Region(c) => {
+                let c = &self.candidates[c];
+                Context { rooms: Some(&c.distribution), classes: &c.classes }
+            }
+            GoalKind::Frontier(f) => {
+                self.frontier_contexts.get(f).map(|c| Context { rooms: c.rooms.as_deref(), classes: &c.classes }).unwrap_or_default()
+            }
         }
     }
 
@@ -83,6 +87,14 @@ impl<'a> Offer<'a> {
             GoalKind::Frontier(f) => self.frontiers[f].nearest,
         }
     }
+}
+
+/// What is known near a frontier: the mean room distribution of the labelled objects there
+/// (`None` when none is), and every object's class.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FrontierContext {
+    pub rooms: Option<Vec<f64>>,
+    pub classes: Vec<String>,
 }
 
 /// The goal being headed for.
@@ -201,7 +213,14 @@ mod tests {
     }
 
     fn region(class: usize, x: f64) -> Candidate {
-        Candidate { region: RegionClass(class), centroid: [x, 0.0, 0.0], members: vec![0], confidence: 1.0, distribution: vec![] }
+        Candidate {
+            region: RegionClass(class),
+            centroid: [x, 0.0, 0.0],
+            members: vec![0],
+            confidence: 1.0,
+            distribution: vec![],
+            classes: vec![],
+        }
     }
 
     fn offer<'a>(candidates: &'a [Candidate], frontiers: &'a [Frontier], costs: Vec<f64>) -> Offer<'a> {
