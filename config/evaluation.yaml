@@ -9,9 +9,11 @@ also_under: [exact]
 models:
   generated: runs/results/model_generated.json
   generated+17DRP5sb8fy: runs/results/model_generated_mp3d.json
-  # the generated houses' counts and paths plus the includes and co-occurrence of HM3DSem's
-  # 145 training homes (launch_scripts/results.sh)
-  generated+hm3d: runs/results/model_generated_hm3d.json
+  # learned from HM3DSem's 145 training homes: their includes and co-occurrence, and the paths of
+  # 40 houses holding what their regions hold, tuned on those houses (launch_scripts/results.sh)
+  hm3d: runs/results/model_hm3d.json
+  # the same with the 40 generated houses' counts and paths added
+  hm3d+generated: runs/results/model_hm3d_generated.json
 rcn:
   generated: runs/results/rcn_generated.json
   generated+17DRP5sb8fy: runs/results/rcn_generated_mp3d.json
@@ -30,13 +32,13 @@ splits:
   # (srgnav generate --contents): real in what they hold, unseen by training
   - name: held-out houses with HM3D contents
     scenes: [runs/results/test_real_houses]
-    # the model that counts real homes first: the aims and the headroom judge it
-    models: [generated+hm3d, generated]
+    # the model learned from real homes first: the aims and the headroom judge it
+    models: [hm3d, hm3d+generated, generated]
     aims:  # issue 22's: at least nearest-frontier's SPL + 0.03, paired
       - { versus: nearest-frontier, min_gain: 0.03 }
   - name: Matterport3D 17DRP5sb8fy
     scenes: [runs/results/mp3d/17DRP5sb8fy.json]
-    models: [generated, generated+17DRP5sb8fy, generated+hm3d]
+    models: [hm3d, generated, generated+17DRP5sb8fy]
     seen_in_training: [generated+17DRP5sb8fy]
     aims:  # issue 21's: not worse than the best semantics-blind policy; issue 22's: + 0.03
       - { versus: nearest-frontier, not_worse: true }
@@ -65,4 +67,4 @@ home_regions:
   homes: runs/hm3d/homes.json
   split_seed: 1
   held_out_share: 0.2
-  models: [generated, generated+hm3d]
+  models: [generated, hm3d, hm3d+generated]

@@ -8,8 +8,13 @@ out=runs/results
 mp3d=${SRGNAV_MP3D_DIR:-../shared/data/mp3d}
 hm3d=${SRGNAV_HM3DSEM_DIR:-../shared/data/hm3dsem}
 mkdir -p "$out"
-cargo build --release --quiet
-srgnav=target/release/srgnav
+# SRGNAV_BIN: a srgnav already built, so that building while this runs changes nothing
+if [ -n "${SRGNAV_BIN:-}" ]; then
+  srgnav=$SRGNAV_BIN
+else
+  cargo build --release --quiet
+  srgnav=target/release/srgnav
+fi
 
 # training and held-out houses of the home layout; held-out houses of the hub layout, the
 # generator of earlier results, to test on houses laid out unlike the training ones
@@ -24,32 +29,41 @@ $srgnav train --quiet --srg "$out/srg_generated.json" --trajectories "$out/train
 # the stop's verification (every policy's), then srgnav's choice and the semantics-blind
 # baselines' parameters with the same budget, are learned on the training houses only, under
 # the report's headline detector
-tune_all() {  # model, tag
+tune_all() {  # model, tag, training scenes
   {
-    $srgnav tune --model "$1" --scenes "$out/train_houses" --verification --detector typical
+    $srgnav tune --model "$1" --scenes "$3" --verification --detector typical
     for policy in srgnav frontier nearest-frontier; do
-      $srgnav tune --model "$1" --scenes "$out/train_houses" --policy "$policy" --detector typical
+      $srgnav tune --model "$1" --scenes "$3" --policy "$policy" --detector typical
     done
   } | tee "$out/tune_$2.md"
 }
-tune_all "$out/model_generated.json" generated
+tune_all "$out/model_generated.json" generated "$out/train_houses"
 $srgnav train-rcn --quiet --scenes "$out/train_houses" -o "$out/rcn_generated.json"
 
 plan=config/evaluation_generated.yaml
 if [ -f "$mp3d/17DRP5sb8fy.house" ] && [ -f "$hm3d/HM3DSem-v0.2-statistics.zip" ]; then
-  # HM3DSem's scanned homes (names mapped over the category mapping 17DRP5sb8fy.house lists):
-  # test houses holding what the held-out homes' regions hold, and a model that also counts
-  # the training homes
+  # HM3DSem's scanned homes (names mapped over the category mapping 17DRP5sb8fy.house lists),
+  # split by home, 80% to train and 20% held out (seed 1): test houses holding what the
+  # held-out homes' regions hold; training houses holding what the training homes' hold
   mkdir -p runs/hm3d
   $srgnav import-hm3dsem --statistics "$hm3d/HM3DSem-v0.2-statistics.zip" --category-mapping "$mp3d/17DRP5sb8fy.house" \
     -o runs/hm3d/homes.json
-  rm -rf "$out/test_real_houses"
+  rm -rf "$out/test_real_houses" "$out/train_real_houses"
   $srgnav generate --seed 100000 --count 10 --contents runs/hm3d/homes.json --contents-part held-out --out-dir "$out/test_real_houses"
-  $srgnav srg --scenes "$out/train_houses" --trajectories "$out/train_trajectories.jsonl" \
-    --homes runs/hm3d/homes.json --homes-part train -o "$out/srg_generated_hm3d.json"
-  $srgnav train --quiet --srg "$out/srg_generated_hm3d.json" --trajectories "$out/train_trajectories.jsonl" \
-    -o "$out/model_generated_hm3d.json"
-  tune_all "$out/model_generated_hm3d.json" generated_hm3d
+  $srgnav generate --seed 1 --count 40 --contents runs/hm3d/homes.json --contents-part train --out-dir "$out/train_real_houses"
+  $srgnav trajectories --scenes "$out/train_real_houses" -o "$out/train_real_trajectories.jsonl"
+  # the model learned from real homes: the training homes' counts, and houses of their contents
+  # for paths and tuning; then the same with the generated houses added, to see if they help
+  $srgnav srg --scenes "$out/train_real_houses" --trajectories "$out/train_real_trajectories.jsonl" \
+    --homes runs/hm3d/homes.json --homes-part train -o "$out/srg_hm3d.json"
+  $srgnav train --quiet --srg "$out/srg_hm3d.json" --trajectories "$out/train_real_trajectories.jsonl" -o "$out/model_hm3d.json"
+  tune_all "$out/model_hm3d.json" hm3d "$out/train_real_houses"
+  cat "$out/train_real_trajectories.jsonl" "$out/train_trajectories.jsonl" > "$out/train_real_generated_trajectories.jsonl"
+  $srgnav srg --scenes "$out/train_real_houses" "$out/train_houses" --trajectories "$out/train_real_generated_trajectories.jsonl" \
+    --homes runs/hm3d/homes.json --homes-part train -o "$out/srg_hm3d_generated.json"
+  $srgnav train --quiet --srg "$out/srg_hm3d_generated.json" --trajectories "$out/train_real_generated_trajectories.jsonl" \
+    -o "$out/model_hm3d_generated.json"
+  tune_all "$out/model_hm3d_generated.json" hm3d_generated "$out/train_real_houses"
 
   mkdir -p "$out/mp3d"
   $srgnav import-mp3d --house "$mp3d/17DRP5sb8fy.house" --connectivity "$mp3d/17DRP5sb8fy_connectivity.json" \
@@ -60,7 +74,7 @@ if [ -f "$mp3d/17DRP5sb8fy.house" ] && [ -f "$hm3d/HM3DSem-v0.2-statistics.zip" 
     --trajectories "$out/train_mp3d_trajectories.jsonl" -o "$out/srg_generated_mp3d.json"
   $srgnav train --quiet --srg "$out/srg_generated_mp3d.json" --trajectories "$out/train_mp3d_trajectories.jsonl" \
     -o "$out/model_generated_mp3d.json"
-  tune_all "$out/model_generated_mp3d.json" generated_mp3d
+  tune_all "$out/model_generated_mp3d.json" generated_mp3d "$out/train_houses"
   $srgnav train-rcn --quiet --scenes "$out/train_houses" "$out/mp3d/17DRP5sb8fy.json" -o "$out/rcn_generated_mp3d.json"
   plan=config/evaluation.yaml
 else
