@@ -67,6 +67,21 @@ impl Default for Quaternion {
     }
 }
 
+impl Quaternion {
+    /// The rotation it stands for; one of (near) zero length is taken as none, as tf2 warns and
+    /// does.
+    pub fn rotation(&self) -> nalgebra::UnitQuaternion<f64> {
+        let q = nalgebra::Quaternion::new(self.w, self.x, self.y, self.z);
+        if q.norm() > 1e-9 { nalgebra::UnitQuaternion::from_quaternion(q) } else { nalgebra::UnitQuaternion::identity() }
+    }
+}
+
+impl From<nalgebra::UnitQuaternion<f64>> for Quaternion {
+    fn from(q: nalgebra::UnitQuaternion<f64>) -> Self {
+        Quaternion { x: q.i, y: q.j, z: q.k, w: q.w }
+    }
+}
+
 /// `geometry_msgs/Pose`
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Pose {

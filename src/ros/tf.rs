@@ -3,8 +3,8 @@
 //! tf2's `lookupTransform` gives them: each edge interpolated between the samples around the
 //! time (linear in position, spherical in rotation). No DDS here: the node feeds it messages.
 
-use super::msgs::{Quaternion, Time, Transform, TransformStamped, Vector3};
-use nalgebra::{Isometry3, Quaternion as Quat, Translation3, UnitQuaternion};
+use super::msgs::{Time, Transform, TransformStamped, Vector3};
+use nalgebra::{Isometry3, Translation3};
 use std::collections::{HashMap, VecDeque};
 
 /// How long dynamic transforms are kept, as tf2's default buffer (s).
@@ -213,15 +213,13 @@ pub fn isometry(t: &Transform) -> Option<Isometry3<f64>> {
     if ![v.x, v.y, v.z, q.x, q.y, q.z, q.w].iter().all(|x| x.is_finite()) {
         return None;
     }
-    let quat = Quat::new(q.w, q.x, q.y, q.z);
-    let rotation = if quat.norm() > 1e-9 { UnitQuaternion::from_quaternion(quat) } else { UnitQuaternion::identity() };
-    Some(Isometry3::from_parts(Translation3::new(v.x, v.y, v.z), rotation))
+    Some(Isometry3::from_parts(Translation3::new(v.x, v.y, v.z), q.rotation()))
 }
 
 /// The message form of an isometry.
 pub fn transform(pose: &Isometry3<f64>) -> Transform {
     let (v, q) = (pose.translation.vector, pose.rotation);
-    Transform { translation: Vector3 { x: v.x, y: v.y, z: v.z }, rotation: Quaternion { x: q.i, y: q.j, z: q.k, w: q.w } }
+    Transform { translation: Vector3 { x: v.x, y: v.y, z: v.z }, rotation: q.into() }
 }
 
 #[cfg(test)]

@@ -6,8 +6,7 @@
 use super::{NodeCore, Output};
 use crate::navigator::Evidence;
 use crate::ros::msgs::{
-    DurationMsg, FindObjectFeedback, FindObjectGoal, FindObjectResult, Header, Point, PointStamped, Pose, PoseStamped, Quaternion,
-    RegionSubgoal,
+    DurationMsg, FindObjectFeedback, FindObjectGoal, FindObjectResult, Header, Point, PointStamped, Pose, PoseStamped, RegionSubgoal,
 };
 use std::time::{Duration, Instant};
 
@@ -154,10 +153,9 @@ impl NodeCore {
         let current_pose = match &self.pose {
             Some(p) => {
                 let [x, y, z] = p.position;
-                let q = p.orientation.quaternion();
                 PoseStamped {
                     header: Header { stamp: p.stamp, frame_id: self.params.map_frame.clone() },
-                    pose: Pose { position: Point { x, y, z }, orientation: Quaternion { x: q.i, y: q.j, z: q.k, w: q.w } },
+                    pose: Pose { position: Point { x, y, z }, orientation: p.orientation.into() },
                 }
             }
             None => PoseStamped::default(),

@@ -25,7 +25,7 @@ use crate::error::ParamError;
 use crate::exploration::{GridPatch, OccupancyGrid};
 use crate::model::Model;
 use crate::navigator::{Decision, EmbeddingChooser, Mode, Navigator, RegionChooser, RegionLabeler, StepModel, UtilityChooser};
-use nalgebra::{Quaternion as Quat, UnitQuaternion, Vector3};
+use nalgebra::{UnitQuaternion, Vector3};
 use std::collections::HashMap;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -422,9 +422,7 @@ impl NodeCore {
         if !is_finite(pose) {
             return self.warn("pose", "dropped a pose with a non-finite value".into(), now);
         }
-        let norm = (q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w).sqrt();
-        let orientation =
-            if norm > 1e-9 { UnitQuaternion::from_quaternion(Quat::new(q.w, q.x, q.y, q.z)) } else { UnitQuaternion::identity() };
+        let orientation = q.rotation();
         let position = [p.x, p.y, p.z];
         if let Some(previous) = &self.pose {
             let moved = (position[0] - previous.position[0]).hypot(position[1] - previous.position[1]);

@@ -4,7 +4,7 @@
 
 use super::{NodeCore, Output};
 use crate::ros::budget::PublisherId;
-use crate::ros::msgs::{DetectedObjectArray, Detection3DArray, Header, LabelInfo, Point, Pose, Quaternion, TfMessage, Time};
+use crate::ros::msgs::{DetectedObjectArray, Detection3DArray, Header, LabelInfo, Point, Pose, TfMessage, Time};
 use crate::ros::tf::{TIME_JUMP_BACK, TfBuffer, TfError};
 use crate::ros::vision::{self, LabelResolver};
 use std::time::Instant;
@@ -72,7 +72,7 @@ impl NodeCore {
             Ok(pose) => {
                 self.stack.pose_stamp = Some(stamp);
                 let (t, q) = (pose.translation.vector, pose.rotation);
-                let pose = Pose { position: Point { x: t.x, y: t.y, z: t.z }, orientation: Quaternion { x: q.i, y: q.j, z: q.k, w: q.w } };
+                let pose = Pose { position: Point { x: t.x, y: t.y, z: t.z }, orientation: q.into() };
                 self.on_pose(stamp, &pose, now)
             }
             Err(e) if self.navigator.is_some() => self.warn("tf_pose", format!("no robot pose from tf: {e}"), now),
