@@ -79,9 +79,9 @@ pub struct BaselineFit {
 /// How srgnav weighs goals (the navigator's `UtilityChooser` reads these).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ChoiceParams {
-    /// The GCN's probability that a region class leads to the target, sigmoid(temperature *
-    /// cosine), is raised to this power: how far apart the gains of goals in rooms of different
-    /// classes are.
+    /// Each gain (for the GCN, its probability that a region class leads to the target,
+    /// sigmoid(temperature * cosine)) is raised to this power: how far apart the gains of
+    /// goals are.
     pub sharpness: f64,
     /// Metres added to every goal's path length, so that the nearest goal does not win on
     /// distance alone.
@@ -135,6 +135,9 @@ pub struct ChoiceFit {
     pub episodes: usize,
     /// The SPL the chosen parameters reached on them.
     pub spl: f64,
+    /// Candidates compared (0 in files tuned before it was recorded).
+    #[serde(default)]
+    pub candidates: usize,
 }
 
 /// When a remembered instance of the target is believed enough to stop at; the navigator

@@ -120,6 +120,7 @@ fn a_choice_and_a_temperature_that_make_no_sense_are_refused() {
         scenes: 1,
         episodes: 1,
         spl: 0.5,
+        candidates: 1,
     });
     assert!(m.check().unwrap_err().to_string().contains("standoff"));
     // a tuned model round-trips, and an untuned one writes no `choice` member
@@ -129,6 +130,7 @@ fn a_choice_and_a_temperature_that_make_no_sense_are_refused() {
         scenes: 40,
         episodes: 800,
         spl: 0.74,
+        candidates: 27,
     });
     let (_dir, path) = saved(&tuned);
     assert_eq!(Model::load(&path).unwrap(), tuned);
@@ -171,19 +173,24 @@ fn the_chooser_reads_the_gain_source_the_tuning_chose() {
     let chooser = |m: &Model, gain: GainSource, target: &str| {
         let mut m = m.clone();
         let params = ChoiceParams { gain, sharpness: 1.0, standoff: 1.0 };
-        m.choice = Some(ChoiceFit { params, scenes: 1, episodes: 1, spl: 0.5 });
+        m.choice = Some(ChoiceFit { params, scenes: 1, episodes: 1, spl: 0.5, candidates: 1 });
         UtilityChooser::from_model(&m, &labels, target, false)
     };
-    // a room surely of the first class: includes gives that class's includes weight, the GCN
-    // its sigmoid(temperature * cosine) with the target, and neither depends on the other
-    let target = m.object_labels[0].clone();
+    // a room surely of a class that holds the target: includes gives that class's includes
+    // weight, the GCN its sigmoid(temperature * cosine) with the target
+    let (class, target) = (0..labels.len())
+        .flat_map(|r| m.object_labels.iter().map(move |o| (r, o.clone())))
+        .find(|(r, o)| m.srg.includes_weight(&labels[*r], o) > 0.0)
+        .expect("some class holds some object");
     let mut sure = vec![0.0; labels.len()];
-    sure[0] = 1.0;
+    sure[class] = 1.0;
     let room = Context { rooms: Some(&sure), classes: &[] };
-    assert_eq!(chooser(&m, GainSource::Includes, &target).gain(room), m.srg.includes_weight(&labels[0], &target));
-    let cosine = Ranker::from_model(&m, &labels).target_scores(&target).unwrap()[0];
+    let weight = m.srg.includes_weight(&labels[class], &target);
+    assert_eq!(chooser(&m, GainSource::Includes, &target).gain(room), weight);
+    let cosine = Ranker::from_model(&m, &labels).target_scores(&target).unwrap()[class];
     let gcn = 1.0 / (1.0 + (-m.training.parameters.temperature * cosine).exp());
     assert!((chooser(&m, GainSource::Gcn, &target).gain(room) - gcn).abs() < 1e-9);
+    assert!((gcn - weight).abs() > 1e-6, "the two sources differ here, so each is told apart");
     // co-occurrence reads the classes seen, not the room: of two regions, one holds the target
     // and a partner; seeing the partner, (1 + 1 * 0.5) / (1 + 1) over a base rate of 0.5
     let partner = m.object_labels[1].clone();

@@ -2,7 +2,7 @@
 
 mod common;
 use srgnav::decision::{Detection, EstimatorParams, RegionEstimator, Smoothing};
-use srgnav::navigator::{EstimationScope, Mode, Navigator, NavigatorParams, NearestChooser, Observation};
+use srgnav::navigator::{EstimationScope, Mode, Navigator, NavigatorParams, NearestChooser, Observation, UtilityChooser};
 use srgnav::srg::Srg;
 
 fn estimator() -> RegionEstimator {
@@ -328,7 +328,6 @@ fn a_robot_off_the_maps_free_space_is_searching_not_exhausted() {
 fn utility_navigator(target: &str) -> Navigator {
     use srgnav::decision::Ranker;
     use srgnav::model::ChoiceParams;
-    use srgnav::navigator::UtilityChooser;
     let estimator = estimator();
     assert_eq!(estimator.region_labels(), ["bedroom", "hallway", "kitchen"]);
     let ranker = Ranker::new(
@@ -349,7 +348,7 @@ fn utility_navigator(target: &str) -> Navigator {
 }
 
 #[test]
-fn the_prior_sends_the_robot_to_the_far_frontier_by_a_kitchen_and_without_one_frontier_exploration_chooses() {
+fn the_prior_sends_the_robot_to_the_far_frontier_by_a_kitchen_and_without_one_the_blind_choice_goes_nearest() {
     let map = corridor();
     // a counter (kitchen) by the east end, 6 m away; a chair and a picture (bedroom) by the west end, 2 m away
     let frame = [seen("counter", 7.5, 1.5), seen("chair", 0.8, 1.5), seen("picture", 1.0, 1.5)];
@@ -358,18 +357,20 @@ fn the_prior_sends_the_robot_to_the_far_frontier_by_a_kitchen_and_without_one_fr
     assert_eq!(d.mode, Mode::Frontier, "{}", d.explanation);
     // goals are frontiers' nearest cells
     assert_eq!(d.goal, Some([8.5, 1.5, 0.0]), "{}", d.explanation);
-    // a target the embeddings know nothing of: every gain equal, explore_lite's cheapest frontier
-    let mut blind = utility_navigator("spaceship");
-    let d = blind.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, seconds: 0.0, map: Some(&map) });
+    // a target the embeddings know nothing of: every gain equal, the blind choice, scored by
+    // path (not left to explore_lite's order), to the nearer frontier, as nearest-frontier goes
+    let mut unknown = utility_navigator("spaceship");
+    let d = unknown.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, seconds: 0.0, map: Some(&map) });
     assert_eq!(d.mode, Mode::Frontier, "{}", d.explanation);
     assert_eq!(d.goal, Some([0.5, 1.5, 0.0]), "{}", d.explanation);
+    assert!(d.explanation.contains("(score ") && !d.explanation.contains("no goal scored"), "{}", d.explanation);
     let params =
         NavigatorParams { frontier: srgnav::exploration::FrontierParams { min_size: 1.0, ..Default::default() }, ..Default::default() };
-    let only_frontiers = Box::new(srgnav::navigator::FrontierOnlyChooser);
-    let mut frontier = Navigator::new("spaceship", Box::new(estimator()), only_frontiers, params).unwrap();
-    let explore_lite =
-        frontier.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, seconds: 0.0, map: Some(&map) });
-    assert_eq!(d.goal, explore_lite.goal);
+    let blind = Box::new(UtilityChooser::blind(1.0));
+    let mut nearest_frontier = Navigator::new("spaceship", Box::new(estimator()), blind, params).unwrap();
+    let nearest =
+        nearest_frontier.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, seconds: 0.0, map: Some(&map) });
+    assert_eq!(d.goal, nearest.goal);
     // without a grid srgnav has no goal of its own (its goals are frontiers): it is searching
     let mut no_map = utility_navigator("sink");
     let d = no_map.decide(&Observation { position: [2.5, 1.5, 0.0], detections: &frame, steps: 0, seconds: 0.0, map: None });

@@ -517,18 +517,19 @@ impl Eval {
 /// HM3DSem's proposals, and the AUC of "the region holds the target" from its other objects.
 fn home_regions_section(plan: &HomeRegionsPlan, models: &Models, report: &mut String) -> anyhow::Result<()> {
     use srgnav::evaluation::{HoldsScore, OBJECTNAV_CATEGORIES, holds_target_auc, proposal_top1};
-    use srgnav::model::{ChoiceFit, ChoiceParams, GainSource};
+    use srgnav::model::{ChoiceParams, GainSource};
     use srgnav::navigator::{Context, UtilityChooser};
     use srgnav::scene::hm3dsem::{HomesFile, HomesPart, homes_in};
     srgnav::scene::hm3dsem::check_held_out_share(plan.held_out_share).context("home_regions")?;
     let file = HomesFile::load(&plan.homes)?;
+    let homes_sha256 = srgnav::model::sha256_file(&plan.homes).with_context(|| format!("reading {}", plan.homes.display()))?;
     let held_out = homes_in(&file.statistics.homes, plan.split_seed, plan.held_out_share, HomesPart::HeldOut);
     let regions: Vec<_> = held_out.iter().flat_map(|h| &h.regions).collect();
     let mut rows = Vec::new();
     for name in &plan.models {
         let model = models.models.get(name).with_context(|| format!("home_regions names unknown model `{name}`"))?;
         let srg = &model.srg;
-        check_homes_unseen(name, srg, plan)?;
+        check_homes_unseen(name, srg, plan, &homes_sha256)?;
         let rooms = RoomEstimator::new(srg, RoomParams::default()).map_err(anyhow::Error::msg)?;
         let naive = NaiveBayes::new(srg).map_err(anyhow::Error::msg)?;
         let targets: Vec<&str> = OBJECTNAV_CATEGORIES.iter().copied().filter(|c| model.object_labels.iter().any(|l| l == c)).collect();
@@ -542,10 +543,8 @@ fn home_regions_section(plan: &HomeRegionsPlan, models: &Models, report: &mut St
             .into_iter()
             .filter(|g| *g != GainSource::CoOccurrence || !srg.co_occurrence.is_empty())
             .map(|gain| {
-                let mut trial = model.clone();
                 let params = ChoiceParams { gain, ..model.choice_params() };
-                trial.choice = Some(ChoiceFit { params, scenes: 0, episodes: 0, spl: f64::NAN });
-                (gain, targets.iter().map(|t| (*t, UtilityChooser::from_model(&trial, &labels, t, false))).collect())
+                (gain, targets.iter().map(|t| (*t, UtilityChooser::with_params(model, params, &labels, t, false))).collect())
             })
             .collect();
         let by_gain = |choosers: &BTreeMap<&str, UtilityChooser>, others: &[&str], target: &str| {
@@ -595,21 +594,27 @@ fn home_regions_section(plan: &HomeRegionsPlan, models: &Models, report: &mut St
     Ok(())
 }
 
-/// Refuses a model that counted homes the plan holds out: any part of another split, or more
-/// than the training part of this one.
-fn check_homes_unseen(name: &str, srg: &srgnav::srg::Srg, plan: &HomeRegionsPlan) -> anyhow::Result<()> {
+/// Refuses a model whose SRG says it counted homes the plan holds out: another homes file, any
+/// part of another split, or more than the training part of this one. An SRG that records no
+/// sources (made before they were recorded) cannot tell, and is warned of.
+fn check_homes_unseen(name: &str, srg: &srgnav::srg::Srg, plan: &HomeRegionsPlan, homes_sha256: &str) -> anyhow::Result<()> {
     use srgnav::scene::hm3dsem::HomesPart;
+    if srg.sources.is_empty() {
+        eprintln!("home_regions: model `{name}` records no count sources: whether it counted the held-out homes is not checked");
+    }
     for source in srg.sources.iter().filter(|s| s.kind == srgnav::srg::SourceKind::Homes) {
-        let unseen = source
-            .split
-            .is_some_and(|s| s.part == HomesPart::Train && s.seed == plan.split_seed && s.held_out_share == plan.held_out_share);
+        let training_part = |s: &srgnav::srg::HomesSplit| {
+            s.part == HomesPart::Train && s.seed == plan.split_seed && s.held_out_share == plan.held_out_share
+        };
+        let unseen = source.sha256.as_deref() == Some(homes_sha256) && source.split.as_ref().is_some_and(training_part);
         anyhow::ensure!(
             unseen,
-            "home_regions: model `{name}` counted homes of {} as {:?}, but the plan holds out {:.0}% by split seed {}: \
-             its figures would be on homes it has seen",
+            "home_regions: model `{name}` counted homes of {} as {:?}, but the plan holds out {:.0}% of {} by split seed {}: \
+             its figures could be on homes it has seen",
             source.path,
             source.split,
             100.0 * plan.held_out_share,
+            plan.homes.display(),
             plan.split_seed
         );
     }
@@ -685,7 +690,7 @@ fn tuning_summary(plan: &Plan, models: &BTreeMap<String, Model>) -> String {
                 c.params.sharpness,
                 c.params.standoff,
                 c.spl,
-                srgnav::evaluation::choice_grid().len()
+                c.candidates
             )),
             None => tuned.push("srgnav's choice untuned".into()),
         }
@@ -722,4 +727,33 @@ fn slug(name: &str) -> String {
 fn relative(from: &Path, target: &Path) -> String {
     let base = from.parent().unwrap_or(Path::new(""));
     target.strip_prefix(base).map(|p| p.display().to_string()).unwrap_or_else(|_| target.display().to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use srgnav::scene::hm3dsem::HomesPart;
+    use srgnav::srg::{CountSource, HomesSplit, SourceKind, Srg};
+
+    fn counted(part: HomesPart, seed: u64, sha256: &str) -> Srg {
+        let split = Some(HomesSplit { part, seed, held_out_share: 0.2 });
+        let source = CountSource { kind: SourceKind::Homes, path: "homes.json".into(), sha256: Some(sha256.into()), counted: 1, split };
+        Srg { sources: vec![source], ..Srg::default() }
+    }
+
+    #[test]
+    fn a_model_that_counted_held_out_homes_is_refused_and_one_of_the_training_part_is_not() {
+        let plan = HomeRegionsPlan { homes: "homes.json".into(), split_seed: 1, held_out_share: 0.2, models: vec![] };
+        assert!(check_homes_unseen("m", &counted(HomesPart::Train, 1, "ab"), &plan, "ab").is_ok());
+        assert!(check_homes_unseen("m", &Srg::default(), &plan, "ab").is_ok(), "no sources: warned, not refused");
+        for (srg, why) in [
+            (counted(HomesPart::All, 1, "ab"), "every home"),
+            (counted(HomesPart::HeldOut, 1, "ab"), "the held-out part"),
+            (counted(HomesPart::Train, 2, "ab"), "another split"),
+            (counted(HomesPart::Train, 1, "cd"), "another homes file"),
+        ] {
+            let error = check_homes_unseen("m", &srg, &plan, "ab").expect_err(why).to_string();
+            assert!(error.contains("model `m` counted homes of homes.json"), "{why}: {error}");
+        }
+    }
 }

@@ -48,21 +48,29 @@ pub struct Candidate<P> {
 }
 
 /// Every candidate's SPL on `episodes` of the training `scenes`, and the best as a
-/// [`ChoiceFit`] (the first of equals, so the least sharp and nearest).
+/// [`ChoiceFit`] (the first of equals: by gain source in `GainSource::ALL` order, then the least sharp and nearest).
 pub fn tune_choice(
     model: &Model,
     scenes: &[Scene],
     episodes: &[Episode],
     config: &EvalConfig,
 ) -> Result<Tuned<ChoiceFit, ChoiceParams>, EvalError> {
-    let grid = choice_grid();
+    // co-occurrence with nothing counted would tell nothing: every such candidate blind
+    let counted = !model.srg.co_occurrence.is_empty();
+    let grid: Vec<ChoiceParams> = choice_grid().into_iter().filter(|p| counted || p.gain != GainSource::CoOccurrence).collect();
     let mut trial = model.clone();
     let candidates = compare(&grid, |params| {
-        trial.choice = Some(ChoiceFit { params, scenes: 0, episodes: 0, spl: f64::NAN });
+        trial.choice = Some(ChoiceFit { params, scenes: 0, episodes: 0, spl: f64::NAN, candidates: 0 });
         evaluate(&trial, scenes, episodes, Policy::Srgnav, config)
     })?;
     let best = best(&candidates);
-    let fit = ChoiceFit { params: best.params, scenes: scenes.len(), episodes: episodes.len(), spl: best.summary.spl.mean };
+    let fit = ChoiceFit {
+        params: best.params,
+        scenes: scenes.len(),
+        episodes: episodes.len(),
+        spl: best.summary.spl.mean,
+        candidates: candidates.len(),
+    };
     Ok((fit, candidates))
 }
 

@@ -301,7 +301,11 @@ impl UtilityChooser {
     /// training temperature, the SRG's `includes`, or its co-occurrence; the class prior is the
     /// SRG's region counts.
     pub fn from_model(model: &Model, labels: &[String], target: &str, regions: bool) -> Self {
-        let params = model.choice_params();
+        Self::with_params(model, model.choice_params(), labels, target, regions)
+    }
+
+    /// The same with `params` in place of the model's tuned ones.
+    pub fn with_params(model: &Model, params: ChoiceParams, labels: &[String], target: &str, regions: bool) -> Self {
         let prior: Vec<f64> = labels.iter().map(|l| model.srg.region_instances.get(l).copied().unwrap_or(0) as f64).collect();
         match params.gain {
             GainSource::Gcn => {
@@ -359,15 +363,19 @@ impl RegionChooser for UtilityChooser {
             .zip(&gains)
             .filter(|(kind, _)| selectable(kind))
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (_, g)| (lo.min(*g), hi.max(*g)));
-        // equal gains know nothing, and true gains that are all 0 know of no way to the
-        // target: the choice is the blind one, by path length (true gains that are all 1 know
-        // where to go, and go by path length too)
+        // equal gains know nothing (relatively: sharpened gains can be tiny and still far
+        // apart), and true gains that are all 0 know of no way to the target: the choice is
+        // the blind one, the nearest frontier by path, regions only once no frontier is left
+        // (true gains that are all 1 know where to go, and go by path length too)
         let knows_nothing = match self.oracle {
             Some(_) => hi <= 0.0,
-            None => hi - lo <= 1e-9,
+            None => hi - lo <= EQUAL_GAINS * hi.abs(),
         };
+        let frontiers = offer.options.iter().any(|kind| matches!(kind, GoalKind::Frontier(_)));
         if knows_nothing {
-            gains.fill(1.0);
+            for (gain, kind) in gains.iter_mut().zip(&offer.options) {
+                *gain = if frontiers && matches!(kind, GoalKind::Region(_)) { f64::NEG_INFINITY } else { 1.0 };
+            }
         }
         let score = |(i, (kind, gain)): (usize, (&GoalKind, f64))| {
             if selectable(kind) { gain / (offer.cost(i).max(0.0) + self.standoff) } else { f64::NEG_INFINITY }
@@ -393,6 +401,9 @@ impl RegionChooser for UtilityChooser {
         !self.blind && (self.regions || matches!(self.lead, Lead::ByRoom(_)))
     }
 }
+
+/// Gains closer than this share of the highest are equal: they tell no goal apart.
+const EQUAL_GAINS: f64 = 1e-9;
 
 /// The goal headed for is kept while its utility is at least this share of the best's.
 const KEEP_SHARE: f64 = 0.8;
@@ -530,6 +541,26 @@ mod tests {
         // once the gains differ, they count: the far frontier by the likely room wins
         let learned = scores(&mut c, &[], &[(1.0, Some(vec![0.0, 1.0])), (1.5, Some(vec![1.0, 0.0]))]);
         assert!(learned[1] > learned[0], "{learned:?}");
+    }
+
+    #[test]
+    fn sharpened_gains_far_apart_are_not_equal_however_small() {
+        // sharpness 64: lead 0 = sigmoid(2)^64 ~ 3e-4, lead 1 = 0.5^64 ~ 5e-20
+        let mut c = chooser(ChoiceParams { sharpness: 64.0, standoff: 1.0, ..ChoiceParams::default() });
+        let s = scores(&mut c, &[], &[(1.0, Some(vec![0.0, 1.0])), (9.0, Some(vec![1.0, 0.0]))]);
+        assert!(s[1] > s[0], "the far frontier by the likely room: {s:?}");
+        // regions as goals too: with nothing told apart, a frontier, not the nearer region
+        let mut both = UtilityChooser::new(
+            &Ranker::new(vec![vec![1.0, 0.0], vec![0.0, 1.0]], HashMap::new()),
+            "spaceship",
+            2.0,
+            &[1.0, 3.0],
+            true,
+            ChoiceParams::default(),
+        );
+        let s = scores(&mut both, &[(0.5, vec![1.0, 0.0])], &[(3.0, None)]);
+        assert_eq!(s[0], f64::NEG_INFINITY, "{s:?}");
+        assert!(s[1].is_finite());
     }
 
     /// Four regions: sink and toilet twice, sink and oven, bed alone.
