@@ -26,18 +26,10 @@ $srgnav trajectories --scenes "$out/train_houses" -o "$out/train_trajectories.js
 $srgnav srg --scenes "$out/train_houses" --trajectories "$out/train_trajectories.jsonl" -o "$out/srg_generated.json"
 $srgnav train --quiet --srg "$out/srg_generated.json" --trajectories "$out/train_trajectories.jsonl" \
   -o "$out/model_generated.json" --loss-csv "$out/loss_generated.csv" --loss-png "$out/loss_generated.png"
-# the stop's verification (every policy's), then srgnav's choice and the semantics-blind
-# baselines' parameters with the same budget, are learned on the training houses only, under
-# the report's headline detector
-tune_all() {  # model, tag, training scenes
-  {
-    $srgnav tune --model "$1" --scenes "$3" --verification --detector typical
-    for policy in srgnav frontier nearest-frontier; do
-      $srgnav tune --model "$1" --scenes "$3" --policy "$policy" --detector typical
-    done
-  } | tee "$out/tune_$2.md"
-}
-tune_all "$out/model_generated.json" generated "$out/train_houses"
+# the stop's verification, srgnav's choice and the baselines' parameters: learned on the
+# training houses only (launch_scripts/recipes.sh, shared with train_default_model.sh)
+. launch_scripts/recipes.sh
+tune_all "$out/model_generated.json" "$out/train_houses" | tee "$out/tune_generated.md"
 $srgnav train-rcn --quiet --scenes "$out/train_houses" -o "$out/rcn_generated.json"
 
 plan=config/evaluation_generated.yaml
@@ -45,25 +37,14 @@ if [ -f "$mp3d/17DRP5sb8fy.house" ] && [ -f "$hm3d/HM3DSem-v0.2-statistics.zip" 
   # HM3DSem's scanned homes (names mapped over the category mapping 17DRP5sb8fy.house lists),
   # split by home, 80% to train and 20% held out (seed 1): test houses holding what the
   # held-out homes' regions hold; training houses holding what the training homes' hold
-  mkdir -p runs/hm3d
-  $srgnav import-hm3dsem --statistics "$hm3d/HM3DSem-v0.2-statistics.zip" --category-mapping "$mp3d/17DRP5sb8fy.house" \
-    -o runs/hm3d/homes.json
-  rm -rf "$out/test_real_houses" "$out/train_real_houses"
+  import_homes "$hm3d/HM3DSem-v0.2-statistics.zip" "$mp3d/17DRP5sb8fy.house" runs/hm3d/homes.json
+  rm -rf "$out/test_real_houses"
   $srgnav generate --seed 100000 --count 10 --contents runs/hm3d/homes.json --contents-part held-out --out-dir "$out/test_real_houses"
-  $srgnav generate --seed 1 --count 40 --contents runs/hm3d/homes.json --contents-part train --out-dir "$out/train_real_houses"
-  $srgnav trajectories --scenes "$out/train_real_houses" -o "$out/train_real_trajectories.jsonl"
-  # the model learned from real homes: the training homes' counts, and houses of their contents
-  # for paths and tuning; then the same with the generated houses added, to see if they help
-  $srgnav srg --scenes "$out/train_real_houses" --trajectories "$out/train_real_trajectories.jsonl" \
-    --homes runs/hm3d/homes.json --homes-part train -o "$out/srg_hm3d.json"
-  $srgnav train --quiet --srg "$out/srg_hm3d.json" --trajectories "$out/train_real_trajectories.jsonl" -o "$out/model_hm3d.json"
-  tune_all "$out/model_hm3d.json" hm3d "$out/train_real_houses"
-  cat "$out/train_real_trajectories.jsonl" "$out/train_trajectories.jsonl" > "$out/train_real_generated_trajectories.jsonl"
-  $srgnav srg --scenes "$out/train_real_houses" "$out/train_houses" --trajectories "$out/train_real_generated_trajectories.jsonl" \
-    --homes runs/hm3d/homes.json --homes-part train -o "$out/srg_hm3d_generated.json"
-  $srgnav train --quiet --srg "$out/srg_hm3d_generated.json" --trajectories "$out/train_real_generated_trajectories.jsonl" \
-    -o "$out/model_hm3d_generated.json"
-  tune_all "$out/model_hm3d_generated.json" hm3d_generated "$out/train_real_houses"
+  # the model learned from real homes (their counts, and houses of their contents for paths
+  # and tuning); then the same with the generated houses added, to see if they help
+  learn_from_homes runs/hm3d/homes.json "$out" "$out/model_hm3d.json" | tee "$out/tune_hm3d.md"
+  learn_from_homes runs/hm3d/homes.json "$out" "$out/model_hm3d_generated.json" "$out/train_houses" "$out/train_trajectories.jsonl" \
+    | tee "$out/tune_hm3d_generated.md"
 
   mkdir -p "$out/mp3d"
   $srgnav import-mp3d --house "$mp3d/17DRP5sb8fy.house" --connectivity "$mp3d/17DRP5sb8fy_connectivity.json" \
@@ -74,7 +55,7 @@ if [ -f "$mp3d/17DRP5sb8fy.house" ] && [ -f "$hm3d/HM3DSem-v0.2-statistics.zip" 
     --trajectories "$out/train_mp3d_trajectories.jsonl" -o "$out/srg_generated_mp3d.json"
   $srgnav train --quiet --srg "$out/srg_generated_mp3d.json" --trajectories "$out/train_mp3d_trajectories.jsonl" \
     -o "$out/model_generated_mp3d.json"
-  tune_all "$out/model_generated_mp3d.json" generated_mp3d "$out/train_houses"
+  tune_all "$out/model_generated_mp3d.json" "$out/train_houses" | tee "$out/tune_generated_mp3d.md"
   $srgnav train-rcn --quiet --scenes "$out/train_houses" "$out/mp3d/17DRP5sb8fy.json" -o "$out/rcn_generated_mp3d.json"
   plan=config/evaluation.yaml
 else
