@@ -23,8 +23,9 @@ import_homes() {
 # learn_from_homes HOMES WORK MODEL [EXTRA_SCENES EXTRA_TRAJECTORIES]: a model learned from the
 # training part of the homes' seeded split (seed 1, 20% held out): their includes and
 # co-occurrence, and the paths of 40 houses holding what their regions hold (WORK/
-# train_real_houses), tuned on those houses. The houses give paths only: their rooms hold the
-# same regions the homes' counts already have. With EXTRA_SCENES and their trajectories, those
+# train_real_houses), tuned on those houses. The houses give paths only, as their rooms hold
+# the regions the homes' counts already have (a layout class HM3DSem does not label, such as a
+# closet, holds an unlabelled region's contents, and is known from paths only). With EXTRA_SCENES and their trajectories, those
 # are counted too (the paths of both trained on); tuning stays on the homes' houses.
 learn_from_homes() {
   local homes=$1 work=$2 model=$3 extra_scenes=${4:-} extra_trajectories=${5:-}
@@ -38,7 +39,7 @@ learn_from_homes() {
     paths=${model%.json}_trajectories.jsonl
     cat "$trajectories" "$extra_trajectories" > "$paths"
   fi
-  $srgnav srg "${scenes[@]}" --trajectories "$paths" --homes "$homes" --homes-part train -o "$srg"
+  $srgnav srg ${scenes[@]+"${scenes[@]}"} --trajectories "$paths" --homes "$homes" --homes-part train -o "$srg"
   $srgnav train --quiet --srg "$srg" --trajectories "$paths" -o "$model"
   tune_all "$model" "$houses"
 }

@@ -101,7 +101,7 @@ impl Eval {
         for split in &plan.splits {
             runs.push(self.run_split(split, &plan, &models, &config, &mut report)?);
         }
-        headroom_section(&runs, &Bootstrap::seeded(plan.seed), &mut report)?;
+        headroom_section(&runs, &models.models, &Bootstrap::seeded(plan.seed), &mut report)?;
         aims_section(&runs, &Bootstrap::seeded(plan.seed), &mut report)?;
         if let Some(ablation) = &plan.ablation {
             let run = runs
@@ -622,7 +622,7 @@ fn check_homes_unseen(name: &str, srg: &srgnav::srg::Srg, plan: &HomeRegionsPlan
 }
 
 /// What a perfect prior could gain on each split, and how much of it srgnav takes.
-fn headroom_section(runs: &[SplitRun], bootstrap: &Bootstrap, report: &mut String) -> anyhow::Result<()> {
+fn headroom_section(runs: &[SplitRun], models: &BTreeMap<String, Model>, bootstrap: &Bootstrap, report: &mut String) -> anyhow::Result<()> {
     let mut rows = Vec::new();
     for run in runs {
         let row = HeadroomRow::measure(&run.plan.name, &run.results, &run.plan.models[0], bootstrap);
@@ -633,6 +633,25 @@ fn headroom_section(runs: &[SplitRun], bootstrap: &Bootstrap, report: &mut Strin
     }
     let table = headroom_table(&rows);
     println!("headroom:\n{table}");
+    // perfect-labels needs a gain that reads rooms (srgnav::evaluation's navigator)
+    let swapped: Vec<&str> = runs
+        .iter()
+        .map(|run| run.plan.models[0].as_str())
+        .filter(|m| models.get(*m).is_some_and(|m| m.choice_params().gain == srgnav::model::GainSource::CoOccurrence))
+        .collect::<std::collections::BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    let swapped = if swapped.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " Model{} `{}` tuned srgnav's gain to co-occurrence, which reads no rooms: there `perfect-labels` reads them through room \
+             posterior × includes, with that model's sharpness and standoff (not tuned for it), so its row mixes a change of gain with \
+             perfect labels.",
+            if swapped.len() > 1 { "s" } else { "" },
+            swapped.join("`, `")
+        )
+    };
     writeln!(
         report,
         "## Headroom\n\n\
@@ -640,7 +659,7 @@ fn headroom_section(runs: &[SplitRun], bootstrap: &Bootstrap, report: &mut Strin
          `perfect-prior` is srgnav's choice with each goal's gain the truth (1 when a target instance lies in the unknown space reached \
          through the frontier first, else 0; docs/evaluation.md says what it cannot see): the ceiling for a prior that knows where the unseen \
          targets are. `perfect-labels` is srgnav's choice with the true room class of every \
-         seen object: the ceiling for estimation alone. A share is the policy's gain over the headroom's, \
+         seen object: the ceiling for estimation alone.{swapped} A share is the policy's gain over the headroom's, \
          (policy − nearest-frontier) / (perfect-prior − nearest-frontier).\n\n{table}"
     )?;
     Ok(())

@@ -234,7 +234,8 @@ pub struct Context<'a> {
 /// target's base rate). Gains are sharpened by the learned [`ChoiceParams::sharpness`]. The
 /// cost is the path length over the known map, plus [`ChoiceParams::standoff`] metres. When
 /// every gain is equal (nothing seen near any goal, an unknown target) the evidence says
-/// nothing, and the choice is the blind one: the nearest goal by path.
+/// nothing, and the choice is the blind one: the nearest frontier by path (regions, if goals,
+/// once no frontier is left).
 pub struct UtilityChooser {
     lead: Lead,
     /// The gain of a goal with no context.
@@ -545,8 +546,11 @@ mod tests {
 
     #[test]
     fn sharpened_gains_far_apart_are_not_equal_however_small() {
-        // sharpness 64: lead 0 = sigmoid(2)^64 ~ 3e-4, lead 1 = 0.5^64 ~ 5e-20
-        let mut c = chooser(ChoiceParams { sharpness: 64.0, standoff: 1.0, ..ChoiceParams::default() });
+        // temperature 0.5 and sharpness 64: lead 0 = sigmoid(0.5)^64 ~ 6e-14, lead 1 = 0.5^64
+        // ~ 5e-20, both far under any absolute tolerance and a million times apart
+        let ranker = Ranker::new(vec![vec![1.0, 0.0], vec![0.0, 1.0]], HashMap::from([("sink".to_string(), vec![1.0, 0.0])]));
+        let params = ChoiceParams { sharpness: 64.0, standoff: 1.0, ..ChoiceParams::default() };
+        let mut c = UtilityChooser::new(&ranker, "sink", 0.5, &[1.0, 3.0], false, params);
         let s = scores(&mut c, &[], &[(1.0, Some(vec![0.0, 1.0])), (9.0, Some(vec![1.0, 0.0]))]);
         assert!(s[1] > s[0], "the far frontier by the likely room: {s:?}");
         // regions as goals too: with nothing told apart, a frontier, not the nearer region
