@@ -53,7 +53,7 @@ impl TargetCoOccurrence {
     }
 }
 
-/// Pseudo-regions at the base rate in [`CoOccurrence::target_given`]'s m-estimate: one, as in
+/// Pseudo-regions at the base rate in [`CoOccurrence::for_target`]'s m-estimate: one, as in
 /// Algorithm 1's default smoothing (`Smoothing::Background(1.0)`, the same m-estimate).
 pub const CO_OCCURRENCE_SMOOTHING: f64 = 1.0;
 
@@ -162,12 +162,6 @@ impl CoOccurrence {
     pub fn base_rate(&self, target: &str) -> f64 {
         let holding = self.containing.get(target).copied().unwrap_or(0);
         if self.regions == 0 { 0.0 } else { holding as f64 / self.regions as f64 }
-    }
-
-    /// The chance a region holds a `target` given that it holds the classes `seen`
-    /// ([`TargetCoOccurrence::given`]).
-    pub fn target_given(&self, seen: &[&str], target: &str) -> f64 {
-        self.for_target(target).given(seen)
     }
 
     /// What the counts say of one `target`: its base rate, and p(target | class) for every
@@ -528,16 +522,16 @@ mod tests {
         }
         // base rate of a toilet: 2 of 4 regions
         assert_eq!(c.base_rate("toilet"), 0.5);
-        assert_eq!(c.target_given(&[], "toilet"), 0.5);
-        assert_eq!(c.target_given(&["toilet"], "toilet"), 0.5, "the target's own class tells nothing of it");
+        assert_eq!(c.for_target("toilet").given(&[] as &[&str]), 0.5);
+        assert_eq!(c.for_target("toilet").given(&["toilet"]), 0.5, "the target's own class tells nothing of it");
         // a sink: (2 + 1 * 0.5) / (3 + 1); an oven: (0 + 0.5) / (1 + 1); a bed the same
-        assert!((c.target_given(&["sink"], "toilet") - 2.5 / 4.0).abs() < 1e-12);
-        assert!((c.target_given(&["oven"], "toilet") - 0.25).abs() < 1e-12);
+        assert!((c.for_target("toilet").given(&["sink"]) - 2.5 / 4.0).abs() < 1e-12);
+        assert!((c.for_target("toilet").given(&["oven"]) - 0.25).abs() < 1e-12);
         // the mean over distinct classes: a sink seen twice counts once
         let both = (2.5 / 4.0 + 0.25) / 2.0;
-        assert!((c.target_given(&["sink", "oven", "sink"], "toilet") - both).abs() < 1e-12);
+        assert!((c.for_target("toilet").given(&["sink", "oven", "sink"]) - both).abs() < 1e-12);
         // a class never counted is the base rate
-        assert_eq!(c.target_given(&["spaceship"], "toilet"), 0.5);
-        assert_eq!(CoOccurrence::default().target_given(&["sink"], "toilet"), 0.0);
+        assert_eq!(c.for_target("toilet").given(&["spaceship"]), 0.5);
+        assert_eq!(CoOccurrence::default().for_target("toilet").given(&["sink"]), 0.0);
     }
 }

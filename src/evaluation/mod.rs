@@ -32,7 +32,7 @@ pub use world::{DetectorNoise, SimParams, StartProblem, World};
 
 use crate::decision::{EstimatorError, EstimatorParams, Ranker, RcnLabeler, RegionEstimator, RoomEstimator, RoomModel, RoomParams};
 use crate::error::ParamError;
-use crate::model::{ChoiceParams, GainSource, Model};
+use crate::model::{GainSource, Model};
 use crate::navigator::{
     EmbeddingChooser, FrontierOnlyChooser, Navigator, NavigatorParams, NearestChooser, RandomChooser, RegionChooser, RegionLabeler,
     UtilityChooser,
@@ -199,15 +199,14 @@ fn navigator(
             // rooms label the context better than Algorithm 1 (docs/results.md)
             let rooms = RoomEstimator::new(&model.srg, RoomParams::default())?;
             let labels = RoomModel::region_labels(&rooms).to_vec();
-            let chooser = UtilityChooser::from_model(model, &labels, &episode.target, regions);
+            let mut params = model.choice_params();
+            // the ceiling for estimation needs a gain that reads the rooms: where the tuned one
+            // does not (co-occurrence), room posterior × includes with its sharpness
+            if policy == Policy::PerfectLabels && params.gain == GainSource::CoOccurrence {
+                params.gain = GainSource::Includes;
+            }
+            let chooser = UtilityChooser::with_params(model, params, &labels, &episode.target, regions);
             match policy {
-                // the ceiling for estimation needs a gain that reads the rooms: where the tuned
-                // one does not (co-occurrence), room posterior × includes with its sharpness
-                Policy::PerfectLabels if model.choice_params().gain == GainSource::CoOccurrence => {
-                    let params = ChoiceParams { gain: GainSource::Includes, ..model.choice_params() };
-                    let chooser = UtilityChooser::with_params(model, params, &labels, &episode.target, regions);
-                    (Box::new(GroundTruthLabeler::new(world.scene, &labels)), Box::new(chooser))
-                }
                 Policy::PerfectPrior => {
                     (Box::new(rooms), Box::new(chooser.with_true_gains(Box::new(TrueGains::new(world, &episode.target)))))
                 }
